@@ -1,0 +1,34 @@
+# Two entry points for a new user (README.md):  make train   and   make test
+# Each installs what it needs into .venv (idempotent: a stamp file records the install).
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+NUM_ENVS ?= 4
+STEPS ?= 200
+
+.PHONY: train test test-fast benchmark check-skateboard clean
+
+$(STAMP): setup.py requirements.txt
+	test -x $(BIN)/python || $(PY) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+	# torch 2.13.0 first, pinned: a CPU build (an unpinned torch would pull CUDA).
+	$(BIN)/python -m pip install -q torch==2.13.0
+	$(BIN)/python -m pip install -q -r requirements.txt
+	$(BIN)/python -m pip install -q --no-deps -e .
+	touch $(STAMP)
+
+train: $(STAMP)
+	$(BIN)/python scripts/train.py --task papl --num_envs $(NUM_ENVS) --headless
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -q
+
+benchmark: $(STAMP)
+	$(BIN)/python scripts/benchmark.py --num_envs 16 --steps 300
+
+check-skateboard: $(STAMP)
+	$(BIN)/python scripts/check_skateboard.py --roll-deg 10
+
+clean:
+	rm -rf $(VENV) build *.egg-info

@@ -1,0 +1,92 @@
+# Base configuration: every key of every task is defined and documented here.
+# A task file says `inherit: base.yaml` (or another task) and overrides keys;
+# a key that is not defined here is an error (papl/config.py).
+
+env:
+  num_envs: 16                 # environments simulated together (one PyBullet world)
+  episode_length_s: 20.0       # time-out of an episode, s (flagged as time_outs for rsl-rl)
+  env_spacing: 6.0             # m between neighbouring environment origins on the grid
+  board_start_speed: 0.0       # m/s: board and robot start rolling forward at this speed
+  seed: 0                      # seed of every random draw of the environment (numpy Generator)
+  device: cpu                  # torch device of the tensors handed to the learner
+
+sim:
+  dt: 0.005                    # physics step, s
+  substeps: 4                  # physics steps per policy step (0.02 s: a 50 Hz policy)
+  solver_iterations: 10        # PyBullet constraint-solver iterations per step
+  gravity: 9.81                # m/s^2, along -z of W
+  blowup_speed: 30.0           # m/s: a body or deck faster than this is a blown-up simulation
+  blowup_height: 3.0           # m: a body or board base higher than this above the ground, idem
+
+robot:
+  urdf: go1.urdf               # in resources/urdf/
+  torque_limit: 33.5           # N m, clip of every joint PD torque (go1_facts)
+  action_scale: 0.25           # rad per unit action: q_target = q0 + action_scale * a (paper Sec. IV-B: a = dq)
+  clip_actions: 10.0           # actions are clipped to +- this before scaling
+  crouch:                      # nominal crouching posture q0 (papl/envs/robot.py: crouch_posture)
+    hip_to_foot: 0.22          # m, vertical distance hip joint -> foot centre (standing Go1: ~0.28)
+    foot_inset: 0.035          # m, each foot this much closer to the board's centre line than its hip
+  init_noise:                  # rho_0: small deviations of p_B^S and q at every reset (paper Sec. IV-A)
+    body_xy: 0.02              # m, uniform +- in x and y of the body above the board centre
+    body_yaw: 0.05             # rad, uniform +-
+    joint_pos: 0.05            # rad, uniform +- on every joint of q0
+
+skateboard:
+  urdf: skateboard.urdf        # in resources/urdf/
+  wheel_radius: 0.028          # m, r (must match the URDF: checked at load)
+  steering:                    # Eq. (1): delta_i = arctan(gamma1_i sin(gamma2_i psi_D)) (Sec. IV-D)
+    gamma1: [1.0, 0.7]         # front, rear
+    gamma2: [1.12, 0.9]        # front, rear
+  propulsion:                  # Sec. III-B wheel torques tau_net = tau_ext - tau_fric
+    enabled: true              # false: free wheels, PyBullet's contact alone (for comparison)
+    axle_load_share: 0.5       # share of the deck force f_D carried by each axle (1/2: two axles)
+    tau_static: 0.01           # N m per wheel, static friction limit below epsilon
+    mu_r: 0.002                # rolling-resistance coefficient, as the paper writes it per wheel on m_S
+    c_omega: 2.0e-5            # N m s/rad per wheel, viscous bearing damping
+    epsilon: 0.5               # rad/s, wheel speed below which the static law applies
+
+domain_rand:
+  mode: train                  # train | test | nominal: which column of Table I x_int is drawn from
+  params:                      # Table I: [low, high] for training and testing
+    payload_mass: {train: [0.0, 1.5], test: [0.0, 3.0]}        # kg
+    com_shift: {train: [-0.05, 0.05], test: [-0.1, 0.1]}       # m, each of x, y, z
+    friction: {train: [0.8, 1.2], test: [0.7, 2.0]}            # -
+    restitution: {train: [0.0, 0.1], test: [0.0, 0.15]}        # -
+    joint_kp: {train: [36.0, 44.0], test: [34.0, 46.0]}        # N m/rad, each leg joint
+    joint_kd: {train: [0.8, 1.2], test: [0.7, 1.3]}            # N m s/rad, each leg joint
+    deck_mass: {train: [3.5, 4.5], test: [3.0, 5.0]}           # kg
+    truck_kp: {train: [45.0, 50.0], test: [40.0, 55.0]}        # N m/rad
+    truck_kd: {train: [2.5, 3.0], test: [2.2, 3.3]}            # N m s/rad
+    bushing_kp: {train: [30.0, 35.0], test: [25.0, 40.0]}      # N m/rad
+    bushing_kd: {train: [1.8, 2.0], test: [1.5, 2.3]}          # N m s/rad
+  push_interval_s: 3.0         # s between random impulses to the body and the deck (Sec. IV-D)
+  push_body_speed: 0.3         # m/s, max horizontal velocity change of the body per impulse
+  push_deck_speed: 0.2         # m/s, max horizontal velocity change of the deck per impulse
+
+commands:
+  resampling_time_s: 5.0       # s between command resamples (Sec. IV-D)
+  lin_vel_x: [0.0, 1.5]        # c_v range, m/s
+  ang_vel_yaw: [-0.5, 0.5]     # c_omega range, rad/s
+
+phase:
+  period_range: [4.0, 12.0]    # T_phi ~ U(low, high) s, drawn per episode (Sec. IV-A)
+
+scan:                          # x_scan: height and semantics on a grid around the body (Fig. 2 left)
+  x_points: [-0.6, -0.5, -0.4, -0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6]   # m, body-yaw frame
+  y_points: [-0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3]                                     # m, body-yaw frame
+
+termination:
+  max_body_tilt: 1.0           # rad: the body is overturned when its z axis tilts more than this from W's z
+  max_body_board_distance: 0.5 # m: horizontal distance body - deck centre that ends the episode (Sec. V-B)
+  max_board_tilt: 1.0          # rad: the board S is flipped when its z axis tilts more than this
+
+normalization:                 # observation scales (legged_gym style)
+  ang_vel: 0.25
+  dof_vel: 0.05
+  lin_vel: 2.0
+  contact_force: 0.01
+  wheel_omega: 0.02
+  clip_observations: 100.0
+
+rewards:
+  scales: {}                   # reward term name -> scale (issue 3: the Table III terms); 0 or absent: not computed

@@ -1,0 +1,413 @@
+"""``SkateEnv``: the vectorised PAPL skateboarding environment (rsl-rl-lib 5.x ``VecEnv``).
+
+One object simulates ``env.num_envs`` (Go1, skateboard) pairs in one PyBullet world
+(``SkateWorld``) and returns observations as a ``TensorDict`` of the groups
+
+  ``o``      (45)  proprioception, command, phase embedding, previous action (paper Sec. IV-B)
+  ``x_scan``       height and deck/ground semantics on a grid around the body
+  ``x_ext``  (14)  foot contacts, feet on deck, deck position and orientation in the body frame
+  ``x_int``  (35)  Table I parameters, normalised
+  ``x_full``       the critic's privileged state
+
+documented dimension by dimension in docs/observations.md.  Rewards are small named
+methods ``_reward_<term>`` collected by their scales in ``rewards.scales`` (legged_gym style).
+"""
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+import torch
+from tensordict import TensorDict
+
+try:  # rsl-rl-lib is a dependency; the base class only declares the interface.
+    from rsl_rl.env import VecEnv
+except ImportError:  # pragma: no cover
+    VecEnv = object
+
+from papl.assets.build_urdf import BOARD
+from papl.config import Config
+from papl.envs.domain_rand import DomainRandomizer, X_INT_DIM
+from papl.envs.robot import crouch_posture
+from papl.envs.world import SkateWorld
+from papl.utils.rotations import euler_to_quat, matrix_to_euler, to_frame, yaw_matrix
+
+TWO_PI = 2.0 * math.pi
+CARVING, PUSHING, TRANSITION = 0, 1, 2
+DECK_HALF = np.array([BOARD["deck_size"][0] / 2, BOARD["deck_size"][1] / 2])
+
+
+def motion_mode(phase: np.ndarray) -> np.ndarray:
+    """M(phi), paper Sec. IV-A: CARVING on [0.2pi, 0.8pi], PUSHING on [1.2pi, 1.8pi], else TRANSITION."""
+    mode = np.full(phase.shape, TRANSITION)
+    mode[(phase >= 0.2 * math.pi) & (phase <= 0.8 * math.pi)] = CARVING
+    mode[(phase >= 1.2 * math.pi) & (phase <= 1.8 * math.pi)] = PUSHING
+    return mode
+
+
+class SkateEnv(VecEnv):
+    """Vectorised skateboard environment; see the module docstring."""
+
+    num_actions = 12
+
+    def __init__(self, cfg: Config, num_envs: int | None = None, device: str | None = None):
+        self.cfg = cfg
+        if num_envs is not None:
+            cfg.env.num_envs = int(num_envs)
+        self.num_envs = n = int(cfg.env.num_envs)
+        self.device = torch.device(device or cfg.env.device)
+        self.rng = np.random.default_rng(cfg.env.seed)
+        self.world = SkateWorld(cfg, n, with_robot=True)
+        self.substeps = int(cfg.sim.substeps)
+        self.dt = cfg.sim.dt * self.substeps                    # policy step, s
+        self.max_episode_length = int(math.ceil(cfg.env.episode_length_s / self.dt))
+        self.q0 = crouch_posture(cfg.robot.crouch.hip_to_foot, cfg.robot.crouch.foot_inset)
+        self.domain = DomainRandomizer(cfg.domain_rand.params, cfg.domain_rand.mode, self.rng)
+        self.x_int = self.domain.sample(n)
+        self._scan_grid = np.stack(np.meshgrid(np.asarray(cfg.scan.x_points, float),
+                                               np.asarray(cfg.scan.y_points, float), indexing="ij"), -1).reshape(-1, 2)
+        self.num_scan_points = len(self._scan_grid)
+        import pybullet as pb
+        self._trunk_com_local = np.array(pb.getDynamicsInfo(self.world.robots[0], -1,
+                                                            physicsClientId=self.world.client)[3])
+        # Body height for rho_0: deck top + foot radius + hip-to-foot; the base position PyBullet
+        # uses is the trunk's centre of mass.
+        self._start_height = BOARD["deck_top"] + 0.02 + cfg.robot.crouch.hip_to_foot
+
+        # Per-environment state (numpy); torch only at the interface.
+        self.episode_length_buf = torch.zeros(n, dtype=torch.long, device=self.device)
+        self.actions = np.zeros((n, 12)); self.last_actions = np.zeros((n, 12))
+        self.commands = np.zeros((n, 2))
+        self.phase = np.zeros(n); self.phase_period = np.full(n, 8.0)
+        self.phase_rate = np.ones(n)          # 1: the clock runs; 0: halted; any other rate: driven
+        self.time_since_push = np.zeros(n); self.time_since_command = np.zeros(n)
+        self._deck_push_steps = np.zeros(n, int)
+        self.blowups_total = 0
+        self.terminated = np.zeros(n, bool); self.time_outs = np.zeros(n, bool)
+        self.term_causes = {k: np.zeros(n, bool) for k in ("overturn", "off_board", "board_flip", "blowup")}
+        self._init_rewards()
+        self.extras: dict = {}
+        self.reset_idx(np.arange(n))
+        self.state = self.world.read_full_state()
+        self.obs = self._compute_observations()
+
+    # ------------------------------------------------------------------ rsl-rl interface
+    def get_observations(self) -> TensorDict:
+        return self.obs
+
+    def reset(self):
+        self.reset_idx(np.arange(self.num_envs))
+        self.state = self.world.read_full_state()
+        self.obs = self._compute_observations()
+        return self.obs, self.extras
+
+    def step(self, actions: torch.Tensor):
+        a = self._check_actions(actions)
+        clip = self.cfg.robot.clip_actions
+        self.last_actions = self.actions
+        self.actions = np.clip(a, -clip, clip)
+        q_target = self.q0 + self.cfg.robot.action_scale * self.actions
+        w = self.world
+        w.update_com_torque(self.state["body_R"])
+        self._apply_deck_pushes()
+        for _ in range(self.substeps):
+            w.substep(q_target)
+        w.ext_deck_force_W[:] = 0.0
+        self.state = self.world.read_full_state()
+        self.episode_length_buf += 1
+        self._advance_clock()
+        self._check_termination()
+        rew = self._compute_rewards()
+        done = self.terminated | self.time_outs
+        env_ids = np.nonzero(done)[0]
+        log = self._episode_log(env_ids)
+        if len(env_ids):
+            self.reset_idx(env_ids)
+            self.state = self.world.read_full_state()
+        self._resample_commands_and_push()
+        self.obs = self._compute_observations()
+        self.extras = {"time_outs": torch.as_tensor(self.time_outs & ~self.terminated, device=self.device),
+                       "log": log}
+        return (self.obs, torch.as_tensor(rew, dtype=torch.float32, device=self.device),
+                torch.as_tensor(done, device=self.device), self.extras)
+
+    def close(self):
+        self.world.close()
+
+    # ------------------------------------------------------------------ input checks
+    def _check_actions(self, actions) -> np.ndarray:
+        if isinstance(actions, torch.Tensor):
+            a = actions.detach().to("cpu", torch.float64).numpy()
+        else:
+            a = np.asarray(actions, dtype=float)
+        if a.shape != (self.num_envs, self.num_actions):
+            raise ValueError(f"actions must have shape ({self.num_envs}, {self.num_actions}), got {tuple(a.shape)}")
+        if not np.all(np.isfinite(a)):
+            bad = np.nonzero(~np.isfinite(a).all(1))[0]
+            raise ValueError(f"actions contain NaN or inf for environments {bad.tolist()[:10]}")
+        return a
+
+    # ------------------------------------------------------------------ phase clock
+    def _advance_clock(self):
+        """phi_t = 2 pi t / T_phi mod 2 pi (Sec. IV-A), advanced at ``phase_rate`` times real time."""
+        self.phase = np.mod(self.phase + TWO_PI * self.dt / self.phase_period * self.phase_rate, TWO_PI)
+
+    def set_phase(self, env_ids: Sequence[int] | np.ndarray, phase: float | np.ndarray) -> None:
+        """Drive the clock from outside (a navigator, the power experiment): set phi for ``env_ids``."""
+        self.phase[np.asarray(env_ids)] = np.mod(phase, TWO_PI)
+
+    def set_phase_rate(self, env_ids: Sequence[int] | np.ndarray, rate: float | np.ndarray) -> None:
+        """0 halts the clock, 1 runs it in real time, anything else advances it at that rate."""
+        self.phase_rate[np.asarray(env_ids)] = rate
+
+    @property
+    def mode(self) -> np.ndarray:
+        return motion_mode(self.phase)
+
+    # ------------------------------------------------------------------ resets
+    def reset_idx(self, env_ids: np.ndarray) -> None:
+        """Reset only these environments (the others sharing the world are not touched)."""
+        env_ids = np.asarray(env_ids, dtype=int)
+        if len(env_ids) == 0:
+            return
+        cfg, w, rng, m = self.cfg, self.world, self.rng, len(env_ids)
+        self.x_int[env_ids] = self.domain.sample(m)
+        self._apply_domain(env_ids)
+        noise = cfg.robot.init_noise
+        v0 = cfg.env.board_start_speed
+        for i, k in enumerate(env_ids):
+            origin = w.origins[k]
+            w.reset_board(k, origin + [0.0, 0.0, BOARD["wheel_radius"]], [0.0, 0.0, 0.0, 1.0], [v0, 0.0, 0.0],
+                          [0.0, 0.0, 0.0], wheel_omega=v0 / BOARD["wheel_radius"])
+        dxy = rng.uniform(-noise.body_xy, noise.body_xy, (m, 2))
+        yaw = rng.uniform(-noise.body_yaw, noise.body_yaw, m)
+        q = self.q0 + rng.uniform(-noise.joint_pos, noise.joint_pos, (m, 12))
+        com = to_frame(np.transpose(yaw_matrix(yaw), (0, 2, 1)), np.broadcast_to(self._trunk_com_local, (m, 3)))
+        for i, k in enumerate(env_ids):
+            pos = w.origins[k] + [dxy[i, 0], dxy[i, 1], self._start_height] + com[i]
+            w.reset_robot(k, pos, euler_to_quat([0.0, 0.0, yaw[i]]), [v0, 0.0, 0.0], q[i])
+        self.actions[env_ids] = 0.0; self.last_actions[env_ids] = 0.0
+        self.episode_length_buf[torch.as_tensor(env_ids)] = 0
+        self.phase[env_ids] = 0.0
+        self.phase_rate[env_ids] = 1.0
+        lo, hi = cfg.phase.period_range
+        self.phase_period[env_ids] = rng.uniform(lo, hi, m)          # T_phi ~ U(4, 12) s per episode
+        self.time_since_push[env_ids] = 0.0
+        self._sample_commands(env_ids)
+        for key in self.episode_sums:
+            self.episode_sums[key][env_ids] = 0.0
+
+    def _apply_domain(self, env_ids: np.ndarray) -> None:
+        """Write x_int into the simulator: Table I, one row per environment."""
+        d, w, x = self.domain, self.world, self.x_int
+        w.joint_kp[env_ids] = d.get(x[env_ids], "joint_kp")
+        w.joint_kd[env_ids] = d.get(x[env_ids], "joint_kd")
+        w.com_shift[env_ids] = d.get(x[env_ids], "com_shift")
+        bp = w.board_params
+        for name in ("truck_kp", "truck_kd", "bushing_kp", "bushing_kd"):
+            getattr(bp, name)[env_ids] = d.get(x[env_ids], name)
+        payload, fric, rest = d.get(x, "payload_mass"), d.get(x, "friction"), d.get(x, "restitution")
+        deck = d.get(x, "deck_mass")
+        for k in env_ids:
+            w.set_robot_dynamics(k, payload[k], fric[k], rest[k])
+            w.set_deck_mass(k, deck[k])
+
+    # ------------------------------------------------------------------ commands and pushes
+    def _sample_commands(self, env_ids: np.ndarray) -> None:
+        c = self.cfg.commands
+        m = len(env_ids)
+        self.commands[env_ids, 0] = self.rng.uniform(*c.lin_vel_x, m)
+        self.commands[env_ids, 1] = self.rng.uniform(*c.ang_vel_yaw, m)
+        self.time_since_command[env_ids] = 0.0
+
+    def _resample_commands_and_push(self) -> None:
+        self.time_since_command += self.dt
+        due = np.nonzero(self.time_since_command >= self.cfg.commands.resampling_time_s - 1e-9)[0]
+        if len(due):
+            self._sample_commands(due)
+        self.time_since_push += self.dt
+        due = np.nonzero(self.time_since_push >= self.cfg.domain_rand.push_interval_s - 1e-9)[0]
+        if len(due):
+            self._push(due)
+
+    def _push(self, env_ids: np.ndarray) -> None:
+        """Random impulses to the body and the deck every ``push_interval_s`` (Sec. IV-D)."""
+        import pybullet as pb
+        dr, w, m = self.cfg.domain_rand, self.world, len(env_ids)
+        dv = self.rng.uniform(-dr.push_body_speed, dr.push_body_speed, (m, 2))
+        for i, k in enumerate(env_ids):
+            v, om = pb.getBaseVelocity(w.robots[k], physicsClientId=w.client)
+            pb.resetBaseVelocity(w.robots[k], [v[0] + dv[i, 0], v[1] + dv[i, 1], v[2]], om,
+                                 physicsClientId=w.client)
+        # The deck's impulse is a force held for one policy step; it enters f_D (Sec. III-B).
+        dvd = self.rng.uniform(-dr.push_deck_speed, dr.push_deck_speed, (m, 2))
+        self._pending_deck_push = getattr(self, "_pending_deck_push", np.zeros((self.num_envs, 3)))
+        self._pending_deck_push[env_ids, :2] = dvd * w.board_mass[env_ids, None] / self.dt
+        self.time_since_push[env_ids] = 0.0
+
+    def _apply_deck_pushes(self) -> None:
+        pending = getattr(self, "_pending_deck_push", None)
+        if pending is not None and np.any(pending):
+            self.world.ext_deck_force_W[:] = pending
+            pending[:] = 0.0
+
+    # ------------------------------------------------------------------ kinematic quantities
+    def _frames(self) -> dict:
+        """Quantities in the paper's frames S, D, B, computed once per step for rewards and observations."""
+        s, w = self.state, self.world
+        R_S, R_B, R_D = s["board_R"], s["body_R"], s["deck_R"]
+        f = {}
+        f["body_pos_S"] = to_frame(R_S, s["body_pos"] - s["board_pos"])
+        f["body_vel_S"] = to_frame(R_S, s["body_vel"])
+        f["body_vel_B"] = to_frame(R_B, s["body_vel"])
+        f["body_angvel_B"] = to_frame(R_B, s["body_angvel"])
+        f["body_rpy_W"] = matrix_to_euler(R_B)
+        f["body_rpy_S"] = matrix_to_euler(np.einsum("nji,njk->nik", R_S, R_B))
+        f["deck_vel_S"] = to_frame(R_S, s["deck_vel"])
+        f["deck_angvel_S"] = to_frame(R_S, s["deck_angvel"])
+        f["board_vel_S"] = to_frame(R_S, s["board_vel"])
+        f["board_angvel_S"] = to_frame(R_S, s["board_angvel"])
+        f["deck_pos_B"] = to_frame(R_B, s["deck_pos"] - s["body_pos"])
+        f["deck_rpy_B"] = matrix_to_euler(np.einsum("nji,njk->nik", R_B, R_D))
+        f["foot_pos_S"] = to_frame(R_S, s["foot_pos"] - s["board_pos"][:, None])
+        f["foot_vel_S"] = to_frame(R_S, s["foot_vel"])
+        f["foot_pos_D"] = to_frame(R_D, s["foot_pos"] - s["deck_pos"][:, None])
+        force = w.foot_deck_force_W + w.foot_ground_force_W
+        f["foot_force_W"] = force
+        f["foot_contact"] = np.linalg.norm(force, axis=-1) > 1.0
+        f["foot_on_deck"] = np.linalg.norm(w.foot_deck_force_W, axis=-1) > 1.0
+        return f
+
+    def _height_scan(self) -> tuple[np.ndarray, np.ndarray]:
+        """x_scan: surface height below each grid point and whether it is the deck.
+
+        The scene is flat ground plus the deck (a box), so the scan is computed in closed form:
+        each grid point (body-yaw frame around the body) is dropped onto the deck's top plane;
+        inside the deck's 0.69 x 0.27 footprint it reads the deck, else the ground (z = 0).
+        The trucks and wheels lie under the deck and cannot be seen from above."""
+        s = self.state
+        yaw = matrix_to_euler(s["body_R"])[:, 2]
+        R = yaw_matrix(yaw)[:, :2, :2]
+        pts = s["body_pos"][:, None, :2] + np.einsum("nij,pj->npi", R, self._scan_grid)      # (N, P, 2)
+        R_D = s["deck_R"]
+        nrm = R_D[:, :, 2]                                                            # deck normal in W
+        top = s["deck_pos"] + nrm * (BOARD["deck_size"][2] / 2)
+        nz = np.where(np.abs(nrm[:, 2]) > 1e-3, nrm[:, 2], 1e-3)
+        z = top[:, None, 2] - (nrm[:, None, 0] * (pts[..., 0] - top[:, None, 0])
+                               + nrm[:, None, 1] * (pts[..., 1] - top[:, None, 1])) / nz[:, None]
+        p3 = np.concatenate([pts, z[..., None]], -1) - top[:, None, :]
+        local = to_frame(R_D, p3)
+        on_deck = (np.abs(local[..., 0]) <= DECK_HALF[0]) & (np.abs(local[..., 1]) <= DECK_HALF[1]) & (nrm[:, None, 2] > 0.2)
+        height = np.where(on_deck, z, 0.0)
+        return height, on_deck
+
+    # ------------------------------------------------------------------ observations
+    def _compute_observations(self) -> TensorDict:
+        n, s, w, ns = self.num_envs, self.state, self.world, self.cfg.normalization
+        f = self.frames = self._frames()
+        o = np.concatenate([
+            f["body_angvel_B"] * ns.ang_vel,                              # 3
+            f["body_rpy_W"][:, :2],                                       # 2 roll, pitch
+            self.commands * [ns.lin_vel, ns.ang_vel],                     # 2 c_v, c_omega
+            np.cos(self.phase)[:, None], np.sin(self.phase)[:, None],     # 2 phase embedding Phi
+            w.q - self.q0,                                                # 12
+            w.qd * ns.dof_vel,                                            # 12
+            self.actions,                                                 # 12 a_{t-1}
+        ], 1)
+        height, on_deck = self._height_scan()
+        rel_height = np.clip(s["body_pos"][:, None, 2] - height, -1.0, 1.0)
+        x_scan = np.concatenate([rel_height, on_deck.astype(float)], 1)
+        x_ext = np.concatenate([f["foot_contact"], f["foot_on_deck"], f["deck_pos_B"], f["deck_rpy_B"]], 1).astype(float)
+        x_int = self.domain.normalise(self.x_int)
+        x_full = np.concatenate([
+            x_ext, x_int,                                                 # 14 + 35
+            f["body_vel_B"] * ns.lin_vel,                                 # 3
+            s["body_pos"][:, 2:3],                                        # 1 body height above ground
+            f["body_pos_S"], f["body_rpy_S"],                             # 3 + 3 body relative to S
+            f["board_vel_S"] * ns.lin_vel, f["board_angvel_S"] * ns.ang_vel,   # 3 + 3
+            w.board_q[:, 0:3], w.board_qd[:, 0:3] * ns.dof_vel,          # 3 + 3 psi_D, delta_F, delta_R and rates
+            w.board_qd[:, 3:7] * ns.wheel_omega,                          # 4 wheel spin
+            f["foot_pos_S"].reshape(n, 12), (f["foot_vel_S"] * ns.lin_vel).reshape(n, 12),   # 12 + 12
+            (f["foot_force_W"] * ns.contact_force).reshape(n, 12),       # 12
+            np.stack([np.cos(self.phase), np.sin(self.phase)], 1),        # 2 (also in o; here for critics without o)
+        ], 1)
+        groups = {"o": o, "x_scan": x_scan, "x_ext": x_ext, "x_int": x_int, "x_full": x_full}
+        clip = ns.clip_observations
+        out = {}
+        for k, v in groups.items():
+            if not np.all(np.isfinite(v)):   # never reaches the learner: _check_termination resets first
+                raise FloatingPointError(f"observation group {k} is not finite after resets")
+            out[k] = torch.as_tensor(np.clip(v, -clip, clip), dtype=torch.float32, device=self.device)
+        return TensorDict(out, batch_size=[n], device=self.device)
+
+    @property
+    def obs_dims(self) -> dict:
+        return {k: int(v.shape[1]) for k, v in self.obs.items()}
+
+    # ------------------------------------------------------------------ terminations
+    def _check_termination(self) -> None:
+        s, tc, w = self.state, self.cfg.termination, self.world
+        finite = np.ones(self.num_envs, bool)
+        for key in ("body_pos", "body_vel", "body_angvel", "board_vel", "deck_pos", "deck_vel", "board_pos"):
+            finite &= np.isfinite(s[key]).reshape(self.num_envs, -1).all(1)
+        finite &= np.isfinite(w.q).all(1) & np.isfinite(w.qd).all(1) & np.isfinite(w.board_qd).all(1)
+        vmax = self.cfg.sim.blowup_speed
+        with np.errstate(invalid="ignore"):
+            fast = (np.linalg.norm(s["body_vel"], axis=1) > vmax) | (np.linalg.norm(s["deck_vel"], axis=1) > vmax) \
+                | (s["body_pos"][:, 2] > self.cfg.sim.blowup_height) | (s["board_pos"][:, 2] > self.cfg.sim.blowup_height)
+        blowup = ~finite | fast
+        s_safe = {k: np.where(np.isfinite(v), v, 0.0) for k, v in s.items()}
+        overturn = s_safe["body_R"][:, 2, 2] < math.cos(tc.max_body_tilt)
+        dist = np.linalg.norm(s_safe["body_pos"][:, :2] - s_safe["deck_pos"][:, :2], axis=1)
+        off_board = dist > tc.max_body_board_distance
+        board_flip = (s_safe["board_R"][:, 2, 2] < math.cos(tc.max_board_tilt)) | w.deck_ground
+        self.term_causes = {"overturn": overturn & ~blowup, "off_board": off_board & ~blowup,
+                            "board_flip": board_flip & ~blowup, "blowup": blowup}
+        self.terminated = overturn | off_board | board_flip | blowup
+        self.time_outs = (self.episode_length_buf.cpu().numpy() >= self.max_episode_length)
+        if blowup.any():
+            self.blowups_total += int(blowup.sum())
+            self.state = s_safe          # rewards of these environments are computed on zeros, then reset
+
+    # ------------------------------------------------------------------ rewards
+    def _init_rewards(self) -> None:
+        scales = dict(self.cfg.rewards.scales)
+        unknown = [k for k in scales if not hasattr(self, f"_reward_{k}")]
+        if unknown:
+            valid = sorted(m[len("_reward_"):] for m in dir(self) if m.startswith("_reward_"))
+            raise ValueError(f"rewards.scales names unknown terms {unknown}; valid terms: {valid}")
+        self.reward_scales = {k: float(v) for k, v in scales.items() if v != 0}
+        self.reward_functions = {k: getattr(self, f"_reward_{k}") for k in self.reward_scales}
+        self.episode_sums = {k: np.zeros(self.num_envs) for k in self.reward_scales}
+
+    def _compute_rewards(self) -> np.ndarray:
+        rew = np.zeros(self.num_envs)
+        self.frames = self._frames()
+        blow = self.term_causes["blowup"]
+        for name, fn in self.reward_functions.items():
+            r = self.reward_scales[name] * fn()
+            r = np.where(blow, 0.0, r)
+            self.episode_sums[name] += r
+            rew += r
+        return rew
+
+    def _reward_termination(self) -> np.ndarray:
+        """Termination other than a time-out (part of r11, Table III)."""
+        return (self.terminated & ~self.time_outs).astype(float)
+
+    def _episode_log(self, env_ids: np.ndarray) -> dict:
+        log = {}
+        if len(env_ids):
+            for k, v in self.episode_sums.items():
+                log[f"Episode_Reward/{k}"] = float(np.mean(v[env_ids]))
+        for k, v in self.term_causes.items():
+            log[f"Episode_Termination/{k}"] = float(np.sum(v))
+        log["Episode_Termination/time_out"] = float(np.sum(self.time_outs & ~self.terminated))
+        log["Sim/blowups_total"] = float(self.blowups_total)
+        return log
+
+    # ------------------------------------------------------------------ helpers
+    def seed_everything(self, seed: int) -> None:
+        self.rng = np.random.default_rng(seed)
+        self.domain.rng = self.rng

@@ -1,0 +1,425 @@
+"""The PyBullet side of the environment: N (Go1, skateboard) pairs in one DIRECT world.
+
+``SkateWorld`` owns the bodies and runs one physics step with the skateboard laws of the
+paper's Sec. III applied (``substep``).  It keeps every quantity as a numpy array batched
+over environments; the only per-environment Python is the PyBullet calls themselves
+(counted in docs/benchmark.md).  ``SkateEnv`` (skate_env.py) builds the RL task on top.
+
+Isolation of environments in one world: each environment's bodies collide only with each
+other and with the shared ground (collision-filter bit ``1 + k % 30`` for environment k,
+the ground has all bits), and origins are ``env.env_spacing`` apart; environments that
+share a bit are at least five grid rows apart.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as pb
+
+from papl.assets.build_urdf import BOARD
+from papl.envs import skateboard as sk
+from papl.envs.robot import FOOT_NAMES, JOINT_NAMES, THIGH_NAMES
+from papl.utils.rotations import from_frame, quat_to_matrix, to_frame
+
+URDF_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+                        "resources", "urdf")
+BOARD_JOINTS = ("deck_roll", "front_axle_yaw", "rear_axle_yaw", "front_left_wheel_joint",
+                "front_right_wheel_joint", "rear_left_wheel_joint", "rear_right_wheel_joint")
+WHEEL_LINKS = ("front_left_wheel", "front_right_wheel", "rear_left_wheel", "rear_right_wheel")
+AXLE_OFFSETS_S = np.array([[BOARD["wheelbase"] / 2, 0.0, 0.0], [-BOARD["wheelbase"] / 2, 0.0, 0.0]])
+GROUND, BOARD_KIND, ROBOT = 0, 1, 2   # contact pairs are oriented so that A has the larger kind
+_ENV_BITS = 30
+
+
+@dataclass
+class BoardParams:
+    """Per-environment skateboard parameters (from x_int), each (N,)."""
+    truck_kp: np.ndarray
+    truck_kd: np.ndarray
+    bushing_kp: np.ndarray
+    bushing_kd: np.ndarray
+
+
+class SkateWorld:
+    def __init__(self, cfg, num_envs: int, with_robot: bool = True):
+        if num_envs < 1:
+            raise ValueError(f"num_envs must be >= 1, got {num_envs}")
+        self.cfg, self.n, self.with_robot = cfg, int(num_envs), with_robot
+        self.dt = float(cfg.sim.dt)
+        self.client = pb.connect(pb.DIRECT)
+        c = self.client
+        pb.setGravity(0, 0, -cfg.sim.gravity, physicsClientId=c)
+        pb.setTimeStep(self.dt, physicsClientId=c)
+        pb.setPhysicsEngineParameter(numSolverIterations=int(cfg.sim.solver_iterations),
+                                     deterministicOverlappingPairs=1, physicsClientId=c)
+        plane = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=c)
+        self.ground = pb.createMultiBody(0, plane, physicsClientId=c)
+        # Ground restitution 1: Bullet multiplies the two bodies' coefficients, so a robot link
+        # touching the ground (or the deck, also 1) bounces with the robot's own coefficient.
+        pb.changeDynamics(self.ground, -1, lateralFriction=1.0, restitution=1.0, physicsClientId=c)
+        pb.setCollisionFilterGroupMask(self.ground, -1, 1, 0x7FFFFFFF, physicsClientId=c)
+
+        cols = int(np.ceil(np.sqrt(self.n)))
+        rows, colsi = np.divmod(np.arange(self.n), cols)
+        self.origins = np.stack([rows * cfg.env.env_spacing, colsi * cfg.env.env_spacing, np.zeros(self.n)], 1)
+        self.env_bits = 1 + (colsi + 6 * rows) % _ENV_BITS       # neighbours never share a bit
+
+        flags = pb.URDF_USE_INERTIA_FROM_FILE
+        board_urdf = os.path.join(URDF_DIR, cfg.skateboard.urdf)
+        self.boards = [pb.loadURDF(board_urdf, self.origins[k] + [0, 0, BOARD["wheel_radius"]], flags=flags,
+                                   physicsClientId=c) for k in range(self.n)]
+        self._board_index(self.boards[0])
+        if abs(BOARD["wheel_radius"] - cfg.skateboard.wheel_radius) > 1e-9:
+            raise ValueError(f"skateboard.wheel_radius {cfg.skateboard.wheel_radius} does not match the URDF's "
+                             f"{BOARD['wheel_radius']}")
+        self.robots: list[int] = []
+        if with_robot:
+            robot_urdf = os.path.join(URDF_DIR, cfg.robot.urdf)
+            self.robots = [pb.loadURDF(robot_urdf, self.origins[k] + [0, 0, 0.5], flags=flags, physicsClientId=c)
+                           for k in range(self.n)]
+            self._robot_index(self.robots[0])
+        self._setup_bodies()
+        self._lookup_tables()
+
+        # Per-environment parameters (set by the environment from x_int at reset).
+        n = self.n
+        self.joint_kp = np.full((n, 12), 40.0)
+        self.joint_kd = np.full((n, 12), 1.0)
+        self.board_params = BoardParams(np.full(n, 47.5), np.full(n, 2.75), np.full(n, 32.5), np.full(n, 1.9))
+        self.board_mass = np.full(n, self.nominal_board_mass)
+        self.trunk_mass = np.full(n, getattr(self, "nominal_trunk_mass", 0.0))
+        self.com_shift = np.zeros((n, 3))            # trunk CoM shift in the body frame
+        self.com_torque_W = np.zeros((n, 3))         # its gravity moment, refreshed per policy step
+        self.ext_deck_force_W = np.zeros((n, 3))     # external push on the deck (impulses, checks)
+        self.deck_roll_hold: np.ndarray | None = None   # checks: hold psi_D kinematically (N,) rad
+        sc = cfg.skateboard
+        self.gamma1 = np.asarray(sc.steering.gamma1, float)
+        self.gamma2 = np.asarray(sc.steering.gamma2, float)
+        pr = sc.propulsion
+        self.propulsion_on = bool(pr.enabled)
+        self.prop = sk.PropulsionParams(wheel_radius=sc.wheel_radius, tau_static=pr.tau_static, mu_r=pr.mu_r,
+                                        c_omega=pr.c_omega, epsilon=pr.epsilon,
+                                        axle_load_share=pr.axle_load_share, gravity=cfg.sim.gravity)
+        self.steps = 0
+        # Buffers of the last physics step (filled by _read_fast / _read_contacts).
+        self.q = np.zeros((n, 12)); self.qd = np.zeros((n, 12)); self.tau = np.zeros((n, 12))
+        self.board_q = np.zeros((n, 7)); self.board_qd = np.zeros((n, 7))
+        self.board_pos = np.zeros((n, 3)); self.board_R = np.tile(np.eye(3), (n, 1, 1))
+        self._board_quat = np.tile([0.0, 0.0, 0.0, 1.0], (n, 1))
+        self.foot_deck_force_W = np.zeros((n, 4, 3)); self.foot_ground_force_W = np.zeros((n, 4, 3))
+        self.wheel_ground = np.zeros((n, 4), bool)
+        self.body_collision = np.zeros(n, bool); self.thigh_collision = np.zeros((n, 4), bool)
+        self.deck_ground = np.zeros(n, bool)
+        self.tau_wheel = np.zeros((n, 4)); self.tau_ext = np.zeros((n, 4)); self.tau_fric = np.zeros((n, 4))
+        self.f_drive = np.zeros((n, 2)); self.axle_target = np.zeros((n, 2))
+        self._read_fast()
+        self._read_contacts()
+
+    # ------------------------------------------------------------------ construction
+    def _joint_map(self, body) -> dict:
+        return {pb.getJointInfo(body, j, physicsClientId=self.client)[1].decode(): j
+                for j in range(pb.getNumJoints(body, physicsClientId=self.client))}
+
+    def _link_map(self, body) -> dict:
+        return {pb.getJointInfo(body, j, physicsClientId=self.client)[12].decode(): j
+                for j in range(pb.getNumJoints(body, physicsClientId=self.client))}
+
+    def _board_index(self, b):
+        jm, lm = self._joint_map(b), self._link_map(b)
+        self.board_joints = [jm[name] for name in BOARD_JOINTS]
+        self.deck_link = lm["deck"]
+        self.wheel_links = [lm[name] for name in WHEEL_LINKS]
+        self.n_board_links = len(lm)
+        c = self.client
+        self.nominal_board_mass = sum(pb.getDynamicsInfo(b, l, physicsClientId=c)[0] for l in range(-1, len(lm)))
+        self.nominal_deck_mass = pb.getDynamicsInfo(b, self.deck_link, physicsClientId=c)[0]
+        self.deck_inertia = np.array(pb.getDynamicsInfo(b, self.deck_link, physicsClientId=c)[2])
+        self.wheel_inertia = pb.getDynamicsInfo(b, self.wheel_links[0], physicsClientId=c)[2][1]
+        # Yaw inertia of a truck about its kingpin (axle + two wheels), used by the implicit PD.
+        axle = pb.getDynamicsInfo(b, lm["front_axle"], physicsClientId=c)
+        w = pb.getDynamicsInfo(b, self.wheel_links[0], physicsClientId=c)
+        self.truck_yaw_inertia = axle[2][2] + 2 * (w[2][2] + w[0] * (BOARD["wheel_track"] / 2) ** 2)
+
+    def _robot_index(self, r):
+        jm, lm = self._joint_map(r), self._link_map(r)
+        missing = [n for n in JOINT_NAMES if n not in jm]
+        if missing:
+            raise ValueError(f"robot URDF lacks joints {missing}")
+        self.robot_joints = [jm[n] for n in JOINT_NAMES]
+        self.foot_links = [lm[n] for n in FOOT_NAMES]
+        self.thigh_links = [lm[n] for n in THIGH_NAMES]
+        self.n_robot_links = len(lm)
+        c = self.client
+        self.nominal_trunk_mass = pb.getDynamicsInfo(r, -1, physicsClientId=c)[0]
+        self.robot_mass = sum(pb.getDynamicsInfo(r, l, physicsClientId=c)[0] for l in range(-1, len(lm)))
+        info = [pb.getJointInfo(r, j, physicsClientId=c) for j in self.robot_joints]
+        self.joint_lower = np.array([i[8] for i in info]); self.joint_upper = np.array([i[9] for i in info])
+
+    def _setup_bodies(self):
+        c = self.client
+        for k, b in enumerate(self.boards):
+            nj = pb.getNumJoints(b, physicsClientId=c)
+            # PyBullet's default velocity motors hold every joint still: switch them off.
+            pb.setJointMotorControlArray(b, list(range(nj)), pb.VELOCITY_CONTROL, forces=[0.0] * nj,
+                                         physicsClientId=c)
+            for l in range(-1, nj):
+                # No artificial damping (PyBullet's default 0.04 slows a rolling board by itself).
+                pb.changeDynamics(b, l, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0,
+                                  physicsClientId=c)
+            for l in self.wheel_links:
+                pb.changeDynamics(b, l, lateralFriction=1.0, rollingFriction=0.0, spinningFriction=0.0,
+                                  maxJointVelocity=1000.0, physicsClientId=c)
+            pb.changeDynamics(b, self.deck_link, lateralFriction=1.0, restitution=1.0, physicsClientId=c)
+            self._set_group(b, nj, self.env_bits[k])
+        for k, r in enumerate(self.robots):
+            nj = pb.getNumJoints(r, physicsClientId=c)
+            pb.setJointMotorControlArray(r, list(range(nj)), pb.VELOCITY_CONTROL, forces=[0.0] * nj,
+                                         physicsClientId=c)
+            for l in range(-1, nj):
+                pb.changeDynamics(r, l, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0,
+                                  physicsClientId=c)
+            self._set_group(r, nj, self.env_bits[k])
+
+    def _set_group(self, body, nj, bit):
+        group = 1 << int(bit)
+        mask = group | 1                             # own environment and the ground (bit 0)
+        for l in range(-1, nj):
+            pb.setCollisionFilterGroupMask(body, l, group, mask, physicsClientId=self.client)
+
+    def _lookup_tables(self):
+        """Arrays mapping PyBullet body / link ids to (kind, env) and (foot, thigh, wheel) indices."""
+        ids = [self.ground] + self.boards + self.robots
+        size = max(ids) + 1
+        self._kind = np.full(size, -1); self._env = np.full(size, -1)
+        self._kind[self.ground] = GROUND
+        for k, b in enumerate(self.boards):
+            self._kind[b], self._env[b] = BOARD_KIND, k
+        for k, r in enumerate(self.robots):
+            self._kind[r], self._env[r] = ROBOT, k
+        # link index + 1 (base = -1 -> 0)
+        self._foot_of = np.full(64, -1); self._thigh_of = np.full(64, -1); self._wheel_of = np.full(64, -1)
+        if self.with_robot:
+            for i, l in enumerate(self.foot_links):
+                self._foot_of[l + 1] = i
+            for i, l in enumerate(self.thigh_links):
+                self._thigh_of[l + 1] = i
+        for i, l in enumerate(self.wheel_links):
+            self._wheel_of[l + 1] = i
+
+    # ------------------------------------------------------------------ physics step
+    def substep(self, q_target: np.ndarray | None) -> None:
+        """One physics step: joint PD, steering PD, bushing, propulsion (Sec. III), then stepSimulation."""
+        c, n = self.client, self.n
+        bp = self.board_params
+        if self.with_robot:
+            # Joint PD, Sec. IV-B: tau_q = Kp (q0 + dq - q) - Kd qdot, clipped at the motor limit.
+            tau = self.joint_kp * (q_target - self.q) - self.joint_kd * self.qd
+            self.tau = np.clip(tau, -self.cfg.robot.torque_limit, self.cfg.robot.torque_limit)
+        psi, psid = self.board_q[:, 0], self.board_qd[:, 0]
+        # Steering, Eq. (1), tracked by the (implicit) truck-yaw PD.
+        self.axle_target = sk.axle_yaw_targets(psi, self.gamma1, self.gamma2)
+        tau_axle = sk.implicit_pd_torque(self.board_q[:, 1:3], self.board_qd[:, 1:3], self.axle_target,
+                                         bp.truck_kp[:, None], bp.truck_kd[:, None], self.truck_yaw_inertia, self.dt)
+        # Bushing: -k_P psi_D - k_D psi_D_dot; the feet's roll torque comes through the contacts.
+        tau_deck = sk.bushing_torque(psi, psid, bp.bushing_kp, bp.bushing_kd)
+        # Propulsion, Sec. III-B: f_D^S = -sum_{feet on deck} f_Fi^S + m_S g^S (+ external push).
+        g_W = np.array([0.0, 0.0, -self.cfg.sim.gravity])
+        f_deck_W = -self.foot_deck_force_W.sum(1) + self.ext_deck_force_W + self.board_mass[:, None] * g_W
+        f_deck_S = to_frame(self.board_R, f_deck_W)
+        cancel_W = None
+        if self.propulsion_on:
+            self.tau_wheel, self.tau_ext, self.tau_fric, self.f_drive = sk.propulsion(
+                f_deck_S, self.board_q[:, 1:3], self.board_qd[:, 3:7], self.wheel_ground, self.board_mass, self.prop)
+            # The engine itself carries the push on the deck through the free wheels.  Every
+            # newton that the wheel torques put through the ground (tau_ext / r per wheel) is taken
+            # off that direct path at the axle, so the push is counted once and the static-friction
+            # law can hold the board (docs/physics.md).
+            d_S = np.stack([np.cos(self.board_q[:, 1:3]), np.sin(self.board_q[:, 1:3]),
+                            np.zeros((n, 2))], axis=-1)                                     # (N, 2, 3)
+            per_axle = (self.tau_ext.reshape(n, 2, 2).sum(-1) / self.prop.wheel_radius)   # (N, 2)
+            cancel_W = from_frame(self.board_R, -per_axle[..., None] * d_S)                 # (N, 2, 3)
+            axle_pos_W = self.board_pos[:, None, :] + from_frame(self.board_R, np.broadcast_to(AXLE_OFFSETS_S, (n, 2, 3)))
+            active = np.abs(per_axle) > 0
+        else:
+            self.tau_wheel = np.zeros((n, 4))
+        board_tau = np.concatenate([tau_deck[:, None], tau_axle, self.tau_wheel], 1)
+        push = np.any(self.ext_deck_force_W != 0, axis=1)
+        com = np.any(self.com_torque_W != 0, axis=1)
+        if self.deck_roll_hold is not None:
+            for k, b in enumerate(self.boards):
+                pb.resetJointState(b, self.board_joints[0], float(self.deck_roll_hold[k]), 0.0, physicsClientId=c)
+        for k in range(n):
+            b = self.boards[k]
+            pb.setJointMotorControlArray(b, self.board_joints, pb.TORQUE_CONTROL, forces=board_tau[k],
+                                         physicsClientId=c)
+            if cancel_W is not None:
+                for i in (0, 1):
+                    if active[k, i]:
+                        pb.applyExternalForce(b, -1, cancel_W[k, i], axle_pos_W[k, i], pb.WORLD_FRAME,
+                                              physicsClientId=c)
+            if push[k]:
+                pb.applyExternalForce(b, self.deck_link, self.ext_deck_force_W[k], self.deck_com_W(k),
+                                      pb.WORLD_FRAME, physicsClientId=c)
+            if self.with_robot:
+                r = self.robots[k]
+                pb.setJointMotorControlArray(r, self.robot_joints, pb.TORQUE_CONTROL, forces=self.tau[k],
+                                             physicsClientId=c)
+                if com[k]:
+                    pb.applyExternalTorque(r, -1, self.com_torque_W[k], pb.WORLD_FRAME, physicsClientId=c)
+        pb.stepSimulation(physicsClientId=c)
+        self.steps += 1
+        self._read_fast()
+        self._read_contacts()
+
+    def deck_com_W(self, k: int):
+        return pb.getLinkState(self.boards[k], self.deck_link, physicsClientId=self.client)[0]
+
+    # ------------------------------------------------------------------ reads
+    def _read_fast(self) -> None:
+        """What the next physics step needs: joints of both bodies and the pose of S."""
+        c = self.client
+        for k in range(self.n):
+            b = self.boards[k]
+            js = pb.getJointStates(b, self.board_joints, physicsClientId=c)
+            self.board_q[k] = [s[0] for s in js]
+            self.board_qd[k] = [s[1] for s in js]
+            pos, orn = pb.getBasePositionAndOrientation(b, physicsClientId=c)
+            self.board_pos[k] = pos
+            self._board_quat[k] = orn
+            if self.with_robot:
+                js = pb.getJointStates(self.robots[k], self.robot_joints, physicsClientId=c)
+                self.q[k] = [s[0] for s in js]
+                self.qd[k] = [s[1] for s in js]
+        self.board_R = quat_to_matrix(self._board_quat)
+
+    def _read_contacts(self) -> None:
+        """All contacts of the world in one call, sorted into the arrays the laws and rewards use."""
+        n = self.n
+        self.foot_deck_force_W = np.zeros((n, 4, 3)); self.foot_ground_force_W = np.zeros((n, 4, 3))
+        self.wheel_ground = np.zeros((n, 4), bool); self.body_collision = np.zeros(n, bool)
+        self.thigh_collision = np.zeros((n, 4), bool); self.deck_ground = np.zeros(n, bool)
+        cps = pb.getContactPoints(physicsClientId=self.client)
+        if not cps:
+            return
+        # (bodyA, bodyB, linkA, linkB, normalOnB(3), normalForce, f1, dir1(3), f2, dir2(3))
+        a = np.array([(c[1], c[2], c[3], c[4], *c[7], c[9], c[10], *c[11], c[12], *c[13]) for c in cps])
+        bodyA, bodyB = a[:, 0].astype(int), a[:, 1].astype(int)
+        linkA, linkB = a[:, 2].astype(int), a[:, 3].astype(int)
+        # Force on body A: the normal (along contactNormalOnB, from B to A) plus both friction forces.
+        F = a[:, 4:7] * a[:, 7:8] + a[:, 9:12] * a[:, 8:9] + a[:, 13:16] * a[:, 12:13]
+        kA, kB = self._kind[bodyA], self._kind[bodyB]
+        # Orient every pair so that A has the larger kind (robot > board > ground): flip the force.
+        swap = kB > kA
+        bodyA, bodyB = np.where(swap, bodyB, bodyA), np.where(swap, bodyA, bodyB)
+        linkA, linkB = np.where(swap, linkB, linkA), np.where(swap, linkA, linkB)
+        kA, kB = np.maximum(kA, kB), np.minimum(kA, kB)
+        F = np.where(swap[:, None], -F, F)
+        env = self._env[bodyA]
+        robot = kA == ROBOT
+        foot = self._foot_of[linkA + 1]
+        on_deck = robot & (kB == BOARD_KIND) & (linkB == self.deck_link) & (foot >= 0)
+        np.add.at(self.foot_deck_force_W, (env[on_deck], foot[on_deck]), F[on_deck])
+        on_ground = robot & (kB == GROUND) & (foot >= 0)
+        np.add.at(self.foot_ground_force_W, (env[on_ground], foot[on_ground]), F[on_ground])
+        body = robot & (linkA == -1)
+        self.body_collision[env[body]] = True
+        thigh = self._thigh_of[linkA + 1]
+        th = robot & (thigh >= 0)
+        self.thigh_collision[env[th], thigh[th]] = True
+        board = kA == BOARD_KIND
+        wheel = self._wheel_of[linkA + 1]
+        wg = board & (kB == GROUND) & (wheel >= 0)
+        self.wheel_ground[env[wg], wheel[wg]] = True
+        dg = board & (kB == GROUND) & (linkA == self.deck_link)
+        self.deck_ground[env[dg]] = True
+
+    def read_full_state(self) -> dict:
+        """Everything the observations and rewards need, read once per policy step."""
+        c, n = self.client, self.n
+        out = {k: np.zeros(s) for k, s in (("body_pos", (n, 3)), ("body_quat", (n, 4)), ("body_vel", (n, 3)),
+                                              ("body_angvel", (n, 3)), ("board_vel", (n, 3)),
+                                              ("board_angvel", (n, 3)), ("deck_pos", (n, 3)), ("deck_quat", (n, 4)),
+                                              ("deck_vel", (n, 3)), ("deck_angvel", (n, 3)),
+                                              ("foot_pos", (n, 4, 3)), ("foot_vel", (n, 4, 3)))}
+        for k in range(n):
+            b = self.boards[k]
+            v, w = pb.getBaseVelocity(b, physicsClientId=c)
+            out["board_vel"][k], out["board_angvel"][k] = v, w
+            ls = pb.getLinkState(b, self.deck_link, computeLinkVelocity=1, physicsClientId=c)
+            out["deck_pos"][k], out["deck_quat"][k] = ls[0], ls[1]
+            out["deck_vel"][k], out["deck_angvel"][k] = ls[6], ls[7]
+            if self.with_robot:
+                r = self.robots[k]
+                p, q = pb.getBasePositionAndOrientation(r, physicsClientId=c)
+                v, w = pb.getBaseVelocity(r, physicsClientId=c)
+                out["body_pos"][k], out["body_quat"][k], out["body_vel"][k], out["body_angvel"][k] = p, q, v, w
+                fs = pb.getLinkStates(r, self.foot_links, computeLinkVelocity=1, physicsClientId=c)
+                out["foot_pos"][k] = [f[0] for f in fs]
+                out["foot_vel"][k] = [f[6] for f in fs]
+        out["board_pos"] = self.board_pos.copy()
+        out["board_R"] = self.board_R.copy()
+        out["deck_R"] = quat_to_matrix(out["deck_quat"])
+        out["body_R"] = quat_to_matrix(out["body_quat"]) if self.with_robot else np.tile(np.eye(3), (n, 1, 1))
+        return out
+
+    # ------------------------------------------------------------------ resets and parameters
+    def reset_board(self, k: int, pos, quat, lin_vel, ang_vel, deck_roll=0.0, wheel_omega=0.0) -> None:
+        c, b = self.client, self.boards[k]
+        pb.resetBasePositionAndOrientation(b, pos, quat, physicsClientId=c)
+        pb.resetBaseVelocity(b, lin_vel, ang_vel, physicsClientId=c)
+        vals = [deck_roll, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+        vels = [0.0, 0.0, 0.0] + [wheel_omega] * 4
+        for j, q, v in zip(self.board_joints, vals, vels):
+            pb.resetJointState(b, j, q, v, physicsClientId=c)
+        self.board_q[k], self.board_qd[k] = vals, vels
+        self.board_pos[k] = pos
+        self._board_quat[k] = quat
+        self.board_R[k] = quat_to_matrix(np.asarray(quat, float))
+
+    def reset_robot(self, k: int, pos, quat, lin_vel, q) -> None:
+        c, r = self.client, self.robots[k]
+        pb.resetBasePositionAndOrientation(r, pos, quat, physicsClientId=c)
+        pb.resetBaseVelocity(r, lin_vel, [0.0, 0.0, 0.0], physicsClientId=c)
+        for j, qi in zip(self.robot_joints, q):
+            pb.resetJointState(r, j, float(qi), 0.0, physicsClientId=c)
+        self.q[k], self.qd[k] = q, 0.0
+
+    def set_robot_dynamics(self, k: int, payload: float, friction: float, restitution: float) -> None:
+        c, r = self.client, self.robots[k]
+        self.trunk_mass[k] = self.nominal_trunk_mass + payload
+        pb.changeDynamics(r, -1, mass=float(self.trunk_mass[k]), physicsClientId=c)
+        for l in range(-1, self.n_robot_links):
+            pb.changeDynamics(r, l, lateralFriction=float(friction), restitution=float(restitution),
+                              physicsClientId=c)
+
+    def set_deck_mass(self, k: int, mass: float) -> None:
+        scale = mass / self.nominal_deck_mass
+        pb.changeDynamics(self.boards[k], self.deck_link, mass=float(mass),
+                          localInertiaDiagonal=list(self.deck_inertia * scale), physicsClientId=self.client)
+        self.board_mass[k] = self.nominal_board_mass - self.nominal_deck_mass + mass
+
+    def update_com_torque(self, body_R: np.ndarray) -> None:
+        """Gravity moment of the trunk's shifted centre of mass (Table I 'Shifted CoM').
+
+        PyBullet cannot move a link's centre of mass after loading (changeDynamics has no such
+        argument) and rebuilding a body at every reset is slow and changes its id.  We apply the
+        moment the shift causes, (R_B c) x m_trunk g, as an external torque on the trunk, once per
+        physics step, with R_B of the current policy step.  It reproduces the static balance
+        effect exactly; the inertia change (m |c|^2 <= 0.03 kg m^2 at the test range's corner)
+        and the inertial moment under acceleration are not modelled (docs/physics.md)."""
+        g = np.array([0.0, 0.0, -self.cfg.sim.gravity])
+        c_W = from_frame(body_R, self.com_shift)
+        self.com_torque_W = np.cross(c_W, self.trunk_mass[:, None] * g)
+
+    def close(self) -> None:
+        if self.client is not None and pb.isConnected(self.client):
+            pb.disconnect(self.client)
+        self.client = None
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
