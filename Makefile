@@ -11,7 +11,6 @@ STEPS ?= 200
 
 $(STAMP): setup.py requirements.txt
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
-	$(BIN)/python -m pip install -q --upgrade pip
 	# torch 2.13.0 first, pinned: a CPU build (an unpinned torch would pull CUDA).
 	$(BIN)/python -m pip install -q torch==2.13.0
 	$(BIN)/python -m pip install -q -r requirements.txt

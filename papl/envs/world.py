@@ -93,7 +93,7 @@ class SkateWorld:
         self.com_shift = np.zeros((n, 3))            # trunk CoM shift in the body frame
         self.com_torque_W = np.zeros((n, 3))         # its gravity moment, refreshed per policy step
         self.ext_deck_force_W = np.zeros((n, 3))     # external push on the deck (impulses, checks)
-        self.deck_roll_hold: np.ndarray | None = None   # checks: hold psi_D kinematically (N,) rad
+        self.deck_roll_hold: np.ndarray | None = None   # checks: hold psi_D here (N,) rad, stiff PD
         sc = cfg.skateboard
         self.gamma1 = np.asarray(sc.steering.gamma1, float)
         self.gamma2 = np.asarray(sc.steering.gamma2, float)
@@ -136,6 +136,8 @@ class SkateWorld:
         self.nominal_board_mass = sum(pb.getDynamicsInfo(b, l, physicsClientId=c)[0] for l in range(-1, len(lm)))
         self.nominal_deck_mass = pb.getDynamicsInfo(b, self.deck_link, physicsClientId=c)[0]
         self.deck_inertia = np.array(pb.getDynamicsInfo(b, self.deck_link, physicsClientId=c)[2])
+        deck_com = pb.getDynamicsInfo(b, self.deck_link, physicsClientId=c)[3]
+        self.deck_roll_inertia = self.deck_inertia[0] + self.nominal_deck_mass * (deck_com[1] ** 2 + deck_com[2] ** 2)
         self.wheel_inertia = pb.getDynamicsInfo(b, self.wheel_links[0], physicsClientId=c)[2][1]
         # Yaw inertia of a truck about its kingpin (axle + two wheels), used by the implicit PD.
         axle = pb.getDynamicsInfo(b, lm["front_axle"], physicsClientId=c)
@@ -224,6 +226,10 @@ class SkateWorld:
                                          bp.truck_kp[:, None], bp.truck_kd[:, None], self.truck_yaw_inertia, self.dt)
         # Bushing: -k_P psi_D - k_D psi_D_dot; the feet's roll torque comes through the contacts.
         tau_deck = sk.bushing_torque(psi, psid, bp.bushing_kp, bp.bushing_kd)
+        if self.deck_roll_hold is not None:
+            # Checks only: a stiff implicit PD replaces the bushing and holds psi_D where asked.
+            tau_deck = sk.implicit_pd_torque(psi, psid, self.deck_roll_hold, 3000.0, 60.0, self.deck_roll_inertia,
+                                             self.dt)
         # Propulsion, Sec. III-B: f_D^S = -sum_{feet on deck} f_Fi^S + m_S g^S (+ external push).
         g_W = np.array([0.0, 0.0, -self.cfg.sim.gravity])
         f_deck_W = -self.foot_deck_force_W.sum(1) + self.ext_deck_force_W + self.board_mass[:, None] * g_W
@@ -247,9 +253,6 @@ class SkateWorld:
         board_tau = np.concatenate([tau_deck[:, None], tau_axle, self.tau_wheel], 1)
         push = np.any(self.ext_deck_force_W != 0, axis=1)
         com = np.any(self.com_torque_W != 0, axis=1)
-        if self.deck_roll_hold is not None:
-            for k, b in enumerate(self.boards):
-                pb.resetJointState(b, self.board_joints[0], float(self.deck_roll_hold[k]), 0.0, physicsClientId=c)
         for k in range(n):
             b = self.boards[k]
             pb.setJointMotorControlArray(b, self.board_joints, pb.TORQUE_CONTROL, forces=board_tau[k],
