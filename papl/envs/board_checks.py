@@ -49,7 +49,7 @@ def run(cfg: Config, roll_deg: float | None = None, push_force: float | None = N
         w.reset_board(0, [0.0, 0.0, BOARD["wheel_radius"]], [0, 0, 0, 1], [coast_speed, 0, 0], [0, 0, 0],
                       deck_roll=w.deck_roll_hold[0] if w.deck_roll_hold is not None else 0.0,
                       wheel_omega=coast_speed / BOARD["wheel_radius"])
-    start = w.board_pos[0].copy()
+    start, R0 = w.board_pos[0].copy(), w.board_R[0].copy()
     v_start = _speed(w)[0]
     if push_force is not None:
         w.ext_deck_force_W[0] = [push_force, 0.0, 0.0]
@@ -61,7 +61,7 @@ def run(cfg: Config, roll_deg: float | None = None, push_force: float | None = N
         if i >= steps // 2:
             yaw_rates.append(_speed(w)[2])
     vx, vy, wz = _speed(w)
-    drift_S = w.board_R[0].T @ (w.board_pos[0] - start)
+    drift_S = R0.T @ (w.board_pos[0] - start)             # in the board's starting frame S_0
     out.update(speed=vx, lateral_speed=vy, yaw_rate=float(np.mean(yaw_rates)) if yaw_rates else wz,
                displacement=float(drift_S[0]), lateral_drift=float(drift_S[1]))
     if roll_deg is not None:

@@ -68,11 +68,7 @@ class SkateEnv(VecEnv):
         self._scan_grid = np.stack(np.meshgrid(np.asarray(cfg.scan.x_points, float),
                                                np.asarray(cfg.scan.y_points, float), indexing="ij"), -1).reshape(-1, 2)
         self.num_scan_points = len(self._scan_grid)
-        import pybullet as pb
-        self._trunk_com_local = np.array(pb.getDynamicsInfo(self.world.robots[0], -1,
-                                                            physicsClientId=self.world.client)[3])
-        # Body height for rho_0: deck top + foot radius + hip-to-foot; the base position PyBullet
-        # uses is the trunk's centre of mass.
+        # Body height for rho_0: deck top + foot radius + hip-to-foot (hip joints lie in the trunk frame's xy plane).
         self._start_height = BOARD["deck_top"] + 0.02 + cfg.robot.crouch.hip_to_foot
 
         # Per-environment state (numpy); torch only at the interface.
@@ -183,9 +179,8 @@ class SkateEnv(VecEnv):
         dxy = rng.uniform(-noise.body_xy, noise.body_xy, (m, 2))
         yaw = rng.uniform(-noise.body_yaw, noise.body_yaw, m)
         q = self.q0 + rng.uniform(-noise.joint_pos, noise.joint_pos, (m, 12))
-        com = to_frame(np.transpose(yaw_matrix(yaw), (0, 2, 1)), np.broadcast_to(self._trunk_com_local, (m, 3)))
         for i, k in enumerate(env_ids):
-            pos = w.origins[k] + [dxy[i, 0], dxy[i, 1], self._start_height] + com[i]
+            pos = w.origins[k] + [dxy[i, 0], dxy[i, 1], self._start_height]
             w.reset_robot(k, pos, euler_to_quat([0.0, 0.0, yaw[i]]), [v0, 0.0, 0.0], q[i])
         self.actions[env_ids] = 0.0; self.last_actions[env_ids] = 0.0
         self.episode_length_buf[torch.as_tensor(env_ids)] = 0

@@ -33,6 +33,41 @@ GROUND, BOARD_KIND, ROBOT = 0, 1, 2   # contact pairs are oriented so that A has
 _ENV_BITS = 30
 
 
+def contact_rows(client: int):
+    """Every contact of the world as arrays (bodyA, bodyB, linkA, linkB, position on B, force on A).
+
+    PyBullet reports per point the normal force along contactNormalOnB (from B to A) and two
+    friction forces along lateralFrictionDir1/2.  Measured here (tests/test_contacts.py): the
+    friction vectors are the force on the manifold's first body whatever order a filtered query
+    names the bodies in, while the normal is flipped to the query's order.  Only the unfiltered
+    query returns pairs in the manifold's own order, where A's force is the sum of the three.
+    """
+    cps = pb.getContactPoints(physicsClientId=client)
+    if not cps:
+        return None
+    a = np.array([(c[1], c[2], c[3], c[4], *c[6], *c[7], c[9], c[10], *c[11], c[12], *c[13]) for c in cps])
+    ids = a[:, :4].astype(int)
+    F = a[:, 7:10] * a[:, 10:11] + a[:, 12:15] * a[:, 11:12] + a[:, 16:19] * a[:, 15:16]
+    return ids[:, 0], ids[:, 1], ids[:, 2], ids[:, 3], a[:, 4:7], F
+
+
+def _matrix_to_quat(m: np.ndarray) -> list:
+    """Rotation matrix -> quaternion (x, y, z, w) (Shepperd's method)."""
+    t = np.trace(m)
+    if t > 0:
+        s = 2.0 * np.sqrt(t + 1.0)
+        q = [(m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, 0.25 * s]
+    else:
+        i = int(np.argmax(np.diag(m)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(1.0 + m[i, i] - m[j, j] - m[k, k])
+        q = [0.0, 0.0, 0.0, (m[k, j] - m[j, k]) / s]
+        q[i] = 0.25 * s
+        q[j] = (m[j, i] + m[i, j]) / s
+        q[k] = (m[k, i] + m[i, k]) / s
+    return list(q)
+
+
 @dataclass
 class BoardParams:
     """Per-environment skateboard parameters (from x_int), each (N,)."""
@@ -154,7 +189,13 @@ class SkateWorld:
         self.thigh_links = [lm[n] for n in THIGH_NAMES]
         self.n_robot_links = len(lm)
         c = self.client
-        self.nominal_trunk_mass = pb.getDynamicsInfo(r, -1, physicsClientId=c)[0]
+        info = pb.getDynamicsInfo(r, -1, physicsClientId=c)
+        self.nominal_trunk_mass = info[0]
+        # PyBullet's base pose is that of the trunk's principal inertial frame (offset by the CoM
+        # and, with products of inertia, turned ~1.7 deg in yaw from the URDF trunk frame).  The
+        # paper's body frame B is the URDF trunk frame: convert with this fixed transform.
+        self.trunk_inertial_pos = np.array(info[3])
+        self.trunk_inertial_R = quat_to_matrix(np.array(info[4]))
         self.robot_mass = sum(pb.getDynamicsInfo(r, l, physicsClientId=c)[0] for l in range(-1, len(lm)))
         info = [pb.getJointInfo(r, j, physicsClientId=c) for j in self.robot_joints]
         self.joint_lower = np.array([i[8] for i in info]); self.joint_upper = np.array([i[9] for i in info])
@@ -303,15 +344,13 @@ class SkateWorld:
         self.foot_deck_force_W = np.zeros((n, 4, 3)); self.foot_ground_force_W = np.zeros((n, 4, 3))
         self.wheel_ground = np.zeros((n, 4), bool); self.body_collision = np.zeros(n, bool)
         self.thigh_collision = np.zeros((n, 4), bool); self.deck_ground = np.zeros(n, bool)
-        cps = pb.getContactPoints(physicsClientId=self.client)
-        if not cps:
+        rows = contact_rows(self.client)
+        if rows is None:
             return
-        # (bodyA, bodyB, linkA, linkB, normalOnB(3), normalForce, f1, dir1(3), f2, dir2(3))
-        a = np.array([(c[1], c[2], c[3], c[4], *c[7], c[9], c[10], *c[11], c[12], *c[13]) for c in cps])
-        bodyA, bodyB = a[:, 0].astype(int), a[:, 1].astype(int)
-        linkA, linkB = a[:, 2].astype(int), a[:, 3].astype(int)
-        # Force on body A: the normal (along contactNormalOnB, from B to A) plus both friction forces.
-        F = a[:, 4:7] * a[:, 7:8] + a[:, 9:12] * a[:, 8:9] + a[:, 13:16] * a[:, 12:13]
+        bodyA, bodyB, linkA, linkB, _, F = rows
+        known = (bodyA < len(self._kind)) & (bodyB < len(self._kind))    # bodies a check added are not sorted
+        if not known.all():
+            bodyA, bodyB, linkA, linkB, F = bodyA[known], bodyB[known], linkA[known], linkB[known], F[known]
         kA, kB = self._kind[bodyA], self._kind[bodyB]
         # Orient every pair so that A has the larger kind (robot > board > ground): flip the force.
         swap = kB > kA
@@ -364,7 +403,16 @@ class SkateWorld:
         out["board_pos"] = self.board_pos.copy()
         out["board_R"] = self.board_R.copy()
         out["deck_R"] = quat_to_matrix(out["deck_quat"])
-        out["body_R"] = quat_to_matrix(out["body_quat"]) if self.with_robot else np.tile(np.eye(3), (n, 1, 1))
+        if self.with_robot:
+            # inertial frame (what PyBullet reports) -> URDF trunk frame B
+            R_I = quat_to_matrix(out["body_quat"])
+            R_B = np.einsum("nij,kj->nik", R_I, self.trunk_inertial_R)        # R_I R_local^T
+            offset = from_frame(R_B, np.broadcast_to(self.trunk_inertial_pos, (n, 3)))
+            out["body_pos"] = out["body_pos"] - offset
+            out["body_vel"] = out["body_vel"] - np.cross(out["body_angvel"], offset)
+            out["body_R"] = R_B
+        else:
+            out["body_R"] = np.tile(np.eye(3), (n, 1, 1))
         return out
 
     # ------------------------------------------------------------------ resets and parameters
@@ -382,8 +430,12 @@ class SkateWorld:
         self.board_R[k] = quat_to_matrix(np.asarray(quat, float))
 
     def reset_robot(self, k: int, pos, quat, lin_vel, q) -> None:
+        """Place the trunk frame B at ``pos`` with orientation ``quat`` (converted to PyBullet's inertial frame)."""
         c, r = self.client, self.robots[k]
-        pb.resetBasePositionAndOrientation(r, pos, quat, physicsClientId=c)
+        R_B = quat_to_matrix(np.asarray(quat, float))
+        pos_I = np.asarray(pos, float) + R_B @ self.trunk_inertial_pos
+        quat_I = _matrix_to_quat(R_B @ self.trunk_inertial_R)
+        pb.resetBasePositionAndOrientation(r, pos_I.tolist(), quat_I, physicsClientId=c)
         pb.resetBaseVelocity(r, lin_vel, [0.0, 0.0, 0.0], physicsClientId=c)
         for j, qi in zip(self.robot_joints, q):
             pb.resetJointState(r, j, float(qi), 0.0, physicsClientId=c)

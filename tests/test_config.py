@@ -1,0 +1,41 @@
+import pytest
+
+from papl.config import ConfigError, load_config, set_by_path
+from papl.tasks import get_task_config
+
+
+def test_every_task_loads_and_inherits_base():
+    cfg = get_task_config("papl")
+    assert cfg.sim.dt == 0.005 and cfg.rewards.scales["termination"] == -6.0
+
+
+def test_unknown_task_lists_valid():
+    with pytest.raises(ConfigError, match="valid tasks: .*papl"):
+        get_task_config("papl_typo")
+
+
+def test_unknown_key_is_an_error_naming_it(tmp_path):
+    f = tmp_path / "t.yaml"
+    f.write_text("inherit: %s\nsim:\n  dtt: 0.01\n" % str(__import__("papl.config").config.CONFIG_DIR + "/base.yaml"))
+    with pytest.raises(ConfigError, match=r"unknown config key 'sim.dtt' \(did you mean 'dt'\?\)"):
+        load_config(str(f))
+
+
+def test_override_type_checked_and_unknown_override():
+    with pytest.raises(ConfigError, match="must be of type float"):
+        load_config("base", {"sim": {"dt": "fast"}})
+    with pytest.raises(ConfigError, match="unknown config key 'env.num_env'"):
+        load_config("base", {"env": {"num_env": 3}})
+    cfg = load_config("base")
+    with pytest.raises(ConfigError, match="unknown config key"):
+        set_by_path(cfg, "robot.crouch.height", 0.2)
+    set_by_path(cfg, "robot.crouch.hip_to_foot", 0.2)
+    assert cfg.robot.crouch.hip_to_foot == 0.2
+
+
+def test_attribute_access_refuses_new_keys():
+    cfg = load_config("base")
+    with pytest.raises(ConfigError):
+        cfg.sim.new_key = 1
+    with pytest.raises(AttributeError):
+        _ = cfg.sim.nothing
