@@ -77,23 +77,34 @@ def _type_ok(base: Any, value: Any) -> bool:
     return isinstance(value, type(base))
 
 
-def merge_strict(base: Mapping, override: Mapping, where: str = "") -> dict:
-    """Return ``base`` updated by ``override``; every key of ``override`` must exist in ``base``.
+def open_paths(base: Mapping, where: str = "") -> set:
+    """Dotted paths whose value in base.yaml is an empty mapping ``{}``: open tables such as the
+    per-term reward scales, whose keys are validated by their user (the environment), not here."""
+    out = set()
+    for key, value in base.items():
+        path = f"{where}.{key}" if where else key
+        if isinstance(value, Mapping):
+            out |= {path} if not value else open_paths(value, path)
+    return out
 
-    Mappings whose base value is an empty mapping (``{}``) are open: any key may be added
-    (used for tables such as per-term reward scales, validated elsewhere).
-    """
+
+def merge_strict(base: Mapping, override: Mapping, where: str = "", open_: set | frozenset = frozenset()) -> dict:
+    """Return ``base`` updated by ``override``; every key of ``override`` must exist in ``base``
+    (except under the open paths ``open_``)."""
     out = copy.deepcopy(dict(base))
+    if where in open_:
+        out.update(copy.deepcopy(dict(override)))
+        return out
     for key, value in override.items():
         path = f"{where}.{key}" if where else key
         if key not in base:
             raise ConfigError(f"unknown config key {path!r}{_suggest(key, base)}; "
                               f"valid keys{' under ' + where if where else ''}: {sorted(base)}")
         bval = base[key]
-        if isinstance(bval, Mapping) and bval:
+        if isinstance(bval, Mapping) and (bval or path in open_):
             if not isinstance(value, Mapping):
                 raise ConfigError(f"config key {path!r} must be a mapping, got {value!r}")
-            out[key] = merge_strict(bval, value, path)
+            out[key] = merge_strict(bval, value, path, open_)
         else:
             if not _type_ok(bval, value):
                 raise ConfigError(f"config key {path!r} must be of type {type(bval).__name__} "
@@ -133,10 +144,11 @@ def load_config(name_or_path: str, overrides: Mapping | None = None) -> Config:
             raise ConfigError(f"{path}: a task file must say 'inherit: <parent>.yaml' (ultimately {BASE_FILE})")
         path = os.path.join(os.path.dirname(path), parent)
     cfg = chain.pop()                      # base.yaml defines every key
+    open_ = open_paths(cfg)
     for layer in reversed(chain):
-        cfg = merge_strict(cfg, layer)
+        cfg = merge_strict(cfg, layer, "", open_)
     if overrides:
-        cfg = merge_strict(cfg, overrides)
+        cfg = merge_strict(cfg, overrides, "", open_)
     return _wrap(cfg)
 
 
