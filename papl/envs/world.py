@@ -323,19 +323,17 @@ class SkateWorld:
     # ------------------------------------------------------------------ reads
     def _read_fast(self) -> None:
         """What the next physics step needs: joints of both bodies and the pose of S."""
-        c = self.client
-        for k in range(self.n):
-            b = self.boards[k]
-            js = pb.getJointStates(b, self.board_joints, physicsClientId=c)
-            self.board_q[k] = [s[0] for s in js]
-            self.board_qd[k] = [s[1] for s in js]
-            pos, orn = pb.getBasePositionAndOrientation(b, physicsClientId=c)
-            self.board_pos[k] = pos
-            self._board_quat[k] = orn
-            if self.with_robot:
-                js = pb.getJointStates(self.robots[k], self.robot_joints, physicsClientId=c)
-                self.q[k] = [s[0] for s in js]
-                self.qd[k] = [s[1] for s in js]
+        c, gjs, gbp = self.client, pb.getJointStates, pb.getBasePositionAndOrientation
+        bj = self.board_joints
+        board = np.array([[s[:2] for s in gjs(b, bj, physicsClientId=c)] for b in self.boards])   # (N, 7, 2)
+        self.board_q, self.board_qd = board[..., 0], board[..., 1]
+        poses = [gbp(b, physicsClientId=c) for b in self.boards]
+        self.board_pos = np.array([p[0] for p in poses])
+        self._board_quat = np.array([p[1] for p in poses])
+        if self.with_robot:
+            rj = self.robot_joints
+            robot = np.array([[s[:2] for s in gjs(r, rj, physicsClientId=c)] for r in self.robots])
+            self.q, self.qd = robot[..., 0], robot[..., 1]
         self.board_R = quat_to_matrix(self._board_quat)
 
     def _read_contacts(self) -> None:
@@ -424,6 +422,7 @@ class SkateWorld:
         vels = [0.0, 0.0, 0.0] + [wheel_omega] * 4
         for j, q, v in zip(self.board_joints, vals, vels):
             pb.resetJointState(b, j, q, v, physicsClientId=c)
+        self.board_q, self.board_qd = self.board_q.copy(), self.board_qd.copy()
         self.board_q[k], self.board_qd[k] = vals, vels
         self.board_pos[k] = pos
         self._board_quat[k] = quat
@@ -439,6 +438,7 @@ class SkateWorld:
         pb.resetBaseVelocity(r, lin_vel, [0.0, 0.0, 0.0], physicsClientId=c)
         for j, qi in zip(self.robot_joints, q):
             pb.resetJointState(r, j, float(qi), 0.0, physicsClientId=c)
+        self.q, self.qd = self.q.copy(), self.qd.copy()
         self.q[k], self.qd[k] = q, 0.0
 
     def set_robot_dynamics(self, k: int, payload: float, friction: float, restitution: float) -> None:

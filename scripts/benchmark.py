@@ -1,0 +1,103 @@
+#!/usr/bin/env python
+"""Speed of the environment: prints one JSON object.
+
+env_steps_per_s           full SkateEnv.step (joint PD, Sec. III dynamics model, contacts,
+                          observations, rewards, resets) with random actions, in env steps/s
+physics_only_steps_per_s  the same scene (same bodies, same number of environments) stepping
+                          with stepSimulation alone, divided by the substeps per action
+ratio                     env_steps_per_s / physics_only_steps_per_s
+Each rate is the median over --repeats timed blocks; the two are measured alternately in the
+same run.  Use `taskset -c 0` to pin to one core.
+"""
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+import numpy as np  # noqa: E402
+import pybullet as pb  # noqa: E402
+import torch  # noqa: E402
+
+from papl.envs.skate_env import SkateEnv  # noqa: E402
+from papl.tasks import get_task_config  # noqa: E402
+
+
+def profile_split(env, steps):
+    """Where the time of the full step goes (one extra block, by wrapping the parts)."""
+    w = env.world
+    parts = {"physics (stepSimulation)": 0.0, "joint/board reads": 0.0, "contacts": 0.0}
+    orig_step, orig_fast, orig_contacts = pb.stepSimulation, w._read_fast, w._read_contacts
+
+    def timed(name, fn):
+        def inner(*a, **k):
+            t = time.perf_counter()
+            r = fn(*a, **k)
+            parts[name] += time.perf_counter() - t
+            return r
+        return inner
+    import papl.envs.world as world_mod
+    world_mod.pb.stepSimulation = timed("physics (stepSimulation)", orig_step)
+    w._read_fast = timed("joint/board reads", orig_fast)
+    w._read_contacts = timed("contacts", orig_contacts)
+    try:
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            env.step(torch.empty(env.num_envs, 12).uniform_(-0.5, 0.5))
+        total = time.perf_counter() - t0
+    finally:
+        world_mod.pb.stepSimulation = orig_step
+        w._read_fast, w._read_contacts = orig_fast, orig_contacts
+    rest = total - sum(parts.values())
+    out = {k: v / total for k, v in parts.items()}
+    out["dynamics model, PD, torques, obs, rewards, resets"] = rest / total
+    return out
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--task", default="papl")
+    p.add_argument("--num_envs", type=int, default=16)
+    p.add_argument("--steps", type=int, default=200, help="env steps per timed block")
+    p.add_argument("--repeats", type=int, default=5)
+    p.add_argument("--seed", type=int, default=0)
+    a = p.parse_args(argv)
+    if a.num_envs < 1 or a.steps < 1 or a.repeats < 1:
+        p.error("--num_envs, --steps and --repeats must be positive")
+    torch.set_num_threads(1)
+    cfg = get_task_config(a.task, {"env": {"seed": a.seed}})
+    env = SkateEnv(cfg, num_envs=a.num_envs)
+    sub = env.substeps
+    g = torch.Generator().manual_seed(a.seed)
+    for _ in range(20):                                   # warm up
+        env.step(torch.empty(a.num_envs, 12).uniform_(-0.5, 0.5, generator=g))
+    full, phys = [], []
+    for _ in range(a.repeats):
+        t = time.perf_counter()
+        for _ in range(a.steps):
+            env.step(torch.empty(a.num_envs, 12).uniform_(-0.5, 0.5, generator=g))
+        full.append(a.num_envs * a.steps / (time.perf_counter() - t))
+        # physics only: the same world, the same bodies where the full step left them
+        c = env.world.client
+        t = time.perf_counter()
+        for _ in range(a.steps * sub):
+            pb.stepSimulation(physicsClientId=c)
+        phys.append(a.num_envs * a.steps / (time.perf_counter() - t))
+        env.reset()
+    split = profile_split(env, a.steps)
+    med_full, med_phys = float(np.median(full)), float(np.median(phys))
+    print(json.dumps({
+        "task": a.task, "num_envs": a.num_envs, "steps": a.steps, "repeats": a.repeats, "substeps": sub,
+        "env_steps_per_s": round(med_full, 1), "physics_only_steps_per_s": round(med_phys, 1),
+        "ratio": round(med_full / med_phys, 3), "time_split": {k: round(v, 3) for k, v in split.items()},
+        "blowups": env.blowups_total, "machine": f"{platform.processor() or platform.machine()}, "
+                                                 f"{os.cpu_count()} cores, python {platform.python_version()}",
+    }))
+    env.close()
+
+
+if __name__ == "__main__":
+    main()
