@@ -67,6 +67,15 @@ commands:
   resampling_time_s: 5.0       # s between command resamples (Sec. IV-D)
   lin_vel_x: [0.0, 1.5]        # c_v range, m/s
   ang_vel_yaw: [-0.5, 0.5]     # c_omega range, rad/s
+  curriculum:                  # grid-adaptive curriculum (papl/envs/curriculum.py); off: uniform in the ranges
+    enabled: true
+    num_bins_v: 15             # cells along c_v (0.1 m/s each)
+    num_bins_w: 10             # cells along c_omega (0.1 rad/s each)
+    init_v: [0.0, 0.3]         # the cells overlapping these ranges are active at the start
+    init_w: [-0.1, 0.1]
+    threshold_v: 0.7           # mean exp(-eps1/0.3) in PUSHING a command must reach
+    threshold_w: 0.7           # mean exp(-eps1/0.3) in CARVING a command must reach
+    min_samples: 25            # policy steps a mode must be seen to be judged (0.5 s)
 
 phase:
   period_range: [4.0, 12.0]    # T_phi ~ U(low, high) s, drawn per episode (Sec. IV-A)
@@ -89,4 +98,22 @@ normalization:                 # observation scales (legged_gym style)
   clip_observations: 100.0
 
 rewards:
-  scales: {}                   # reward term name -> scale (issue 3: the Table III terms); 0 or absent: not computed
+  scales: {}                   # reward term name -> scale (papl/envs/rewards.py: _reward_<name>); 0 or absent: not computed
+  temperatures:                # Table III: exp(-eps / temperature)
+    command: 0.3               # r1
+    body_position: 0.2         # r2
+    foot_position: 0.3         # r3
+    riding_posture: 0.4        # r4
+    foot_slip: 0.4             # r5
+    alignment_body_tilt: 0.5   # r8, body roll and pitch relative to S
+    alignment_body_yaw: 0.2    # r8, body yaw relative to S
+    alignment_velocity: 0.3    # r8, body velocity relative to S
+    alignment_feet: 0.9        # r8, foot frames' roll and yaw relative to S
+  clearance_height: 0.1        # m, r7: PUSHING left feet in the air should be at least this high
+  contact_force_limit: 80.0    # N, r11: foot contact force above this is penalised per newton
+  edge_margin: 0.02            # m, r11: a foot on the deck closer than this to its rim is "on edge"
+  soft_joint_limit: 0.95       # r11: a joint beyond this fraction of its half-range is at its limit
+  pushing:                     # PUSHING references (papl/envs/references.py)
+    body_y: 0.06               # m, body to the left of the board centre (S)
+    body_height: 0.322         # m, body height in S
+    left_foot_out: 0.03        # m, left feet this far outside their thigh offset, on the ground

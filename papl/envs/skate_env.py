@@ -28,7 +28,10 @@ except ImportError:  # pragma: no cover
 
 from papl.assets.build_urdf import BOARD
 from papl.config import Config
+from papl.envs.curriculum import GridCurriculum
 from papl.envs.domain_rand import DomainRandomizer, X_INT_DIM
+from papl.envs.references import build_references
+from papl.envs.rewards import RewardTerms
 from papl.envs.robot import crouch_posture
 from papl.envs.world import SkateWorld
 from papl.utils.rotations import euler_to_quat, matrix_to_euler, to_frame, yaw_matrix
@@ -46,7 +49,7 @@ def motion_mode(phase: np.ndarray) -> np.ndarray:
     return mode
 
 
-class SkateEnv(VecEnv):
+class SkateEnv(RewardTerms, VecEnv):
     """Vectorised skateboard environment; see the module docstring."""
 
     num_actions = 12
@@ -63,6 +66,16 @@ class SkateEnv(VecEnv):
         self.dt = cfg.sim.dt * self.substeps                    # policy step, s
         self.max_episode_length = int(math.ceil(cfg.env.episode_length_s / self.dt))
         self.q0 = crouch_posture(cfg.robot.crouch.hip_to_foot, cfg.robot.crouch.foot_inset)
+        rp = cfg.rewards.pushing
+        self.refs = build_references(cfg.robot.crouch.hip_to_foot, cfg.robot.crouch.foot_inset, rp.body_y,
+                                     rp.body_height, rp.left_foot_out)
+        self._deck_half = DECK_HALF
+        cc = cfg.commands.curriculum
+        self.curriculum = GridCurriculum(cfg.commands.lin_vel_x, cfg.commands.ang_vel_yaw, cc.num_bins_v,
+                                         cc.num_bins_w, cc.init_v, cc.init_w, cc.threshold_v, cc.threshold_w,
+                                         cc.min_samples) if cc.enabled else None
+        # per-command tracking accumulators for the curriculum: sums and counts per mode
+        self._track = {k: np.zeros(n) for k in ("sum_v", "n_v", "sum_w", "n_w")}
         self.domain = DomainRandomizer(cfg.domain_rand.params, cfg.domain_rand.mode, self.rng)
         self.x_int = self.domain.sample(n)
         self._scan_grid = np.stack(np.meshgrid(np.asarray(cfg.scan.x_points, float),
@@ -84,6 +97,7 @@ class SkateEnv(VecEnv):
         self.term_causes = {k: np.zeros(n, bool) for k in ("overturn", "off_board", "board_flip", "blowup")}
         self._init_rewards()
         self.extras: dict = {}
+        self._prev = None
         self.reset_idx(np.arange(n))
         self.state = self.world.read_full_state()
         self.obs = self._compute_observations()
@@ -115,10 +129,12 @@ class SkateEnv(VecEnv):
         self._advance_clock()
         self._check_termination()
         rew = self._compute_rewards()
+        self._accumulate_tracking()
         done = self.terminated | self.time_outs
         env_ids = np.nonzero(done)[0]
         log = self._episode_log(env_ids)
         if len(env_ids):
+            self._judge_commands(env_ids, self.terminated[env_ids])
             self.reset_idx(env_ids)
             self.state = self.world.read_full_state()
         self._resample_commands_and_push()
@@ -212,14 +228,38 @@ class SkateEnv(VecEnv):
     def _sample_commands(self, env_ids: np.ndarray) -> None:
         c = self.cfg.commands
         m = len(env_ids)
-        self.commands[env_ids, 0] = self.rng.uniform(*c.lin_vel_x, m)
-        self.commands[env_ids, 1] = self.rng.uniform(*c.ang_vel_yaw, m)
+        if self.curriculum is not None:
+            self.commands[env_ids] = self.curriculum.sample(m, self.rng)
+        else:
+            self.commands[env_ids, 0] = self.rng.uniform(*c.lin_vel_x, m)
+            self.commands[env_ids, 1] = self.rng.uniform(*c.ang_vel_yaw, m)
         self.time_since_command[env_ids] = 0.0
+        for v in self._track.values():
+            v[env_ids] = 0.0
+
+    def _accumulate_tracking(self) -> None:
+        """Per-mode r1 tracking of the current command, for the curriculum."""
+        if not hasattr(self, "command_tracking"):
+            return
+        w, v = self.command_tracking
+        carving, pushing = self._mode_now == CARVING, self._mode_now == PUSHING
+        self._track["sum_w"] += w * carving; self._track["n_w"] += carving
+        self._track["sum_v"] += v * pushing; self._track["n_v"] += pushing
+
+    def _judge_commands(self, env_ids: np.ndarray, fell: np.ndarray) -> None:
+        """Grow the curriculum from the commands of these environments (ending or resampled)."""
+        if self.curriculum is None or len(env_ids) == 0:
+            return
+        t = self._track
+        ok = self.curriculum.passed(t["sum_v"][env_ids], t["n_v"][env_ids], t["sum_w"][env_ids],
+                                    t["n_w"][env_ids], fell)
+        self.curriculum.update(self.commands[env_ids], ok)
 
     def _resample_commands_and_push(self) -> None:
         self.time_since_command += self.dt
         due = np.nonzero(self.time_since_command >= self.cfg.commands.resampling_time_s - 1e-9)[0]
         if len(due):
+            self._judge_commands(due, np.zeros(len(due), bool))
             self._sample_commands(due)
         self.time_since_push += self.dt
         due = np.nonzero(self.time_since_push >= self.cfg.domain_rand.push_interval_s - 1e-9)[0]
@@ -268,6 +308,21 @@ class SkateEnv(VecEnv):
         f["foot_pos_S"] = to_frame(R_S, s["foot_pos"] - s["board_pos"][:, None])
         f["foot_vel_S"] = to_frame(R_S, s["foot_vel"])
         f["foot_pos_D"] = to_frame(R_D, s["foot_pos"] - s["deck_pos"][:, None])
+        f["foot_vel_W"] = s["foot_vel"]
+        # foot velocity relative to the deck point under it, in D (r5)
+        r_DF = s["foot_pos"] - s["deck_pos"][:, None]
+        deck_point_vel = s["deck_vel"][:, None] + np.cross(s["deck_angvel"][:, None], r_DF)
+        f["foot_vel_rel_D"] = to_frame(R_D, s["foot_vel"] - deck_point_vel)
+        f["body_vel_rel_S"] = to_frame(R_S, s["body_vel"] - s["board_vel"])
+        f["foot_rpy_S"] = matrix_to_euler(np.einsum("nji,nfjk->nfik", R_S, s["foot_R"]))
+        # finite-difference accelerations over the policy step (zero right after a reset)
+        prev = self._prev if self._prev is not None else {}
+        cur = {"body_vel": s["body_vel"], "deck_vel": s["deck_vel"], "deck_angvel_S": f["deck_angvel_S"],
+               "qd": w.qd}
+        acc = {k: (v - prev[k]) / self.dt if k in prev else np.zeros_like(v) for k, v in cur.items()}
+        f["body_acc_W"], f["deck_acc_W"], f["deck_angacc_S"], f["qdd"] = (acc["body_vel"], acc["deck_vel"],
+                                                                         acc["deck_angvel_S"], acc["qd"])
+        f["_cur"] = cur
         force = w.foot_deck_force_W + w.foot_ground_force_W
         f["foot_force_W"] = force
         f["foot_contact"] = np.linalg.norm(force, axis=-1) > 1.0
@@ -328,6 +383,7 @@ class SkateEnv(VecEnv):
             np.stack([np.cos(self.phase), np.sin(self.phase)], 1),        # 2 (also in o; here for critics without o)
         ], 1)
         groups = {"o": o, "x_scan": x_scan, "x_ext": x_ext, "x_int": x_int, "x_full": x_full}
+        self._prev = {k: v.copy() for k, v in f["_cur"].items()}   # for the next step's accelerations
         clip = ns.clip_observations
         out = {}
         for k, v in groups.items():
@@ -379,17 +435,16 @@ class SkateEnv(VecEnv):
     def _compute_rewards(self) -> np.ndarray:
         rew = np.zeros(self.num_envs)
         self.frames = self._frames()
+        self._mode_now = self.mode
+        self._safety_cache = None                      # the five r11 events: computed once per step
         blow = self.term_causes["blowup"]
         for name, fn in self.reward_functions.items():
             r = self.reward_scales[name] * fn()
             r = np.where(blow, 0.0, r)
             self.episode_sums[name] += r
             rew += r
+        self._safety_cache = None
         return rew
-
-    def _reward_termination(self) -> np.ndarray:
-        """Termination other than a time-out (part of r11, Table III)."""
-        return (self.terminated & ~self.time_outs).astype(float)
 
     def _episode_log(self, env_ids: np.ndarray) -> dict:
         log = {}
@@ -400,6 +455,8 @@ class SkateEnv(VecEnv):
             log[f"Episode_Termination/{k}"] = float(np.sum(v))
         log["Episode_Termination/time_out"] = float(np.sum(self.time_outs & ~self.terminated))
         log["Sim/blowups_total"] = float(self.blowups_total)
+        if self.curriculum is not None:
+            log["Curriculum/coverage"] = self.curriculum.coverage
         return log
 
     # ------------------------------------------------------------------ helpers

@@ -382,7 +382,8 @@ class SkateWorld:
                                               ("body_angvel", (n, 3)), ("board_vel", (n, 3)),
                                               ("board_angvel", (n, 3)), ("deck_pos", (n, 3)), ("deck_quat", (n, 4)),
                                               ("deck_vel", (n, 3)), ("deck_angvel", (n, 3)),
-                                              ("foot_pos", (n, 4, 3)), ("foot_vel", (n, 4, 3)))}
+                                              ("foot_pos", (n, 4, 3)), ("foot_vel", (n, 4, 3)),
+                                              ("foot_quat", (n, 4, 4)))}
         for k in range(n):
             b = self.boards[k]
             v, w = pb.getBaseVelocity(b, physicsClientId=c)
@@ -398,6 +399,7 @@ class SkateWorld:
                 fs = pb.getLinkStates(r, self.foot_links, computeLinkVelocity=1, physicsClientId=c)
                 out["foot_pos"][k] = [f[0] for f in fs]
                 out["foot_vel"][k] = [f[6] for f in fs]
+                out["foot_quat"][k] = [f[1] for f in fs]
         out["board_pos"] = self.board_pos.copy()
         out["board_R"] = self.board_R.copy()
         out["deck_R"] = quat_to_matrix(out["deck_quat"])
@@ -409,7 +411,9 @@ class SkateWorld:
             out["body_pos"] = out["body_pos"] - offset
             out["body_vel"] = out["body_vel"] - np.cross(out["body_angvel"], offset)
             out["body_R"] = R_B
+            out["foot_R"] = quat_to_matrix(out["foot_quat"])
         else:
+            out["foot_R"] = np.tile(np.eye(3), (n, 4, 1, 1))
             out["body_R"] = np.tile(np.eye(3), (n, 1, 1))
         return out
 

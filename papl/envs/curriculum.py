@@ -1,0 +1,73 @@
+"""Grid-adaptive command curriculum (Margolis et al., walk-these-ways; paper Sec. IV-A, Fig. 3-(2)).
+
+The command space (c_v, c_omega) is split into a grid of cells.  Only active cells are
+sampled (uniformly within a cell).  Training starts with the cells around an easy command;
+a cell's neighbours (3 x 3) become active when an environment that rode a command from that
+cell tracked it well: its mean r1 tracking value exp(-eps1 / 0.3) passed the threshold in every
+mode it spent at least ``min_samples`` steps in (c_v is tracked in PUSHING, c_omega in
+CARVING), and it did not fall.  The covered fraction of the grid is logged every step.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+class GridCurriculum:
+    def __init__(self, v_range, w_range, num_bins_v: int, num_bins_w: int, init_v, init_w,
+                 threshold_v: float, threshold_w: float, min_samples: int):
+        if num_bins_v < 1 or num_bins_w < 1:
+            raise ValueError("curriculum.num_bins_v and num_bins_w must be >= 1")
+        self.v_edges = np.linspace(v_range[0], v_range[1], num_bins_v + 1)
+        self.w_edges = np.linspace(w_range[0], w_range[1], num_bins_w + 1)
+        self.active = np.zeros((num_bins_v, num_bins_w), bool)
+        v_lo, v_hi = self.v_edges[:-1], self.v_edges[1:]
+        w_lo, w_hi = self.w_edges[:-1], self.w_edges[1:]
+        tol = 1e-9                                    # edges from linspace carry rounding error
+        rows = (v_hi > init_v[0] + tol) & (v_lo < init_v[1] - tol)
+        cols = (w_hi > init_w[0] + tol) & (w_lo < init_w[1] - tol)
+        self.active[np.ix_(rows, cols)] = True
+        if not self.active.any():
+            raise ValueError(f"curriculum init_v {init_v} / init_w {init_w} select no cell of the grid")
+        self.threshold_v, self.threshold_w, self.min_samples = threshold_v, threshold_w, int(min_samples)
+
+    @property
+    def coverage(self) -> float:
+        return float(self.active.mean())
+
+    def cell_of(self, commands: np.ndarray) -> np.ndarray:
+        """(M, 2) commands -> (M, 2) cell indices."""
+        i = np.clip(np.searchsorted(self.v_edges, commands[:, 0], side="right") - 1, 0, self.active.shape[0] - 1)
+        j = np.clip(np.searchsorted(self.w_edges, commands[:, 1], side="right") - 1, 0, self.active.shape[1] - 1)
+        return np.stack([i, j], 1)
+
+    def sample(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        """(n, 2) commands from the active cells, cells equally likely, uniform inside a cell."""
+        cells = np.argwhere(self.active)
+        pick = cells[rng.integers(len(cells), size=n)]
+        u = rng.uniform(size=(n, 2))
+        v = self.v_edges[pick[:, 0]] + u[:, 0] * (self.v_edges[pick[:, 0] + 1] - self.v_edges[pick[:, 0]])
+        w = self.w_edges[pick[:, 1]] + u[:, 1] * (self.w_edges[pick[:, 1] + 1] - self.w_edges[pick[:, 1]])
+        return np.stack([v, w], 1)
+
+    def passed(self, sum_v, n_v, sum_w, n_w, fell) -> np.ndarray:
+        """Did each ridden command pass?  Every mode seen >= min_samples steps must pass its
+        threshold, at least one mode must have been seen, and the robot must not have fallen."""
+        seen_v, seen_w = n_v >= self.min_samples, n_w >= self.min_samples
+        ok_v = ~seen_v | (sum_v / np.maximum(n_v, 1) >= self.threshold_v)
+        ok_w = ~seen_w | (sum_w / np.maximum(n_w, 1) >= self.threshold_w)
+        return (seen_v | seen_w) & ok_v & ok_w & ~fell
+
+    def update(self, commands: np.ndarray, success: np.ndarray) -> int:
+        """Grow the grid around the cells of the successful commands; returns the cells added."""
+        before = int(self.active.sum())
+        for i, j in self.cell_of(commands[success]):
+            self.active[max(i - 1, 0):i + 2, max(j - 1, 0):j + 2] = True
+        return int(self.active.sum()) - before
+
+    def state_dict(self) -> dict:
+        return {"active": self.active.copy()}
+
+    def load_state_dict(self, state: dict) -> None:
+        if state["active"].shape != self.active.shape:
+            raise ValueError(f"curriculum grid {state['active'].shape} does not match {self.active.shape}")
+        self.active = state["active"].copy()

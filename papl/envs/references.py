@@ -1,0 +1,65 @@
+"""The reference postures of the reward table (Table III): p^carving, p^pushing, q^carving, q^pushing.
+
+Defined here once, in the skateboard frame S (origin at axle height in the board's centre,
+x forward, y left, z up).  Heights in S: the deck top is at 0.13 - r = 0.102 m, so a foot
+(sphere, radius 0.02) standing on the deck has its centre at z = 0.122; on the ground at
+z = 0.02 - r = -0.008.
+
+CARVING: all four feet on the deck (r3, r6), the robot in its crouch q0 at the deck's centre:
+  the body straight above the board centre at z = 0.122 + hip_to_foot, feet under the hips
+  (x = +-0.1881) and ``foot_inset`` inside the thigh offset (|y| = 0.127 - inset).
+PUSHING: right feet on the deck, left feet on the ground beside it (r3, r6, r7: the left
+  legs swing and kick, so r3 weighs their x error only 0.2).  The body stays level (r8) and
+  moves ``body_y`` to the left so that the right feet stay on the deck's right half and the
+  left feet land ``left_foot_out`` outside the thigh offset, clear of the deck's left edge
+  (0.135 m) by more than a foot radius; the right legs shorten and the left legs reach the
+  ground, 0.13 m lower.  q^pushing follows by the same leg IK as q0.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from papl.assets.build_urdf import BOARD, GO1, LEGS
+from papl.envs.robot import posture
+
+FOOT_RADIUS = GO1["foot_radius"]
+FOOT_ON_DECK_Z = BOARD["deck_top"] - BOARD["wheel_radius"] + FOOT_RADIUS      # 0.122 in S
+FOOT_ON_GROUND_Z = FOOT_RADIUS - BOARD["wheel_radius"]                         # -0.008 in S
+HIP_XY = np.array([[s * GO1["hip_offset"][0], t * GO1["hip_offset"][1]]
+                   for s, t in ((1, -1), (1, 1), (-1, -1), (-1, 1))])         # FR, FL, RR, RL
+LEFT = np.array([leg[1] == "L" for leg in LEGS])
+
+
+@dataclass
+class References:
+    body_carving: np.ndarray     # (3,) p^carving_B in S
+    body_pushing: np.ndarray     # (3,) p^pushing_B in S
+    feet_carving: np.ndarray     # (4, 2) p^carving_F,xy in S
+    feet_pushing: np.ndarray     # (4, 2) p^pushing_F,xy in S
+    q_carving: np.ndarray        # (12,)
+    q_pushing: np.ndarray        # (12,)
+
+
+def build_references(hip_to_foot: float, foot_inset: float, body_y: float, body_height: float,
+                     left_foot_out: float) -> References:
+    w = GO1["thigh_offset"]
+    side = np.where(LEFT, 1.0, -1.0)
+    # CARVING
+    body_c = np.array([0.0, 0.0, FOOT_ON_DECK_Z + hip_to_foot])
+    feet_c = HIP_XY + np.stack([np.zeros(4), side * (w - foot_inset)], 1)
+    q_c = posture({leg: (0.0, -foot_inset, hip_to_foot) for leg in LEGS})
+    # PUSHING: body level at (0, body_y, body_height); right feet straight below their thigh
+    # joints on the deck, left feet left_foot_out further out, on the ground.
+    body_p = np.array([0.0, body_y, body_height])
+    out = np.where(LEFT, left_foot_out, 0.0)
+    feet_p = HIP_XY + np.stack([np.zeros(4), side * (w + out)], 1) + [0.0, body_y]
+    down = np.where(LEFT, body_height - FOOT_ON_GROUND_Z, body_height - FOOT_ON_DECK_Z)
+    q_p = posture({leg: (0.0, out[i], down[i]) for i, leg in enumerate(LEGS)})
+    half_width = BOARD["deck_size"][1] / 2
+    if np.any(np.abs(feet_p[~LEFT, 1]) > half_width - FOOT_RADIUS):
+        raise ValueError("pushing reference: a right foot would not stand on the deck")
+    if np.any(feet_p[LEFT, 1] < half_width + FOOT_RADIUS):
+        raise ValueError("pushing reference: a left foot would touch the deck instead of the ground")
+    return References(body_c, body_p, feet_c, feet_p, q_c, q_p)

@@ -1,0 +1,193 @@
+"""The reward table of the paper (Table III), one small named method per term.
+
+R_M = R_dep + R_ind.  The mode-dependent terms r1..r7 use the error column of the current
+mode M(phi) (CARVING or PUSHING) and give nothing in TRANSITION.  The mode-independent terms
+r8..r11 are sums of sub-terms with their own coefficients; each sub-term is its own method
+here (``alignment_body_tilt``, ``safety_collision``, ...), so that tensorboard shows each one.
+Every method returns the term's value *before* its scale; the scales (the table's
+coefficients: 5.0 for r1, -2.0 for r6, -5e-6 for the action rate, ...) live in the task's
+``rewards.scales``; the temperatures in ``rewards.temperatures``.  A term whose scale is 0 or
+absent is not computed.
+
+Conventions where the table is terse (docs/rewards.md):
+  * |v| of a 2- or 3-vector is its Euclidean norm; ||q - q*||_1 is the L1 norm, as written.
+  * r2 CARVING: "|p^S_B,xz|" is read as |p^S_B,x| (its z error has its own term).
+  * r9, r10 norms are plain norms (not squared), as written.
+  * c_i in r6 is "foot i on the deck" (the contact pattern of the table is about the deck);
+    in r5 and r7 it is "foot i touches anything".
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from papl.envs.robot import LEFT_FEET, LEFT_JOINTS, RIGHT_FEET, RIGHT_JOINTS
+
+
+def _norm(x):
+    return np.linalg.norm(x, axis=-1)
+
+
+class RewardTerms:
+    """Mixin for SkateEnv: expects ``self.frames`` (kinematics in W, S, D, B), ``self.mode``,
+    ``self.refs`` (papl.envs.references), ``self.cfg.rewards`` and the world's buffers."""
+
+    # ---------------------------------------------------------------- helpers
+    def _temp(self, name):
+        return self.cfg.rewards.temperatures[name]
+
+    def _by_mode(self, carving: np.ndarray, pushing: np.ndarray) -> np.ndarray:
+        """Select the CARVING or PUSHING value per environment; TRANSITION gives 0."""
+        m = self._mode_now
+        return np.where(m == 0, carving, np.where(m == 1, pushing, 0.0))
+
+    # ---------------------------------------------------------------- r1 .. r7 (mode-dependent)
+    def _reward_command(self):
+        """r1 = exp(-eps1 / 0.3): CARVING tracks c_omega with the deck's yaw rate; PUSHING tracks
+        c_v with the deck's forward speed and keeps sideways speed and yaw rate small."""
+        f, c = self.frames, self.commands
+        v, w = f["deck_vel_S"], f["deck_angvel_S"]
+        e_c = np.abs(c[:, 1] - w[:, 2])
+        e_p = 0.6 * np.abs(c[:, 0] - v[:, 0]) + 0.2 * np.abs(v[:, 1]) + 0.2 * np.abs(w[:, 2])
+        t = self._temp("command")
+        self.command_tracking = (np.exp(-e_c / t), np.exp(-e_p / t))       # read by the curriculum
+        return self._by_mode(*self.command_tracking)
+
+    def _reward_body_position(self):
+        """r2 = exp(-eps2 / 0.2): body over the board centre at the carving height / at p^pushing_B."""
+        p, r = self.frames["body_pos_S"], self.refs
+        e_c = np.abs(p[:, 0]) + 0.2 * np.abs(p[:, 1]) + np.abs(p[:, 2] - r.body_carving[2])
+        e_p = _norm(p - r.body_pushing)
+        t = self._temp("body_position")
+        return self._by_mode(np.exp(-e_c / t), np.exp(-e_p / t))
+
+    def _reward_foot_position(self):
+        """r3 = exp(-eps3 / 0.3): feet at their references in S (left feet in PUSHING: x weighed 0.2)."""
+        p, r = self.frames["foot_pos_S"][..., :2], self.refs
+        e_c = _norm(p - r.feet_carving).sum(1)
+        d = p - r.feet_pushing
+        e_p = _norm(d[:, RIGHT_FEET]).sum(1) + (0.2 * np.abs(d[:, LEFT_FEET, 0])
+                                                 + 0.8 * np.abs(d[:, LEFT_FEET, 1])).sum(1)
+        t = self._temp("foot_position")
+        return self._by_mode(np.exp(-e_c / t), np.exp(-e_p / t))
+
+    def _reward_riding_posture(self):
+        """r4 = exp(-eps4 / 0.4): joints at q^carving (L1) / at q^pushing (right legs 0.7, left 0.3)."""
+        q, r = self.world.q, self.refs
+        e_c = np.abs(q - r.q_carving).sum(1)
+        d = np.abs(q - r.q_pushing)
+        e_p = 0.7 * d[:, RIGHT_JOINTS].sum(1) + 0.3 * d[:, LEFT_JOINTS].sum(1)
+        t = self._temp("riding_posture")
+        return self._by_mode(np.exp(-e_c / t), np.exp(-e_p / t))
+
+    def _reward_foot_slip(self):
+        """r5 = exp(-eps5 / 0.4): feet in contact do not slide: on the deck relative to the deck (D),
+        the PUSHING left feet relative to the ground (W)."""
+        f = self.frames
+        c = f["foot_contact"]
+        slip_D = _norm(f["foot_vel_rel_D"][..., :2]) * c
+        slip_W = _norm(f["foot_vel_W"][..., :2]) * c
+        e_c = slip_D.sum(1)
+        e_p = slip_D[:, RIGHT_FEET].sum(1) + slip_W[:, LEFT_FEET].sum(1)
+        t = self._temp("foot_slip")
+        return self._by_mode(np.exp(-e_c / t), np.exp(-e_p / t))
+
+    def _reward_contact_pattern(self):
+        """r6 (scale -2.0): missing deck contacts: 4 - #feet on deck / 2 - #right feet on deck."""
+        on = self.frames["foot_on_deck"]
+        return self._by_mode(4.0 - on.sum(1), 2.0 - on[:, RIGHT_FEET].sum(1))
+
+    def _reward_foot_clearance(self):
+        """r7 (scale -0.4): PUSHING left feet in the air lower than 0.1 m above the ground (W)."""
+        f = self.frames
+        z = self.state["foot_pos"][:, LEFT_FEET, 2]
+        swing = ~f["foot_contact"][:, LEFT_FEET]
+        e_p = (np.maximum(self.cfg.rewards.clearance_height - z, 0.0) * swing).sum(1)
+        return self._by_mode(np.zeros(self.num_envs), e_p)
+
+    # ---------------------------------------------------------------- r8 alignment (every mode)
+    def _reward_alignment_body_tilt(self):
+        """r8a = exp(-||theta^S_B,xy|| / 0.5): body roll and pitch relative to the board."""
+        return np.exp(-_norm(self.frames["body_rpy_S"][:, :2]) / self._temp("alignment_body_tilt"))
+
+    def _reward_alignment_body_yaw(self):
+        """r8b = exp(-|theta^S_B,z| / 0.2): body heading along the board."""
+        return np.exp(-np.abs(self.frames["body_rpy_S"][:, 2]) / self._temp("alignment_body_yaw"))
+
+    def _reward_alignment_velocity(self):
+        """r8c = exp(-||v^S_B,xy|| / 0.3): body moves with the board (velocity relative to S)."""
+        return np.exp(-_norm(self.frames["body_vel_rel_S"][:, :2]) / self._temp("alignment_velocity"))
+
+    def _reward_alignment_feet(self):
+        """r8d = exp(-sum_i ||theta^S_Fi,xz|| / 0.9): foot (calf) frames upright in roll and along the board."""
+        a = self.frames["foot_rpy_S"][..., [0, 2]]
+        return np.exp(-_norm(a).sum(1) / self._temp("alignment_feet"))
+
+    # ---------------------------------------------------------------- r9 smoothness
+    def _reward_smoothness_action_rate(self):
+        return _norm(self.actions - self.last_actions)
+
+    def _reward_smoothness_dof_vel(self):
+        return _norm(self.world.qd)
+
+    def _reward_smoothness_dof_acc(self):
+        return _norm(self.frames["qdd"])
+
+    def _reward_smoothness_torque(self):
+        return _norm(self.world.tau)
+
+    def _reward_smoothness_power(self):
+        return np.maximum(self.world.tau * self.world.qd, 0.0).sum(1)
+
+    # ---------------------------------------------------------------- r10 stabilisation
+    def _reward_stabilization_body_acc(self):
+        return _norm(self.frames["body_acc_W"])
+
+    def _reward_stabilization_body_angvel(self):
+        return _norm(self.frames["body_angvel_B"][:, :2])
+
+    def _reward_stabilization_body_vz(self):
+        return np.abs(self.state["body_vel"][:, 2])
+
+    def _reward_stabilization_deck_acc(self):
+        return _norm(self.frames["deck_acc_W"])
+
+    def _reward_stabilization_deck_pitch_rate(self):
+        return np.abs(self.frames["deck_angvel_S"][:, 1])
+
+    def _reward_stabilization_deck_angacc(self):
+        return _norm(self.frames["deck_angacc_S"])
+
+    # ---------------------------------------------------------------- r11 safety (events)
+    def safety_events(self) -> dict:
+        """The five events of r11, each (N,) or (N, 4), defined here once (cached for the step)."""
+        if getattr(self, "_safety_cache", None) is not None:
+            return self._safety_cache
+        f, rc, w = self.frames, self.cfg.rewards, self.world
+        half = self._deck_half
+        p = f["foot_pos_D"]
+        on_edge = f["foot_on_deck"] & ((np.abs(p[..., 0]) > half[0] - rc.edge_margin)
+                                       | (np.abs(p[..., 1]) > half[1] - rc.edge_margin))
+        force = _norm(f["foot_force_W"])
+        mid, half_range = 0.5 * (w.joint_upper + w.joint_lower), 0.5 * (w.joint_upper - w.joint_lower)
+        beyond = np.abs(w.q - mid) > rc.soft_joint_limit * half_range
+        self._safety_cache = {"foot_on_edge": on_edge,                                       # foot on the deck's rim
+                "foot_force_excess": np.maximum(force - rc.contact_force_limit, 0.0),   # N above 80
+                "collision": w.body_collision | w.thigh_collision.any(1),     # trunk or a thigh touches
+                "termination": self.terminated & ~self.time_outs,
+                "joint_limit": beyond.any(1)}                                 # a joint past its soft limit
+        return self._safety_cache
+
+    def _reward_safety_foot_edge(self):
+        return self.safety_events()["foot_on_edge"].sum(1).astype(float)
+
+    def _reward_safety_foot_force(self):
+        return self.safety_events()["foot_force_excess"].sum(1)
+
+    def _reward_safety_collision(self):
+        return self.safety_events()["collision"].astype(float)
+
+    def _reward_termination(self):
+        return self.safety_events()["termination"].astype(float)
+
+    def _reward_safety_joint_limit(self):
+        return self.safety_events()["joint_limit"].astype(float)

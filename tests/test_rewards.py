@@ -1,0 +1,172 @@
+"""Table III term by term on hand-built states, the r11 events, and the curriculum."""
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from papl.config import load_config
+from papl.envs.curriculum import GridCurriculum
+from papl.envs.skate_env import CARVING, PUSHING, TRANSITION, SkateEnv
+
+MODE_PHASE = {CARVING: 0.5 * math.pi, PUSHING: 1.5 * math.pi, TRANSITION: 1.0 * math.pi}
+
+
+@pytest.fixture(scope="module")
+def env():
+    e = SkateEnv(load_config("papl", {"domain_rand": {"mode": "nominal"}}), num_envs=1)
+    e.step(torch.zeros(1, 12))
+    yield e
+    e.close()
+
+
+def perfect(env, mode):
+    """A state that meets every reference of ``mode`` exactly."""
+    r = env.refs
+    env.phase[:] = MODE_PHASE[mode]
+    env._mode_now = env.mode
+    env._safety_cache = None
+    env.commands[:] = [0.8, 0.3]
+    f = env._frames()
+    f["deck_vel_S"] = np.array([[0.8, 0.0, 0.0]]) if mode == PUSHING else np.array([[0.5, 0.0, 0.0]])
+    f["deck_angvel_S"] = np.array([[0.0, 0.0, 0.3]]) if mode == CARVING else np.zeros((1, 3))
+    body, feet, q = (r.body_carving, r.feet_carving, r.q_carving) if mode != PUSHING else \
+        (r.body_pushing, r.feet_pushing, r.q_pushing)
+    f["body_pos_S"] = body[None].copy()
+    f["foot_pos_S"] = np.concatenate([feet, np.zeros((4, 1))], 1)[None].copy()
+    env.world.q = q[None].copy()
+    f["foot_vel_rel_D"] = np.zeros((1, 4, 3)); f["foot_vel_W"] = np.zeros((1, 4, 3))
+    on = np.ones((1, 4), bool) if mode != PUSHING else np.array([[True, False, True, False]])
+    f["foot_on_deck"] = on.copy(); f["foot_contact"] = on.copy()
+    env.state["foot_pos"] = env.state["foot_pos"].copy()
+    env.state["foot_pos"][0, :, 2] = 0.3                         # swing feet high
+    env.frames = f
+    return f
+
+
+@pytest.mark.parametrize("mode", [CARVING, PUSHING])
+def test_perfect_state_gives_each_term_its_maximum(env, mode):
+    perfect(env, mode)
+    for name in ("command", "body_position", "foot_position", "riding_posture", "foot_slip"):
+        assert getattr(env, f"_reward_{name}")()[0] == pytest.approx(1.0), name
+    assert env._reward_contact_pattern()[0] == 0.0
+    assert env._reward_foot_clearance()[0] == 0.0
+
+
+def test_known_errors_give_known_values(env):
+    f = perfect(env, CARVING)
+    f["deck_angvel_S"][0, 2] = 0.3 - 0.3                        # eps1 = |c_w - w_z| = 0.3
+    assert env._reward_command()[0] == pytest.approx(math.exp(-0.3 / 0.3))
+    f["body_pos_S"][0] += [0.1, 0.2, -0.05]                     # eps2 = 0.1 + 0.2*0.2 + 0.05
+    assert env._reward_body_position()[0] == pytest.approx(math.exp(-0.19 / 0.2))
+    env.world.q = env.refs.q_carving[None] + 0.1                 # eps4 = 12 * 0.1 (L1)
+    assert env._reward_riding_posture()[0] == pytest.approx(math.exp(-1.2 / 0.4))
+    f["foot_on_deck"][0, :2] = False                             # two feet off the deck
+    assert env._reward_contact_pattern()[0] == 2.0
+
+    f = perfect(env, PUSHING)
+    f["deck_vel_S"][0] = [0.5, 0.1, 0.0]; f["deck_angvel_S"][0, 2] = 0.05
+    eps = 0.6 * 0.3 + 0.2 * 0.1 + 0.2 * 0.05                     # the PUSHING column of r1
+    assert env._reward_command()[0] == pytest.approx(math.exp(-eps / 0.3))
+    f["foot_pos_S"][0, 1, :2] += [0.1, 0.05]                     # left foot FL: 0.2*0.1 + 0.8*0.05
+    assert env._reward_foot_position()[0] == pytest.approx(math.exp(-(0.02 + 0.04) / 0.3))
+    f["foot_vel_W"][0, 3, :2] = [0.3, 0.4]                       # left foot RL slides 0.5 m/s on the ground
+    f["foot_contact"][0, 3] = True
+    assert env._reward_foot_slip()[0] == pytest.approx(math.exp(-0.5 / 0.4))
+    env.state["foot_pos"][0, 1, 2] = 0.04                       # FL in the air, 4 cm up: 0.06 short
+    assert env._reward_foot_clearance()[0] == pytest.approx(0.06)
+
+
+def test_each_mode_uses_its_own_column(env):
+    f = perfect(env, PUSHING)
+    # the carving error (all four feet on the deck) would punish these two lifted left feet
+    assert env._reward_contact_pattern()[0] == 0.0
+    f = perfect(env, CARVING)
+    f["foot_on_deck"][0] = [True, False, True, False]
+    assert env._reward_contact_pattern()[0] == 2.0
+    # the carving command column ignores c_v: a wrong forward speed costs nothing
+    f["deck_vel_S"][0, 0] = 0.0
+    assert env._reward_command()[0] == pytest.approx(1.0)
+
+
+def test_transition_adds_no_mode_dependent_reward(env):
+    f = perfect(env, TRANSITION)
+    f["deck_angvel_S"][0, 2] = 5.0; f["body_pos_S"][0] += 1.0; f["foot_on_deck"][0] = False
+    for name in ("command", "body_position", "foot_position", "riding_posture", "foot_slip",
+                 "contact_pattern", "foot_clearance"):
+        assert getattr(env, f"_reward_{name}")()[0] == 0.0, name
+
+
+def test_safety_events(env):
+    f = perfect(env, CARVING)
+    f["foot_pos_D"] = np.zeros((1, 4, 3))
+    f["foot_pos_D"][0, 0, 1] = 0.125                             # 1 cm from the 0.135 m rim: on edge
+    f["foot_pos_D"][0, 1, 0] = 0.30                              # well inside
+    f["foot_force_W"] = np.zeros((1, 4, 3)); f["foot_force_W"][0, 2, 2] = 100.0
+    env.world.body_collision[:] = True
+    env.world.q = env.q0[None].copy(); env.world.q[0, 2] = env.world.joint_lower[2] + 0.01
+    env.terminated[:] = True; env.time_outs[:] = False
+    env._safety_cache = None
+    ev = env.safety_events()
+    assert ev["foot_on_edge"][0].tolist() == [True, False, False, False]
+    assert ev["foot_force_excess"][0, 2] == pytest.approx(20.0)  # N above 80
+    assert ev["collision"][0] and ev["termination"][0] and ev["joint_limit"][0]
+    assert env._reward_safety_foot_edge()[0] == 1.0 and env._reward_safety_foot_force()[0] == pytest.approx(20.0)
+    env._safety_cache = None
+    env.world.body_collision[:] = False; env.world.q = env.q0[None].copy()
+    env.terminated[:] = False; f["foot_force_W"][:] = 0.0; f["foot_pos_D"][:] = 0.0
+    ev = env.safety_events()
+    assert not (ev["collision"][0] or ev["termination"][0] or ev["joint_limit"][0] or ev["foot_on_edge"].any())
+    env._safety_cache = None
+
+
+def test_zero_scale_terms_are_not_computed_and_sums_are_logged():
+    scales = {"command": 5.0, "body_position": 0.0, "termination": -6.0}
+    e = SkateEnv(load_config("base", {"rewards": {"scales": scales}}), num_envs=2)
+    assert set(e.reward_functions) == {"command", "termination"}
+    logs = {}
+    for _ in range(60):
+        _, _, done, extras = e.step(torch.zeros(2, 12))
+        logs.update(extras["log"])
+    assert "Episode_Reward/command" in logs and "Episode_Reward/body_position" not in logs
+    assert 0.0 < logs["Curriculum/coverage"] < 1.0
+    e.close()
+
+
+def test_full_table_runs_in_the_environment():
+    e = SkateEnv(load_config("papl"), num_envs=2)
+    assert len(e.reward_functions) == 27
+    for _ in range(5):
+        _, rew, _, _ = e.step(torch.zeros(2, 12))
+        assert torch.isfinite(rew).all()
+    e.close()
+
+
+# ------------------------------------------------------------------ curriculum
+def make_grid():
+    return GridCurriculum([0.0, 1.5], [-0.5, 0.5], 15, 10, [0.0, 0.3], [-0.1, 0.1], 0.7, 0.7, 25)
+
+
+def test_curriculum_starts_small_and_samples_only_active_cells():
+    g = make_grid()
+    assert g.active.sum() == 3 * 2 and g.coverage == pytest.approx(6 / 150)
+    c = g.sample(500, np.random.default_rng(0))
+    assert c[:, 0].min() >= 0.0 and c[:, 0].max() <= 0.3 and np.abs(c[:, 1]).max() <= 0.1
+
+
+def test_curriculum_grows_only_when_thresholds_are_met():
+    g = make_grid()
+    cmd = np.array([[0.25, 0.05], [0.05, -0.05]])
+    n = np.array([50.0, 50.0])
+    # tracked well in both modes: grows; second env poor in PUSHING: not judged a success
+    ok = g.passed(sum_v=np.array([40.0, 20.0]), n_v=n, sum_w=np.array([45.0, 45.0]), n_w=n,
+                  fell=np.array([False, False]))
+    assert ok.tolist() == [True, False]
+    assert g.update(cmd, ok) > 0 and g.active[3, 6]              # neighbour of cell (2, 5)
+    # a fall or too few samples never grows it
+    g2 = make_grid()
+    ok = g2.passed(np.array([50.0]), np.array([50.0]), np.array([50.0]), np.array([50.0]), np.array([True]))
+    assert not ok[0]
+    ok = g2.passed(np.array([5.0]), np.array([5.0]), np.array([5.0]), np.array([5.0]), np.array([False]))
+    assert not ok[0]
+    assert g2.update(cmd[:1], ok) == 0 and g2.coverage == pytest.approx(6 / 150)
