@@ -1,0 +1,54 @@
+"""A scripted carving controller (no learning): ride in the crouch q0 and shift the body's
+weight sideways so that the deck rolls toward the roll that the commanded yaw rate needs.
+
+It checks that the environment's frames and signs make carving learnable: a rider that leans
+the right way turns the board the commanded way (tests/test_scripted.py).  It reads privileged
+state (deck roll and its rate, board speed): a test fixture, not a deployable policy.
+
+Physics (docs/physics.md): a rider rigid on the deck rolls with it, and its gravity moment
+about the roll axis (m g h ~ 33 N m/rad) about cancels the bushing (k_b ~ 32 N m/rad): left
+alone the deck tips over within about a second.  The rider stands u to the left of its feet
+(hip abduction by leg IK, leg lengths kept); that moves its weight left and rolls the deck
+left.  u = k_p (psi - psi*) + k_d psi_dot, clipped at ``max_shift``.
+Measured: with these gains the loop is a limit cycle that saturates the shift (the joint PD
+and the 50 Hz policy delay the lean), so the deck over-rolls and the board turns about twice
+the commanded rate, in the commanded direction.  A rider that kept its trunk level over the
+roll axis (legs taking up the tilt) was worse: extending the downhill legs pushes that side
+further down.
+"""
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from papl.assets.build_urdf import BOARD, LEGS
+from papl.envs import skateboard as sk
+from papl.envs.robot import posture
+
+
+def roll_for_yaw_rate(yaw_rate: np.ndarray, speed: np.ndarray, gamma1, gamma2, max_roll: float = 0.3) -> np.ndarray:
+    """Deck roll psi* whose steady turn rate v (tan dF - tan dR) / L equals ``yaw_rate`` (Eq. 1 inverted)."""
+    grid = np.linspace(-max_roll, max_roll, 601)
+    d = sk.axle_yaw_targets(grid, np.asarray(gamma1), np.asarray(gamma2))
+    curvature = (np.tan(d[:, 0]) - np.tan(d[:, 1])) / BOARD["wheelbase"]      # decreasing in psi
+    want = yaw_rate / np.maximum(speed, 0.2)
+    return np.interp(-want, -curvature, grid)                                 # np.interp needs increasing x
+
+
+class ScriptedCarver:
+    def __init__(self, env, k_p: float = 0.3, k_d: float = 0.03, max_shift: float = 0.05):
+        self.env, self.k_p, self.k_d, self.max_shift = env, k_p, k_d, max_shift
+        c = env.cfg.robot.crouch
+        self.h, self.inset = c.hip_to_foot, c.foot_inset
+
+    def act(self) -> torch.Tensor:
+        e, w = self.env, self.env.world
+        psi, psid = w.board_q[:, 0], w.board_qd[:, 0]
+        target = roll_for_yaw_rate(e.commands[:, 1], e.frames["board_vel_S"][:, 0], w.gamma1, w.gamma2)
+        u = np.clip(self.k_p * (psi - target) + self.k_d * psid, -self.max_shift, self.max_shift)
+        actions = np.zeros((e.num_envs, 12))
+        for k in range(e.num_envs):
+            # body u to the left of its feet: left feet come u closer, right feet go u further out
+            feet = {leg: (0.0, -self.inset + (-u[k] if leg[1] == "L" else u[k]), self.h) for leg in LEGS}
+            actions[k] = (posture(feet) - e.q0) / e.cfg.robot.action_scale
+        return torch.as_tensor(actions, dtype=torch.float32)

@@ -1,0 +1,45 @@
+"""A scripted carver (no learning) turns the board the commanded way: frames and signs are right."""
+import math
+
+import numpy as np
+import torch
+
+from papl.config import load_config
+from papl.envs.scripted import ScriptedCarver, roll_for_yaw_rate
+from papl.envs.skate_env import SkateEnv
+
+COMMANDS = np.array([[1.0, 0.4], [1.0, -0.4]])          # left turn, right turn
+
+
+def ride(scripted: bool, seed: int = 1, steps: int = 150):
+    cfg = load_config("papl", {"env": {"board_start_speed": 1.0, "seed": seed},
+                               "commands": {"resampling_time_s": 100.0},
+                               "domain_rand": {"push_interval_s": 100.0}})
+    e = SkateEnv(cfg, num_envs=2)
+    ctl = ScriptedCarver(e)
+    alive = np.ones(2, bool)
+    r1, yaw = [], []
+    for _ in range(steps):
+        e.set_phase_rate([0, 1], 0.0)                      # the clock halted mid-CARVING
+        e.set_phase([0, 1], 0.5 * math.pi)
+        e.commands[:] = COMMANDS
+        _, _, done, _ = e.step(ctl.act() if scripted else torch.zeros(2, 12))
+        r1.append(e.command_tracking[0] * alive)           # r1's CARVING value; nothing once fallen
+        yaw.append(e.frames["deck_angvel_S"][:, 2].copy())
+        alive &= ~done.numpy()
+    e.close()
+    return np.mean(r1, 0), np.mean(yaw[-50:], 0), alive
+
+
+def test_roll_for_yaw_rate_inverts_the_steering_law():
+    psi = roll_for_yaw_rate(np.array([0.4, -0.4, 0.0]), np.ones(3), [1.0, 0.7], [1.12, 0.9])
+    assert psi[0] < -0.05 and psi[1] > 0.05 and abs(psi[2]) < 1e-3   # left turn: deck rolled left
+
+
+def test_scripted_carver_turns_the_commanded_way_and_beats_zero_action():
+    r1_s, yaw_s, alive_s = ride(True)
+    r1_z, yaw_z, alive_z = ride(False)
+    assert alive_s.all(), "the scripted rider stays on the board for 3 s"
+    assert not alive_z.all(), "the zero-action robot tips the deck over"
+    assert yaw_s[0] > 0.2 and yaw_s[1] < -0.2                  # left command -> left turn, right -> right
+    assert np.all(r1_s > 1.5 * r1_z)
