@@ -138,7 +138,8 @@ class SkateEnv(RewardTerms, VecEnv):
             self.reset_idx(env_ids)
             self.state = self.world.read_full_state()
         self._resample_commands_and_push()
-        self.obs = self._compute_observations()
+        # no environment was reset: the state the rewards saw is the state to observe
+        self.obs = self._compute_observations(self.frames if len(env_ids) == 0 else None)
         self.extras = {"time_outs": torch.as_tensor(self.time_outs & ~self.terminated, device=self.device),
                        "log": log}
         return (self.obs, torch.as_tensor(rew, dtype=torch.float32, device=self.device),
@@ -353,9 +354,9 @@ class SkateEnv(RewardTerms, VecEnv):
         return height, on_deck
 
     # ------------------------------------------------------------------ observations
-    def _compute_observations(self) -> TensorDict:
+    def _compute_observations(self, frames: dict | None = None) -> TensorDict:
         n, s, w, ns = self.num_envs, self.state, self.world, self.cfg.normalization
-        f = self.frames = self._frames()
+        f = self.frames = frames if frames is not None else self._frames()
         o = np.concatenate([
             f["body_angvel_B"] * ns.ang_vel,                              # 3
             f["body_rpy_W"][:, :2],                                       # 2 roll, pitch

@@ -324,16 +324,19 @@ class SkateWorld:
     def _read_fast(self) -> None:
         """What the next physics step needs: joints of both bodies and the pose of S."""
         c, gjs, gbp = self.client, pb.getJointStates, pb.getBasePositionAndOrientation
+        n = self.n
         bj = self.board_joints
-        board = np.array([[s[:2] for s in gjs(b, bj, physicsClientId=c)] for b in self.boards])   # (N, 7, 2)
-        self.board_q, self.board_qd = board[..., 0], board[..., 1]
+        states = [s for b in self.boards for s in gjs(b, bj, physicsClientId=c)]
+        self.board_q = np.array([s[0] for s in states]).reshape(n, len(bj))
+        self.board_qd = np.array([s[1] for s in states]).reshape(n, len(bj))
         poses = [gbp(b, physicsClientId=c) for b in self.boards]
         self.board_pos = np.array([p[0] for p in poses])
         self._board_quat = np.array([p[1] for p in poses])
         if self.with_robot:
             rj = self.robot_joints
-            robot = np.array([[s[:2] for s in gjs(r, rj, physicsClientId=c)] for r in self.robots])
-            self.q, self.qd = robot[..., 0], robot[..., 1]
+            states = [s for r in self.robots for s in gjs(r, rj, physicsClientId=c)]
+            self.q = np.array([s[0] for s in states]).reshape(n, 12)
+            self.qd = np.array([s[1] for s in states]).reshape(n, 12)
         self.board_R = quat_to_matrix(self._board_quat)
 
     def _read_contacts(self) -> None:
