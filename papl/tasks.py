@@ -4,7 +4,11 @@ from __future__ import annotations
 from papl.config import Config, ConfigError, load_config
 
 TASKS = {
-    "papl": "papl.yaml",          # the full method (paper Sec. IV)
+    "papl": "papl.yaml",                      # the full method (paper Sec. IV)
+    "papl_no_film": "papl_no_film.yaml",      # ablations of Fig. 6
+    "papl_no_extero": "papl_no_extero.yaml",
+    "papl_no_priv": "papl_no_priv.yaml",
+    "papl_moe": "papl_moe.yaml",
 }
 
 
@@ -16,3 +20,14 @@ def get_task_config(name: str, overrides: dict | None = None) -> Config:
     if name not in TASKS:
         raise ConfigError(f"unknown task {name!r}; valid tasks: {task_names()}")
     return load_config(TASKS[name], overrides)
+
+
+def train_cfg(cfg: Config) -> dict:
+    """The rsl-rl train config of a task: ``cfg.runner`` with the scan encoder's grid filled in."""
+    tc = cfg.runner.to_dict()
+    for model in ("actor", "critic"):
+        e = tc[model]["encoders"].get("x_scan")
+        if e is not None:
+            e["rows"] = e["rows"] or len(cfg.scan.x_points)
+            e["cols"] = e["cols"] or len(cfg.scan.y_points)
+    return tc

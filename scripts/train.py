@@ -1,77 +1,113 @@
 #!/usr/bin/env python
-"""Train PAPL (paper Sec. IV).  Until the learning stack lands (issue 4), this runs the
-environment with a zero-action policy for --max_iterations x 24 steps and prints what happened:
-episode lengths, termination causes, reward sums, speed.  The flags are the final ones."""
+"""Train a PAPL policy with PPO (paper Sec. IV): SkateEnv + PaplRunner (rsl-rl-lib OnPolicyRunner).
+
+Writes logs/<task>/<date_time>_<run_name>/: config.yaml (the resolved task config), git.txt
+(the commit it ran from), tensorboard events and model_<it>.pt checkpoints.
+
+  python scripts/train.py --task papl --num_envs 16 --max_iterations 200 --seed 1
+  python scripts/train.py --task papl --resume                 # newest run, last checkpoint
+  python scripts/train.py --task papl --set runner.num_steps_per_env=12 --set env.episode_length_s=10
+"""
 import argparse
-import json
+import datetime
 import os
+import subprocess
 import sys
-import time
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
 
-import numpy as np  # noqa: E402
-import torch  # noqa: E402
+import yaml  # noqa: E402
 
-from papl.config import ConfigError  # noqa: E402
-from papl.tasks import get_task_config, task_names  # noqa: E402
+from papl.config import ConfigError, set_by_path  # noqa: E402
+from papl.tasks import get_task_config, task_names, train_cfg  # noqa: E402
 
 
 def parse(argv=None):
-    p = argparse.ArgumentParser(description=__doc__)
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--task", default="papl", help=f"one of {task_names()}")
-    p.add_argument("--num_envs", type=int)
-    p.add_argument("--max_iterations", type=int, default=5)
-    p.add_argument("--seed", type=int)
-    p.add_argument("--device", default="cpu")
+    p.add_argument("--num_envs", type=int, help="environments (default: env.num_envs of the task)")
+    p.add_argument("--max_iterations", type=int, help="PPO iterations (default: runner.max_iterations)")
+    p.add_argument("--seed", type=int, help="seed of the environment and of torch (default: env.seed)")
+    p.add_argument("--device", default="cpu", help="torch device of the learner")
     p.add_argument("--headless", action="store_true", help="accepted for legged_gym compatibility (always headless)")
-    p.add_argument("--resume", action="store_true")
-    p.add_argument("--load_run")
-    p.add_argument("--checkpoint", type=int)
-    p.add_argument("--run_name", default="")
-    p.add_argument("--log_root", default="logs")
+    p.add_argument("--resume", action="store_true", help="continue from a checkpoint (optimizer and curriculum too)")
+    p.add_argument("--load_run", help="run directory name under logs/<task>/ to resume (default: newest)")
+    p.add_argument("--checkpoint", type=int, help="iteration to resume from (default: the last)")
+    p.add_argument("--run_name", default="", help="suffix of the log directory")
+    p.add_argument("--log_root", default=os.path.join(ROOT, "logs"), help="root of the log directories")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a config key (YAML value), e.g. --set runner.num_steps_per_env=12")
     a = p.parse_args(argv)
     if a.task not in task_names():
         p.error(f"unknown task {a.task!r}; valid tasks: {task_names()}")
+    if (a.load_run or a.checkpoint is not None) and not a.resume:
+        p.error("--load_run and --checkpoint need --resume")
+    for n in ("num_envs", "max_iterations"):
+        if getattr(a, n) is not None and getattr(a, n) < 1:
+            p.error(f"--{n} must be >= 1")
     return a
+
+
+def git_state() -> str:
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain"], cwd=ROOT, capture_output=True, text=True).stdout
+        return f"commit {commit or 'unknown'}\n" + (f"uncommitted changes:\n{dirty}" if dirty.strip() else "clean\n")
+    except OSError:
+        return "git not available\n"
+
+
+def build(a):
+    cfg = get_task_config(a.task)
+    set_by_path(cfg, "env.device", a.device)
+    if a.seed is not None:
+        set_by_path(cfg, "env.seed", a.seed)
+    if a.num_envs is not None:
+        set_by_path(cfg, "env.num_envs", a.num_envs)
+    for item in a.set:
+        if "=" not in item:
+            raise ConfigError(f"--set wants KEY=VALUE, got {item!r}")
+        key, value = item.split("=", 1)
+        set_by_path(cfg, key, yaml.safe_load(value))
+    return cfg
 
 
 def main(argv=None):
     a = parse(argv)
-    from papl.envs.skate_env import SkateEnv
-    over = {"env": {"device": a.device}}
-    if a.seed is not None:
-        over["env"]["seed"] = a.seed
     try:
-        cfg = get_task_config(a.task, over)
+        cfg = build(a)
     except ConfigError as e:
         sys.exit(f"error: {e}")
-    env = SkateEnv(cfg, num_envs=a.num_envs)
-    steps = 24 * a.max_iterations
-    lengths, t0 = [], time.perf_counter()
-    causes = {}
-    ep_len = np.zeros(env.num_envs)
-    ret = np.zeros(env.num_envs)
-    rets = []
-    for _ in range(steps):
-        _, rew, done, extras = env.step(torch.zeros(env.num_envs, 12))
-        ep_len += 1
-        ret += rew.numpy()
-        for k, v in extras["log"].items():
-            if k.startswith("Episode_Termination/"):
-                causes[k.split("/")[1]] = causes.get(k.split("/")[1], 0) + v
-        d = done.numpy()
-        lengths += list(ep_len[d]); rets += list(ret[d])
-        ep_len[d] = 0; ret[d] = 0
-    wall = time.perf_counter() - t0
-    print(json.dumps({"task": a.task, "policy": "zero action (learning arrives with issue 4)",
-                      "num_envs": env.num_envs, "env_steps": steps * env.num_envs,
-                      "episodes_ended": len(lengths),
-                      "mean_episode_length_s": float(np.mean(lengths) * env.dt) if lengths else None,
-                      "mean_return": float(np.mean(rets)) if rets else None,
-                      "termination_causes": causes, "blowups": env.blowups_total,
-                      "env_steps_per_s": round(steps * env.num_envs / wall, 1)}))
+    import torch
+    from papl.envs.skate_env import SkateEnv
+    from papl.runners.papl_runner import CheckpointError, PaplRunner, find_checkpoint
+    torch.manual_seed(cfg.env.seed)
+    resume_path = None
+    if a.resume:
+        try:
+            resume_path = find_checkpoint(a.log_root, a.task, a.load_run, a.checkpoint)
+        except CheckpointError as e:
+            sys.exit(f"error: {e}")
+    stamp = datetime.datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
+    log_dir = os.path.join(a.log_root, a.task, stamp + (f"_{a.run_name}" if a.run_name else ""))
+    os.makedirs(log_dir, exist_ok=True)
+    with open(os.path.join(log_dir, "config.yaml"), "w") as fh:
+        yaml.safe_dump({"task": a.task, **cfg.to_dict()}, fh, sort_keys=False)
+    with open(os.path.join(log_dir, "git.txt"), "w") as fh:
+        fh.write(git_state())
+    env = SkateEnv(cfg)
+    runner = PaplRunner(env, train_cfg(cfg), log_dir=log_dir, device=a.device)
+    if resume_path:
+        try:
+            runner.load(resume_path)
+        except CheckpointError as e:
+            sys.exit(f"error: {e}")
+        print(f"resumed from {resume_path} at iteration {runner.current_learning_iteration}")
+    iters = a.max_iterations or cfg.runner.max_iterations
+    runner.learn(num_learning_iterations=iters, init_at_random_ep_len=not a.resume)
     env.close()
+    print(f"log directory: {log_dir}")
 
 
 if __name__ == "__main__":

@@ -99,6 +99,8 @@ normalization:                 # observation scales (legged_gym style)
 
 rewards:
   scales: {}                   # reward term name -> scale (papl/envs/rewards.py: _reward_<name>); 0 or absent: not computed
+  scale_by_dt: true            # multiply every scale by the policy step dt (legged_gym's convention): per-step
+                               # rewards are Table III's values x 0.02, episode sums are time integrals
   temperatures:                # Table III: exp(-eps / temperature)
     command: 0.3               # r1
     body_position: 0.2         # r2
@@ -117,3 +119,49 @@ rewards:
     body_y: 0.06               # m, body to the left of the board centre (S)
     body_height: 0.322         # m, body height in S
     left_foot_out: 0.03        # m, left feet this far outside their thigh offset, on the ground
+
+runner:                        # rsl-rl-lib 5.5.1 train config (papl/runners/papl_runner.py: PaplRunner)
+  num_steps_per_env: 24        # policy steps per environment per iteration (rollout length)
+  max_iterations: 1500         # default --max_iterations
+  save_interval: 50            # iterations between checkpoints
+  logger: tensorboard          # rsl-rl writer
+  check_for_nan: true          # rsl-rl checks observations and rewards each step
+  obs_groups:                  # observation groups of each model (docs/observations.md)
+    actor: [o, x_scan, x_int, x_ext]     # [o, z_per, z_int, x_ext] after the encoders: 91 inputs
+    critic: [o, x_scan, x_full]
+  actor:                       # Table II f_actor = F(512, 256, 128, 12) with e_scan and e_enc
+    class_name: papl.modules.papl_model:PaplModel
+    hidden_dims: [512, 256, 128]
+    activation: elu
+    backbone: film             # film | mlp (No-FiLM) | moe (MoE)
+    obs_normalization: false   # running mean/std of the raw (not encoded) groups
+    phase_group: o             # where Phi = (cos phi, sin phi) is read
+    phase_index: [7, 8]        # its columns in o
+    backbone_cfg: {}           # extra arguments of the backbone (generator_dims, num_experts, ...)
+    encoders:                  # groups passed through an encoder (trained with the actor by PPO)
+      x_scan: {class_name: ScanEncoder, rows: null, cols: null, hidden: 32, output_dim: 16}   # rows/cols: from scan.*
+      x_int: {class_name: IntrinsicEncoder, hidden_dims: [128, 64], output_dim: 16}
+    distribution_cfg: {class_name: GaussianDistribution, init_std: 1.0}   # learnable std (12)
+  critic:                      # Table II f_critic = F(1024, 512, 256, 1) on [o, x_scan, x_full]
+    class_name: papl.modules.papl_model:PaplModel
+    hidden_dims: [1024, 512, 256]
+    activation: elu
+    backbone: film
+    obs_normalization: false
+    phase_group: o
+    phase_index: [7, 8]
+    backbone_cfg: {}
+    encoders: {}
+  algorithm:                   # rsl_rl.algorithms.PPO arguments
+    class_name: PPO
+    learning_rate: 1.0e-3
+    num_learning_epochs: 5
+    num_mini_batches: 4
+    clip_param: 0.2
+    gamma: 0.99
+    lam: 0.95
+    value_loss_coef: 1.0
+    entropy_coef: 0.01
+    max_grad_norm: 1.0
+    schedule: adaptive
+    desired_kl: 0.01

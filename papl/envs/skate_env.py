@@ -429,7 +429,8 @@ class SkateEnv(RewardTerms, VecEnv):
         if unknown:
             valid = sorted(m[len("_reward_"):] for m in dir(self) if m.startswith("_reward_"))
             raise ValueError(f"rewards.scales names unknown terms {unknown}; valid terms: {valid}")
-        self.reward_scales = {k: float(v) for k, v in scales.items() if v != 0}
+        factor = self.dt if self.cfg.rewards.scale_by_dt else 1.0
+        self.reward_scales = {k: float(v) * factor for k, v in scales.items() if v != 0}
         self.reward_functions = {k: getattr(self, f"_reward_{k}") for k in self.reward_scales}
         self.episode_sums = {k: np.zeros(self.num_envs) for k in self.reward_scales}
 

@@ -1,0 +1,100 @@
+"""``PaplRunner``: rsl-rl-lib's ``OnPolicyRunner`` with what PAPL adds.
+
+* Checkpoints are written atomically (a temporary file, then ``os.replace``): a run killed
+  mid-write keeps its last good checkpoint.  They carry the command curriculum's grid, so
+  ``--resume`` continues with the same optimizer and curriculum state.
+* Loading a checkpoint that does not match the network is a clear error naming the
+  mismatched parameters, not a stack trace from inside torch.
+* Per-term reward sums, termination causes and curriculum coverage reach tensorboard through
+  the environment's ``extras["log"]`` (rsl-rl's logger writes keys with "/" verbatim).
+"""
+from __future__ import annotations
+
+import glob
+import os
+import re
+
+import torch
+
+from rsl_rl.runners import OnPolicyRunner
+
+
+class CheckpointError(ValueError):
+    """A checkpoint file is missing, unreadable, or does not match the network."""
+
+
+class PaplRunner(OnPolicyRunner):
+    def save(self, path: str, infos: dict | None = None) -> None:
+        saved = self.alg.save()
+        saved["iter"] = self.current_learning_iteration
+        infos = dict(infos or {})
+        cur = getattr(self.env, "curriculum", None)
+        if cur is not None:
+            infos["curriculum"] = cur.state_dict()
+        saved["infos"] = infos
+        tmp = f"{path}.tmp"
+        torch.save(saved, tmp)
+        os.replace(tmp, path)                  # atomic on POSIX: the old file or the new one, never half
+        self.logger.save_model(path, self.current_learning_iteration)
+
+    def load(self, path: str, load_cfg: dict | None = None, strict: bool = True, map_location: str | None = None):
+        if not os.path.isfile(path):
+            raise CheckpointError(f"checkpoint not found: {path}")
+        try:
+            loaded = torch.load(path, weights_only=False, map_location=map_location or self.device)
+        except Exception as e:  # a truncated or foreign file
+            raise CheckpointError(f"cannot read checkpoint {path}: {e}") from None
+        for key, model in (("actor_state_dict", self.alg._raw_actor), ("critic_state_dict", self.alg._raw_critic)):
+            if key not in loaded:
+                raise CheckpointError(f"{path} has no {key}: not an rsl-rl PPO checkpoint")
+            check_state_dict(model.state_dict(), loaded[key], f"{path} ({key[:-11]})")
+        load_iteration = self.alg.load(loaded, load_cfg, strict)
+        if load_iteration:
+            self.current_learning_iteration = loaded["iter"]
+        infos = loaded.get("infos") or {}
+        cur = getattr(self.env, "curriculum", None)
+        if cur is not None and "curriculum" in infos:
+            cur.load_state_dict(infos["curriculum"])
+        return infos
+
+
+def check_state_dict(expected: dict, got: dict, where: str) -> None:
+    missing = [k for k in expected if k not in got]
+    unexpected = [k for k in got if k not in expected]
+    shapes = [f"{k}: checkpoint {tuple(got[k].shape)} vs network {tuple(v.shape)}"
+              for k, v in expected.items() if k in got and tuple(got[k].shape) != tuple(v.shape)]
+    if missing or unexpected or shapes:
+        parts = []
+        if shapes:
+            parts.append("shape mismatch " + "; ".join(shapes[:5]))
+        if missing:
+            parts.append(f"missing {missing[:5]}")
+        if unexpected:
+            parts.append(f"unexpected {unexpected[:5]}")
+        raise CheckpointError(f"checkpoint {where} does not match the network (another task or config?): "
+                              + "; ".join(parts))
+
+
+def find_checkpoint(log_root: str, task: str, load_run: str | None = None, checkpoint: int | None = None) -> str:
+    """legged_gym's resume rule: the newest run of the task (or ``load_run``), its last checkpoint (or ``checkpoint``)."""
+    task_dir = os.path.join(log_root, task)
+    runs = sorted(d for d in os.listdir(task_dir) if os.path.isdir(os.path.join(task_dir, d))) \
+        if os.path.isdir(task_dir) else []
+    if load_run is None:
+        runs = [r for r in runs if glob.glob(os.path.join(task_dir, r, "model_*.pt"))]
+        if not runs:
+            raise CheckpointError(f"no run with checkpoints under {task_dir}")
+        run = runs[-1]
+    else:
+        run = load_run
+        if run not in runs:
+            raise CheckpointError(f"run {load_run!r} not found under {task_dir}; runs: {runs[-10:]}")
+    ckpts = {int(m.group(1)): p for p in glob.glob(os.path.join(task_dir, run, "model_*.pt"))
+             if (m := re.search(r"model_(\d+)\.pt$", p))}
+    if not ckpts:
+        raise CheckpointError(f"run {run} has no checkpoints")
+    if checkpoint is None:
+        return ckpts[max(ckpts)]
+    if checkpoint not in ckpts:
+        raise CheckpointError(f"checkpoint {checkpoint} not in run {run}; available: {sorted(ckpts)}")
+    return ckpts[checkpoint]
