@@ -1,6 +1,96 @@
 #!/usr/bin/env python
-"""Play / export a trained policy (TorchScript).  Needs the learning stack (issue 4)."""
+"""Load a trained PAPL policy, export it as TorchScript (and ONNX on request), and ride with it.
+
+  python scripts/play.py --task papl                       # newest run, last checkpoint
+  python scripts/play.py --task papl --load_run <dir> --checkpoint 500 --steps 500 --export_onnx
+
+The exported policy lands in <run>/exported/policy.pt: a TorchScript module taking the actor's
+observation groups concatenated in the order printed below (runner.obs_groups.actor) and
+returning the 12 joint-position offsets (actions).  It is checked against the runner's own
+inference policy on real observations before the ride.
+"""
+import argparse
+import json
+import os
 import sys
 
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+
+import yaml  # noqa: E402
+
+from papl.config import ConfigError, set_by_path  # noqa: E402
+from papl.tasks import get_task_config, task_names, train_cfg  # noqa: E402
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--task", default="papl", help=f"one of {task_names()}")
+    p.add_argument("--load_run")
+    p.add_argument("--checkpoint", type=int)
+    p.add_argument("--num_envs", type=int, default=4)
+    p.add_argument("--steps", type=int, default=250, help="policy steps to ride (0: export only)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--log_root", default=os.path.join(ROOT, "logs"))
+    p.add_argument("--export_onnx", action="store_true")
+    p.add_argument("--headless", action="store_true", help="accepted for legged_gym compatibility")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    a = p.parse_args(argv)
+    if a.task not in task_names():
+        p.error(f"unknown task {a.task!r}; valid tasks: {task_names()}")
+    import numpy as np
+    import torch
+    from papl.envs.skate_env import SkateEnv
+    from papl.runners.papl_runner import CheckpointError, PaplRunner, find_checkpoint
+    try:
+        path = find_checkpoint(a.log_root, a.task, a.load_run, a.checkpoint)
+        saved = {}
+        run_cfg = os.path.join(os.path.dirname(path), "config.yaml")
+        if os.path.isfile(run_cfg):                 # ride with the config the policy was trained with
+            with open(run_cfg) as fh:
+                saved = yaml.safe_load(fh) or {}
+            saved.pop("task", None)
+        cfg = get_task_config(a.task, saved)
+        set_by_path(cfg, "env.num_envs", a.num_envs)
+        set_by_path(cfg, "env.seed", a.seed)
+        for item in a.set:
+            key, value = item.split("=", 1)
+            set_by_path(cfg, key, yaml.safe_load(value))
+    except (CheckpointError, ConfigError) as e:
+        sys.exit(f"error: {e}")
+    env = SkateEnv(cfg)
+    runner = PaplRunner(env, train_cfg(cfg), log_dir=None, device="cpu")
+    try:
+        runner.load(path)
+    except CheckpointError as e:
+        sys.exit(f"error: {e}")
+    export_dir = os.path.join(os.path.dirname(path), "exported")
+    runner.export_policy_to_jit(export_dir, "policy.pt")
+    if a.export_onnx:
+        runner.export_policy_to_onnx(export_dir, "policy.onnx")
+    policy = runner.get_inference_policy()
+    jit = torch.jit.load(os.path.join(export_dir, "policy.pt"))
+    groups = train_cfg(cfg)["obs_groups"]["actor"]
+    obs = env.get_observations()
+    with torch.inference_mode():
+        diff = (jit(torch.cat([obs[g] for g in groups], -1)) - policy(obs)).abs().max().item()
+    if diff > 1e-5:
+        sys.exit(f"error: exported policy differs from the checkpoint's by {diff}")
+    ep_len, lengths, rets, ret = np.zeros(env.num_envs), [], [], np.zeros(env.num_envs)
+    with torch.inference_mode():
+        for _ in range(a.steps):
+            obs, rew, done, _ = env.step(jit(torch.cat([obs[g] for g in groups], -1)))
+            ep_len += 1; ret += rew.numpy()
+            d = done.numpy()
+            lengths += list(ep_len[d]); rets += list(ret[d]); ep_len[d] = 0; ret[d] = 0
+    print(json.dumps({"checkpoint": path, "exported": os.path.join(export_dir, "policy.pt"),
+                      "input_groups": groups, "input_dim": int(sum(obs[g].shape[1] for g in groups)),
+                      "export_max_abs_diff": diff, "steps": a.steps, "episodes_ended": len(lengths),
+                      "mean_episode_length_s": float(np.mean(lengths)) * env.dt if lengths else None,
+                      "mean_return_ended": float(np.mean(rets)) if rets else None,
+                      "blowups": env.blowups_total}))
+    env.close()
+
+
 if __name__ == "__main__":
-    sys.exit("play.py: no trained policy exists yet; the learning stack arrives with issue 4")
+    main()

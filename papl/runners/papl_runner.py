@@ -50,7 +50,9 @@ class PaplRunner(OnPolicyRunner):
             check_state_dict(model.state_dict(), loaded[key], f"{path} ({key[:-11]})")
         load_iteration = self.alg.load(loaded, load_cfg, strict)
         if load_iteration:
-            self.current_learning_iteration = loaded["iter"]
+            # the checkpoint holds the state after iteration ``iter``: continue with the next one
+            # (OnPolicyRunner would run iteration ``iter`` a second time)
+            self.current_learning_iteration = loaded["iter"] + 1
         infos = loaded.get("infos") or {}
         cur = getattr(self.env, "curriculum", None)
         if cur is not None and "curriculum" in infos:

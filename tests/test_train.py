@@ -1,0 +1,120 @@
+"""CI smoke-train: train.py for a few iterations on a few environments; checkpoints, resume, errors."""
+import glob
+import os
+import subprocess
+import sys
+
+import pytest
+import torch
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SMALL = ["--num_envs", "2", "--set", "runner.num_steps_per_env=6", "--set", "runner.save_interval=1",
+         "--set", "runner.critic.hidden_dims=[64,32]", "--set", "runner.actor.hidden_dims=[64,32]"]
+
+
+def train(tmp_path, *args, check=True):
+    cmd = [sys.executable, os.path.join(ROOT, "scripts", "train.py"), "--log_root", str(tmp_path), *args]
+    r = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=300)
+    if check and r.returncode != 0:
+        raise AssertionError(r.stdout[-2000:] + r.stderr[-3000:])
+    return r
+
+
+def scalars(run_dir):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+    acc = EventAccumulator(run_dir, size_guidance={"scalars": 0})
+    acc.Reload()
+    return {t: [e.value for e in acc.Scalars(t)] for t in acc.Tags()["scalars"]}
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    root = tmp_path_factory.mktemp("logs")
+    train(root, "--task", "papl", "--max_iterations", "3", "--seed", "2", *SMALL)
+    run = glob.glob(os.path.join(root, "papl", "*"))[0]
+    return root, run
+
+
+def test_smoke_train_writes_finite_losses_checkpoints_and_scalars(trained):
+    root, run = trained
+    s = scalars(run)
+    for tag in ("Loss/value", "Loss/surrogate", "Perf/total_fps", "Perf/collection_time", "Curriculum/coverage",
+                "Episode_Termination/overturn"):
+        assert tag in s, f"{tag} missing from tensorboard; have {sorted(s)[:20]}"
+    for tag in [t for t in s if t.startswith("Loss/")]:
+        assert all(map(lambda v: v == v and abs(v) < 1e12, s[tag])), tag
+    assert sorted(os.path.basename(p) for p in glob.glob(os.path.join(run, "model_*.pt"))) == \
+        ["model_0.pt", "model_1.pt", "model_2.pt"]
+    assert not glob.glob(os.path.join(run, "*.tmp"))
+    ck = torch.load(os.path.join(run, "model_2.pt"), weights_only=False)
+    assert {"actor_state_dict", "critic_state_dict", "optimizer_state_dict", "iter"} <= set(ck)
+    assert ck["infos"]["curriculum"]["active"].shape == (15, 10)
+    assert open(os.path.join(run, "git.txt")).read().startswith("commit ")
+    assert "rewards:" in open(os.path.join(run, "config.yaml")).read()
+
+
+def test_resume_continues_from_last_checkpoint(trained):
+    root, run = trained
+    r = train(root, "--task", "papl", "--max_iterations", "1", "--resume", *SMALL)
+    assert f"resumed from {os.path.join(run, 'model_2.pt')} at iteration 3" in r.stdout
+    runs = sorted(glob.glob(os.path.join(root, "papl", "*")))
+    assert len(runs) == 2 and os.path.exists(os.path.join(runs[-1], "model_3.pt"))
+
+
+def test_checkpoint_of_another_network_is_a_clear_error(trained):
+    root, run = trained
+    r = train(root, "--task", "papl", "--max_iterations", "1", "--resume", "--num_envs", "2",
+              "--set", "runner.num_steps_per_env=6", check=False)        # default (larger) networks
+    assert r.returncode != 0
+    assert "does not match the network" in r.stderr and "shape mismatch" in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_bad_flags_and_keys_are_clear_errors(tmp_path):
+    r = train(tmp_path, "--task", "papl_typo", check=False)
+    assert r.returncode != 0 and "valid tasks" in r.stderr and "Traceback" not in r.stderr
+    r = train(tmp_path, "--set", "runner.num_step=3", check=False)
+    assert r.returncode != 0 and "unknown config key 'runner.num_step'" in r.stderr and "Traceback" not in r.stderr
+    r = train(tmp_path, "--resume", "--load_run", "nope", check=False)
+    assert r.returncode != 0 and "run 'nope' not found" in r.stderr
+
+
+def test_atomic_save_keeps_the_last_good_checkpoint(tmp_path, monkeypatch):
+    from papl.runners import papl_runner
+    from papl.runners.papl_runner import PaplRunner
+
+    class Dummy(PaplRunner):
+        def __init__(self):
+            pass
+    r = Dummy()
+    r.alg = type("A", (), {"save": lambda self: {"w": torch.ones(3)}})()
+    r.current_learning_iteration = 5
+    r.env = object()
+    r.logger = type("L", (), {"save_model": lambda self, p, i: None})()
+    path = str(tmp_path / "model_5.pt")
+    r.save(path)
+    good = torch.load(path, weights_only=False)
+    real_save = torch.save
+
+    def crash(obj, f, *a, **k):                                   # killed mid-write
+        with open(f, "wb") as fh:
+            fh.write(b"partial")
+        raise KeyboardInterrupt
+    monkeypatch.setattr(papl_runner.torch, "save", crash)
+    with pytest.raises(KeyboardInterrupt):
+        r.save(path)
+    monkeypatch.setattr(papl_runner.torch, "save", real_save)
+    assert torch.equal(torch.load(path, weights_only=False)["w"], good["w"])
+
+
+def test_play_exports_a_torchscript_policy_that_rides(trained):
+    root, run = trained
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "play.py"), "--task", "papl", "--log_root",
+                        str(root), "--load_run", os.path.basename(run), "--steps", "20", "--num_envs", "2"],
+                       capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    import json
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert out["export_max_abs_diff"] < 1e-5 and out["input_dim"] == 45 + 182 + 35 + 14
+    policy = torch.jit.load(out["exported"])
+    assert policy(torch.zeros(3, out["input_dim"])).shape == (3, 12)
