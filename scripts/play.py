@@ -50,6 +50,7 @@ def main(argv=None):
             with open(run_cfg) as fh:
                 saved = yaml.safe_load(fh) or {}
             saved.pop("task", None)
+            saved.pop("world_size", None)
         cfg = get_task_config(a.task, saved)
         set_by_path(cfg, "env.num_envs", a.num_envs)
         set_by_path(cfg, "env.seed", a.seed)

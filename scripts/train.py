@@ -36,6 +36,7 @@ def parse(argv=None):
     p.add_argument("--checkpoint", type=int, help="iteration to resume from (default: the last)")
     p.add_argument("--run_name", default="", help="suffix of the log directory")
     p.add_argument("--log_root", default=os.path.join(ROOT, "logs"), help="root of the log directories")
+    p.add_argument("--dump_params", help=argparse.SUPPRESS)     # tests: write the final actor per rank ({rank})
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a config key (YAML value), e.g. --set runner.num_steps_per_env=12")
     a = p.parse_args(argv)
@@ -82,6 +83,11 @@ def main(argv=None):
     import torch
     from papl.envs.skate_env import SkateEnv
     from papl.runners.papl_runner import CheckpointError, PaplRunner, find_checkpoint
+    # torchrun: every rank simulates its own environments, with its own seed; rank 0 logs
+    rank, world = int(os.getenv("RANK", "0")), int(os.getenv("WORLD_SIZE", "1"))
+    if world > 1:
+        set_by_path(cfg, "env.seed", cfg.env.seed + 1000 * rank)
+        torch.set_num_threads(1)
     torch.manual_seed(cfg.env.seed)
     resume_path = None
     if a.resume:
@@ -91,11 +97,14 @@ def main(argv=None):
             sys.exit(f"error: {e}")
     stamp = datetime.datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
     log_dir = os.path.join(a.log_root, a.task, stamp + (f"_{a.run_name}" if a.run_name else ""))
-    os.makedirs(log_dir, exist_ok=True)
-    with open(os.path.join(log_dir, "config.yaml"), "w") as fh:
-        yaml.safe_dump({"task": a.task, **cfg.to_dict()}, fh, sort_keys=False)
-    with open(os.path.join(log_dir, "git.txt"), "w") as fh:
-        fh.write(git_state())
+    if rank == 0:
+        os.makedirs(log_dir, exist_ok=True)
+        with open(os.path.join(log_dir, "config.yaml"), "w") as fh:
+            yaml.safe_dump({"task": a.task, "world_size": world, **cfg.to_dict()}, fh, sort_keys=False)
+        with open(os.path.join(log_dir, "git.txt"), "w") as fh:
+            fh.write(git_state())
+    else:
+        log_dir = None
     env = SkateEnv(cfg)
     runner = PaplRunner(env, train_cfg(cfg), log_dir=log_dir, device=a.device)
     if resume_path:
@@ -106,8 +115,12 @@ def main(argv=None):
         print(f"resumed from {resume_path} at iteration {runner.current_learning_iteration}")
     iters = a.max_iterations or cfg.runner.max_iterations
     runner.learn(num_learning_iterations=iters, init_at_random_ep_len=not a.resume)
+    if a.dump_params:                       # tests: every rank's final parameters
+        torch.save({k: v.cpu() for k, v in runner.alg.get_policy().state_dict().items()},
+                   a.dump_params.replace("{rank}", str(rank)))
     env.close()
-    print(f"log directory: {log_dir}")
+    if rank == 0:
+        print(f"log directory: {log_dir}")
 
 
 if __name__ == "__main__":

@@ -97,6 +97,7 @@ class SkateEnv(RewardTerms, VecEnv):
         self.term_causes = {k: np.zeros(n, bool) for k in ("overturn", "off_board", "board_flip", "blowup")}
         self._init_rewards()
         self.extras: dict = {}
+        self.log_constants: dict = {}          # scalars logged every step (the runner adds the rank layout)
         self._prev = None
         self.reset_idx(np.arange(n))
         self.state = self.world.read_full_state()
@@ -459,6 +460,7 @@ class SkateEnv(RewardTerms, VecEnv):
         log["Sim/blowups_total"] = float(self.blowups_total)
         if self.curriculum is not None:
             log["Curriculum/coverage"] = self.curriculum.coverage
+        log.update(self.log_constants)
         return log
 
     # ------------------------------------------------------------------ helpers

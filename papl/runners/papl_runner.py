@@ -7,6 +7,10 @@
   mismatched parameters, not a stack trace from inside torch.
 * Per-term reward sums, termination causes and curriculum coverage reach tensorboard through
   the environment's ``extras["log"]`` (rsl-rl's logger writes keys with "/" verbatim).
+* Data-parallel training through ``torch.distributed`` (launched with ``torchrun``) on CPUs
+  (gloo) as well as GPUs (nccl): rsl-rl's own set-up insists on ``cuda:LOCAL_RANK`` and NCCL.
+  Each rank runs its own environments; PPO (rsl-rl) broadcasts the parameters at the start and
+  averages the gradients; only rank 0 writes logs and checkpoints.
 """
 from __future__ import annotations
 
@@ -24,6 +28,43 @@ class CheckpointError(ValueError):
 
 
 class PaplRunner(OnPolicyRunner):
+    def __init__(self, env, train_cfg: dict, log_dir: str | None = None, device: str = "cpu"):
+        super().__init__(env, train_cfg, log_dir=log_dir, device=device)
+        if self.is_distributed:
+            total = torch.tensor([env.num_envs], dtype=torch.long, device=self._collective_device)
+            torch.distributed.all_reduce(total)
+            self.total_num_envs = int(total.item())
+        else:
+            self.total_num_envs = env.num_envs
+        if hasattr(env, "log_constants"):
+            env.log_constants["Sim/total_num_envs"] = float(self.total_num_envs)
+            env.log_constants["Sim/world_size"] = float(self.gpu_world_size)
+
+    def _configure_multi_gpu(self) -> None:
+        """rsl-rl's multi-GPU set-up, opened to CPUs: gloo for CPU devices, nccl for CUDA."""
+        self.gpu_world_size = int(os.getenv("WORLD_SIZE", "1"))
+        self.is_distributed = self.gpu_world_size > 1
+        self._collective_device = "cpu"
+        if not self.is_distributed:
+            self.gpu_local_rank = self.gpu_global_rank = 0
+            self.cfg["multi_gpu"] = None
+            return
+        self.gpu_local_rank = int(os.getenv("LOCAL_RANK", "0"))
+        self.gpu_global_rank = int(os.getenv("RANK", "0"))
+        if not 0 <= self.gpu_global_rank < self.gpu_world_size:
+            raise ValueError(f"RANK {self.gpu_global_rank} is outside WORLD_SIZE {self.gpu_world_size}")
+        self.cfg["multi_gpu"] = {"global_rank": self.gpu_global_rank, "local_rank": self.gpu_local_rank,
+                                 "world_size": self.gpu_world_size}
+        cuda = str(self.device).startswith("cuda")
+        if cuda and self.device != f"cuda:{self.gpu_local_rank}":
+            raise ValueError(f"device {self.device!r} does not match cuda:{self.gpu_local_rank} of LOCAL_RANK")
+        if not torch.distributed.is_initialized():
+            torch.distributed.init_process_group(backend="nccl" if cuda else "gloo",
+                                                 rank=self.gpu_global_rank, world_size=self.gpu_world_size)
+        if cuda:
+            torch.cuda.set_device(self.gpu_local_rank)
+            self._collective_device = self.device
+
     def save(self, path: str, infos: dict | None = None) -> None:
         saved = self.alg.save()
         saved["iter"] = self.current_learning_iteration
