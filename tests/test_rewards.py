@@ -150,7 +150,7 @@ def make_grid():
 def test_curriculum_starts_small_and_samples_only_active_cells():
     g = make_grid()
     assert g.active.sum() == 3 * 2 and g.coverage == pytest.approx(6 / 150)
-    c = g.sample(500, np.random.default_rng(0))
+    c = g.sample([np.random.default_rng(i) for i in range(500)])
     assert c[:, 0].min() >= 0.0 and c[:, 0].max() <= 0.3 and np.abs(c[:, 1]).max() <= 0.1
 
 

@@ -9,6 +9,8 @@ env:
   board_start_speed: 0.0       # m/s: board and robot start rolling forward at this speed
   seed: 0                      # seed of every random draw of the environment (numpy Generator)
   device: cpu                  # torch device of the tensors handed to the learner
+  num_workers: 0               # simulator worker processes (papl/envs/workers.py); 0: in-process
+  worker_timeout_s: 30.0       # s a worker may take for one step before it is declared hung
 
 sim:
   dt: 0.005                    # physics step, s

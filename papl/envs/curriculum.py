@@ -40,11 +40,13 @@ class GridCurriculum:
         j = np.clip(np.searchsorted(self.w_edges, commands[:, 1], side="right") - 1, 0, self.active.shape[1] - 1)
         return np.stack([i, j], 1)
 
-    def sample(self, n: int, rng: np.random.Generator) -> np.ndarray:
-        """(n, 2) commands from the active cells, cells equally likely, uniform inside a cell."""
+    def sample(self, rngs) -> np.ndarray:
+        """(len(rngs), 2) commands from the active cells, one from each environment's generator:
+        cells equally likely, uniform inside a cell."""
         cells = np.argwhere(self.active)
-        pick = cells[rng.integers(len(cells), size=n)]
-        u = rng.uniform(size=(n, 2))
+        n = len(rngs)
+        pick = cells[[r.integers(len(cells)) for r in rngs]] if n else np.zeros((0, 2), int)
+        u = np.array([r.uniform(size=2) for r in rngs]).reshape(n, 2)
         v = self.v_edges[pick[:, 0]] + u[:, 0] * (self.v_edges[pick[:, 0] + 1] - self.v_edges[pick[:, 0]])
         w = self.w_edges[pick[:, 1]] + u[:, 1] * (self.w_edges[pick[:, 1] + 1] - self.w_edges[pick[:, 1]])
         return np.stack([v, w], 1)

@@ -33,7 +33,7 @@ MODES = ("train", "test", "nominal")
 class DomainRandomizer:
     """Draws x_int per environment and normalises it for the network (train range -> [-1, 1])."""
 
-    def __init__(self, params_cfg: Mapping, mode: str, rng: np.random.Generator):
+    def __init__(self, params_cfg: Mapping, mode: str):
         if mode not in MODES:
             raise ValueError(f"domain_rand.mode must be one of {MODES}, got {mode!r}")
         names = [n for n, _ in X_INT_LAYOUT]
@@ -41,7 +41,7 @@ class DomainRandomizer:
         extra = [n for n in params_cfg if n not in names]
         if missing or extra:
             raise ValueError(f"domain_rand.params must define exactly {names}; missing {missing}, unknown {extra}")
-        self.mode, self.rng = mode, rng
+        self.mode = mode
         lo, hi, tlo, thi = [], [], [], []
         for name, dim in X_INT_LAYOUT:
             entry = params_cfg[name]
@@ -61,12 +61,13 @@ class DomainRandomizer:
             self.slices[name] = slice(i, i + dim)
             i += dim
 
-    def sample(self, n: int) -> np.ndarray:
-        """(n, 35) raw parameters drawn uniformly from the selected column of Table I."""
+    def sample(self, rngs) -> np.ndarray:
+        """(len(rngs), 35) raw parameters drawn uniformly from the selected column of Table I,
+        one row from each environment's own generator."""
         if self.mode == "nominal":
-            return np.tile(0.5 * (self.train_low + self.train_high), (n, 1))
+            return np.tile(0.5 * (self.train_low + self.train_high), (len(rngs), 1))
         lo, hi = (self.train_low, self.train_high) if self.mode == "train" else (self.test_low, self.test_high)
-        return self.rng.uniform(lo, hi, size=(n, X_INT_DIM))
+        return np.stack([r.uniform(lo, hi) for r in rngs]) if len(rngs) else np.zeros((0, X_INT_DIM))
 
     def normalise(self, x: np.ndarray) -> np.ndarray:
         """Map the training range of each dimension to [-1, 1] (test values may fall outside)."""

@@ -54,14 +54,21 @@ class SkateEnv(RewardTerms, VecEnv):
 
     num_actions = 12
 
-    def __init__(self, cfg: Config, num_envs: int | None = None, device: str | None = None):
+    def __init__(self, cfg: Config, num_envs: int | None = None, device: str | None = None,
+                 env_ids: Sequence[int] | None = None):
+        """``env_ids``: the global indices of these environments when a simulator worker runs a
+        slice of a larger set (papl/envs/workers.py); they fix each environment's random stream and
+        its place on the grid, so results do not depend on how environments are split."""
         self.cfg = cfg
         if num_envs is not None:
             cfg.env.num_envs = int(num_envs)
-        self.num_envs = n = int(cfg.env.num_envs)
+        total = int(cfg.env.num_envs)
+        self.global_ids = np.arange(total) if env_ids is None else np.asarray(env_ids, int)
+        self.num_envs = n = len(self.global_ids)
         self.device = torch.device(device or cfg.env.device)
-        self.rng = np.random.default_rng(cfg.env.seed)
-        self.world = SkateWorld(cfg, n, with_robot=True)
+        # one generator per environment, seeded by (seed, global index)
+        self.rngs = [np.random.default_rng([int(cfg.env.seed), int(g)]) for g in self.global_ids]
+        self.world = SkateWorld(cfg, n, with_robot=True, global_ids=self.global_ids, grid_size=total)
         self.substeps = int(cfg.sim.substeps)
         self.dt = cfg.sim.dt * self.substeps                    # policy step, s
         self.max_episode_length = int(math.ceil(cfg.env.episode_length_s / self.dt))
@@ -76,8 +83,10 @@ class SkateEnv(RewardTerms, VecEnv):
                                          cc.min_samples) if cc.enabled else None
         # per-command tracking accumulators for the curriculum: sums and counts per mode
         self._track = {k: np.zeros(n) for k in ("sum_v", "n_v", "sum_w", "n_w")}
-        self.domain = DomainRandomizer(cfg.domain_rand.params, cfg.domain_rand.mode, self.rng)
-        self.x_int = self.domain.sample(n)
+        self.curriculum_events: list = []
+        self.apply_curriculum_each_step = True   # False in a worker: the main process owns the grid
+        self.domain = DomainRandomizer(cfg.domain_rand.params, cfg.domain_rand.mode)
+        self.x_int = self.domain.sample(self.rngs)
         self._scan_grid = np.stack(np.meshgrid(np.asarray(cfg.scan.x_points, float),
                                                np.asarray(cfg.scan.y_points, float), indexing="ij"), -1).reshape(-1, 2)
         self.num_scan_points = len(self._scan_grid)
@@ -139,6 +148,8 @@ class SkateEnv(RewardTerms, VecEnv):
             self.reset_idx(env_ids)
             self.state = self.world.read_full_state()
         self._resample_commands_and_push()
+        if self.curriculum is not None and self.apply_curriculum_each_step:
+            self.apply_curriculum()
         # no environment was reset: the state the rewards saw is the state to observe
         self.obs = self._compute_observations(self.frames if len(env_ids) == 0 else None)
         self.extras = {"time_outs": torch.as_tensor(self.time_outs & ~self.terminated, device=self.device),
@@ -185,8 +196,9 @@ class SkateEnv(RewardTerms, VecEnv):
         env_ids = np.asarray(env_ids, dtype=int)
         if len(env_ids) == 0:
             return
-        cfg, w, rng, m = self.cfg, self.world, self.rng, len(env_ids)
-        self.x_int[env_ids] = self.domain.sample(m)
+        cfg, w, m = self.cfg, self.world, len(env_ids)
+        rngs = [self.rngs[k] for k in env_ids]
+        self.x_int[env_ids] = self.domain.sample(rngs)
         self._apply_domain(env_ids)
         noise = cfg.robot.init_noise
         v0 = cfg.env.board_start_speed
@@ -194,9 +206,9 @@ class SkateEnv(RewardTerms, VecEnv):
             origin = w.origins[k]
             w.reset_board(k, origin + [0.0, 0.0, BOARD["wheel_radius"]], [0.0, 0.0, 0.0, 1.0], [v0, 0.0, 0.0],
                           [0.0, 0.0, 0.0], wheel_omega=v0 / BOARD["wheel_radius"])
-        dxy = rng.uniform(-noise.body_xy, noise.body_xy, (m, 2))
-        yaw = rng.uniform(-noise.body_yaw, noise.body_yaw, m)
-        q = self.q0 + rng.uniform(-noise.joint_pos, noise.joint_pos, (m, 12))
+        dxy = self._draw(rngs, -noise.body_xy, noise.body_xy, 2)
+        yaw = self._draw(rngs, -noise.body_yaw, noise.body_yaw, 1)[:, 0]
+        q = self.q0 + self._draw(rngs, -noise.joint_pos, noise.joint_pos, 12)
         for i, k in enumerate(env_ids):
             pos = w.origins[k] + [dxy[i, 0], dxy[i, 1], self._start_height]
             w.reset_robot(k, pos, euler_to_quat([0.0, 0.0, yaw[i]]), [v0, 0.0, 0.0], q[i])
@@ -205,7 +217,7 @@ class SkateEnv(RewardTerms, VecEnv):
         self.phase[env_ids] = 0.0
         self.phase_rate[env_ids] = 1.0
         lo, hi = cfg.phase.period_range
-        self.phase_period[env_ids] = rng.uniform(lo, hi, m)          # T_phi ~ U(4, 12) s per episode
+        self.phase_period[env_ids] = self._draw(rngs, lo, hi, 1)[:, 0]   # T_phi ~ U(4, 12) s per episode
         self.time_since_push[env_ids] = 0.0
         self._sample_commands(env_ids)
         for key in self.episode_sums:
@@ -230,11 +242,12 @@ class SkateEnv(RewardTerms, VecEnv):
     def _sample_commands(self, env_ids: np.ndarray) -> None:
         c = self.cfg.commands
         m = len(env_ids)
+        rngs = [self.rngs[k] for k in env_ids]
         if self.curriculum is not None:
-            self.commands[env_ids] = self.curriculum.sample(m, self.rng)
+            self.commands[env_ids] = self.curriculum.sample(rngs)
         else:
-            self.commands[env_ids, 0] = self.rng.uniform(*c.lin_vel_x, m)
-            self.commands[env_ids, 1] = self.rng.uniform(*c.ang_vel_yaw, m)
+            lo, hi = np.array([c.lin_vel_x[0], c.ang_vel_yaw[0]]), np.array([c.lin_vel_x[1], c.ang_vel_yaw[1]])
+            self.commands[env_ids] = self._draw(rngs, lo, hi, 2)
         self.time_since_command[env_ids] = 0.0
         for v in self._track.values():
             v[env_ids] = 0.0
@@ -255,7 +268,15 @@ class SkateEnv(RewardTerms, VecEnv):
         t = self._track
         ok = self.curriculum.passed(t["sum_v"][env_ids], t["n_v"][env_ids], t["sum_w"][env_ids],
                                     t["n_w"][env_ids], fell)
-        self.curriculum.update(self.commands[env_ids], ok)
+        # applied at the end of the step (``apply_curriculum``): every environment samples from the
+        # grid as it was when the step began, however the environments are split across workers
+        self.curriculum_events.append(self.commands[env_ids][ok])
+
+    def apply_curriculum(self) -> None:
+        """Grow the grid from this step's successful commands."""
+        for cmds in self.curriculum_events:
+            self.curriculum.update(cmds, np.ones(len(cmds), bool))
+        self.curriculum_events = []
 
     def _resample_commands_and_push(self) -> None:
         self.time_since_command += self.dt
@@ -272,13 +293,14 @@ class SkateEnv(RewardTerms, VecEnv):
         """Random impulses to the body and the deck every ``push_interval_s`` (Sec. IV-D)."""
         import pybullet as pb
         dr, w, m = self.cfg.domain_rand, self.world, len(env_ids)
-        dv = self.rng.uniform(-dr.push_body_speed, dr.push_body_speed, (m, 2))
+        rngs = [self.rngs[k] for k in env_ids]
+        dv = self._draw(rngs, -dr.push_body_speed, dr.push_body_speed, 2)
         for i, k in enumerate(env_ids):
             v, om = pb.getBaseVelocity(w.robots[k], physicsClientId=w.client)
             pb.resetBaseVelocity(w.robots[k], [v[0] + dv[i, 0], v[1] + dv[i, 1], v[2]], om,
                                  physicsClientId=w.client)
         # The deck's impulse is a force held for one policy step; it enters f_D (Sec. III-B).
-        dvd = self.rng.uniform(-dr.push_deck_speed, dr.push_deck_speed, (m, 2))
+        dvd = self._draw(rngs, -dr.push_deck_speed, dr.push_deck_speed, 2)
         self._pending_deck_push = getattr(self, "_pending_deck_push", np.zeros((self.num_envs, 3)))
         self._pending_deck_push[env_ids, :2] = dvd * w.board_mass[env_ids, None] / self.dt
         self.time_since_push[env_ids] = 0.0
@@ -464,6 +486,7 @@ class SkateEnv(RewardTerms, VecEnv):
         return log
 
     # ------------------------------------------------------------------ helpers
-    def seed_everything(self, seed: int) -> None:
-        self.rng = np.random.default_rng(seed)
-        self.domain.rng = self.rng
+    @staticmethod
+    def _draw(rngs, low, high, dim: int) -> np.ndarray:
+        """(len(rngs), dim) uniform draws, one row from each environment's own generator."""
+        return np.array([r.uniform(low, high, dim) for r in rngs]).reshape(len(rngs), dim)

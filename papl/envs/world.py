@@ -78,7 +78,9 @@ class BoardParams:
 
 
 class SkateWorld:
-    def __init__(self, cfg, num_envs: int, with_robot: bool = True):
+    def __init__(self, cfg, num_envs: int, with_robot: bool = True, global_ids=None, grid_size: int | None = None):
+        """``global_ids`` / ``grid_size``: these environments' places on the grid of all ``grid_size``
+        environments (a simulator worker holds a slice); by default 0..num_envs-1 of num_envs."""
         if num_envs < 1:
             raise ValueError(f"num_envs must be >= 1, got {num_envs}")
         self.cfg, self.n, self.with_robot = cfg, int(num_envs), with_robot
@@ -96,8 +98,9 @@ class SkateWorld:
         pb.changeDynamics(self.ground, -1, lateralFriction=1.0, restitution=1.0, physicsClientId=c)
         pb.setCollisionFilterGroupMask(self.ground, -1, 1, 0x7FFFFFFF, physicsClientId=c)
 
-        cols = int(np.ceil(np.sqrt(self.n)))
-        rows, colsi = np.divmod(np.arange(self.n), cols)
+        gids = np.arange(self.n) if global_ids is None else np.asarray(global_ids, int)
+        cols = int(np.ceil(np.sqrt(grid_size or self.n)))
+        rows, colsi = np.divmod(gids, cols)
         self.origins = np.stack([rows * cfg.env.env_spacing, colsi * cfg.env.env_spacing, np.zeros(self.n)], 1)
         self.env_bits = 1 + (colsi + 6 * rows) % _ENV_BITS       # neighbours never share a bit
 

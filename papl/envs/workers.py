@@ -1,0 +1,322 @@
+"""Simulator workers: the environments split across K processes, one PyBullet world each.
+
+``WorkerVecEnv`` has ``SkateEnv``'s ``VecEnv`` interface.  Worker i runs a ``SkateEnv`` on a
+contiguous slice of the environments (their global indices fix each one's random stream and
+grid place, so results do not depend on K).  Per policy step the main process writes the
+actions into shared memory and sends each worker one short message; the worker steps its
+environments and writes observations, rewards and dones back into shared memory (nothing large
+is pickled).  The command curriculum's grid lives here, in the main process: workers sample from
+the grid as it was when the step began and report their successful commands, which grow it at
+the end of the step (as ``SkateEnv`` does in-process).
+
+A worker that raises, dies or does not answer within ``env.worker_timeout_s`` is an error
+naming the worker and its environments; every worker is then shut down (no orphans).
+"""
+from __future__ import annotations
+
+import atexit
+import math
+import multiprocessing as mp
+import os
+import time
+import traceback
+from multiprocessing import shared_memory
+
+import numpy as np
+import torch
+from tensordict import TensorDict
+
+try:
+    from rsl_rl.env import VecEnv
+except ImportError:  # pragma: no cover
+    VecEnv = object
+
+from papl.envs.curriculum import GridCurriculum
+
+
+class WorkerError(RuntimeError):
+    """A simulator worker raised, died or hung."""
+
+
+def default_num_workers() -> int:
+    """One worker per core, less one for the learner, at least one."""
+    return max(1, (os.cpu_count() or 1) - 1)
+
+
+def _shm_array(shm: shared_memory.SharedMemory, shape, dtype) -> np.ndarray:
+    return np.ndarray(shape, dtype=dtype, buffer=shm.buf)
+
+
+def _worker_main(index: int, cfg_dict: dict, env_ids: list, conn, parent_pid: int) -> None:
+    """A worker process: build the environments, attach to shared memory, serve steps."""
+    shms = []
+    try:
+        torch.set_num_threads(1)
+        from papl.config import _wrap
+        from papl.envs.skate_env import SkateEnv
+        env = SkateEnv(_wrap(cfg_dict), env_ids=env_ids, device="cpu")
+        env.apply_curriculum_each_step = False
+        conn.send(("ready", {k: int(v.shape[1]) for k, v in env.obs.items()}))
+        _, names, layout = conn.recv()
+        arrays = {}
+        for key, (shape, dtype) in layout.items():
+            shm = shared_memory.SharedMemory(name=names[key])
+            shms.append(shm)
+            arrays[key] = _shm_array(shm, shape, dtype)
+        lo, hi = env_ids[0], env_ids[-1] + 1
+
+        def publish(obs, rew=None, done=None, time_outs=None):
+            for g, v in obs.items():
+                arrays[f"obs/{g}"][lo:hi] = v.numpy()
+            if rew is not None:
+                arrays["rew"][lo:hi] = rew.numpy()
+                arrays["done"][lo:hi] = done.numpy()
+                arrays["time_outs"][lo:hi] = time_outs.numpy()
+            arrays["episode_length"][lo:hi] = env.episode_length_buf.numpy()
+
+        publish(env.obs)
+        conn.send(("attached",))
+        while True:
+            if not conn.poll(1.0):
+                if os.getppid() != parent_pid:      # the main process is gone: do not linger
+                    return
+                continue
+            msg = conn.recv()
+            cmd = msg[0]
+            if cmd == "step":
+                if env.curriculum is not None:
+                    env.curriculum.active[...] = msg[1]
+                obs, rew, done, extras = env.step(torch.from_numpy(arrays["actions"][lo:hi].copy()))
+                publish(obs, rew, done, extras["time_outs"])
+                conn.send(("stepped", extras["log"], env.curriculum_events, int(done.sum())))
+                env.curriculum_events = []
+            elif cmd == "set_episode_length":
+                env.episode_length_buf[:] = torch.from_numpy(arrays["episode_length"][lo:hi].copy())
+                conn.send(("ok",))
+            elif cmd == "reset":
+                if env.curriculum is not None:
+                    env.curriculum.active[...] = msg[1]
+                obs, _ = env.reset()
+                publish(obs)
+                conn.send(("ok",))
+            elif cmd == "_raise":                    # tests: a worker whose simulation raises
+                raise RuntimeError("requested failure")
+            elif cmd == "close":
+                env.close()
+                conn.send(("closed",))
+                return
+    except (EOFError, BrokenPipeError, KeyboardInterrupt):
+        return
+    except Exception:
+        try:
+            conn.send(("error", traceback.format_exc()))
+        except Exception:
+            pass
+    finally:
+        for shm in shms:
+            shm.close()
+
+
+class WorkerVecEnv(VecEnv):
+    num_actions = 12
+
+    def __init__(self, cfg, num_workers: int, device: str | None = None):
+        n = int(cfg.env.num_envs)
+        if num_workers < 1:
+            raise ValueError(f"num_workers must be >= 1 for WorkerVecEnv, got {num_workers}")
+        k = min(int(num_workers), n)
+        self.cfg, self.num_envs = cfg, n
+        self.device = torch.device(device or cfg.env.device)
+        self.max_episode_length = int(math.ceil(cfg.env.episode_length_s / (cfg.sim.dt * cfg.sim.substeps)))
+        self.timeout = float(cfg.env.worker_timeout_s)
+        self.slices = [s.tolist() for s in np.array_split(np.arange(n), k)]
+        self.log_constants: dict = {}
+        cc = cfg.commands.curriculum
+        self.curriculum = GridCurriculum(cfg.commands.lin_vel_x, cfg.commands.ang_vel_yaw, cc.num_bins_v,
+                                         cc.num_bins_w, cc.init_v, cc.init_w, cc.threshold_v, cc.threshold_w,
+                                         cc.min_samples) if cc.enabled else None
+        ctx = mp.get_context("spawn")
+        self.procs, self.conns, self._shms = [], [], {}
+        self._closed = False
+        atexit.register(self.close)
+        cfg_dict = cfg.to_dict()
+        try:
+            for i, ids in enumerate(self.slices):
+                parent, child = ctx.Pipe()
+                p = ctx.Process(target=_worker_main, args=(i, cfg_dict, ids, child, os.getpid()), daemon=True,
+                                name=f"papl-sim-{i}")
+                p.start()
+                child.close()
+                self.procs.append(p)
+                self.conns.append(parent)
+            dims = None
+            for i in range(k):
+                msg = self._recv(i, timeout=max(self.timeout, 120.0))    # start-up imports torch
+                dims = msg[1]
+            layout = {"actions": ((n, 12), np.float32), "rew": ((n,), np.float32), "done": ((n,), np.bool_),
+                      "time_outs": ((n,), np.bool_), "episode_length": ((n,), np.int64)}
+            layout.update({f"obs/{g}": ((n, d), np.float32) for g, d in dims.items()})
+            self.arrays, names = {}, {}
+            for key, (shape, dtype) in layout.items():
+                size = max(1, int(np.prod(shape)) * np.dtype(dtype).itemsize)
+                shm = shared_memory.SharedMemory(create=True, size=size)
+                self._shms[key] = shm
+                names[key] = shm.name
+                self.arrays[key] = _shm_array(shm, shape, dtype)
+                self.arrays[key][...] = 0
+            for c in self.conns:
+                c.send(("attach", names, layout))
+            for i in range(k):
+                self._recv(i)
+        except BaseException:
+            self.close()
+            raise
+        self.groups = list(dims)
+        self.obs = self._obs()
+        self.extras: dict = {}
+
+    # ------------------------------------------------------------------ plumbing
+    def _who(self, i: int) -> str:
+        ids = self.slices[i]
+        return f"simulator worker {i} (environments {ids[0]}..{ids[-1]}, pid {self.procs[i].pid})"
+
+    def _recv(self, i: int, timeout: float | None = None):
+        timeout = self.timeout if timeout is None else timeout
+        start = time.monotonic()
+        conn, proc = self.conns[i], self.procs[i]
+        while True:
+            try:
+                ready = conn.poll(0.05)
+            except (EOFError, OSError):
+                ready = False
+            if ready:
+                try:
+                    msg = conn.recv()
+                except (EOFError, OSError):
+                    msg = None
+                if msg is None:
+                    err = WorkerError(f"{self._who(i)} closed its pipe (exit code {proc.exitcode})")
+                elif msg[0] == "error":
+                    err = WorkerError(f"{self._who(i)} raised:\n{msg[1]}")
+                else:
+                    return msg
+            elif not proc.is_alive():
+                err = WorkerError(f"{self._who(i)} died (exit code {proc.exitcode})")
+            elif time.monotonic() - start > timeout:
+                err = WorkerError(f"{self._who(i)} did not answer within {timeout:.0f} s (hung)")
+            else:
+                continue
+            self.close()
+            raise err
+
+    def _broadcast(self, msg) -> list:
+        for i, c in enumerate(self.conns):
+            try:
+                c.send(msg)
+            except (BrokenPipeError, OSError):
+                self._recv(i)                    # raises the worker's own error
+        return [self._recv(i) for i in range(len(self.conns))]
+
+    def _obs(self) -> TensorDict:
+        return TensorDict({g: torch.from_numpy(self.arrays[f"obs/{g}"].copy()).to(self.device) for g in self.groups},
+                          batch_size=[self.num_envs], device=self.device)
+
+    def _grid(self):
+        return None if self.curriculum is None else self.curriculum.active.copy()
+
+    # ------------------------------------------------------------------ VecEnv
+    def get_observations(self) -> TensorDict:
+        return self.obs
+
+    def reset(self):
+        self._broadcast(("reset", self._grid()))
+        self.obs = self._obs()
+        return self.obs, self.extras
+
+    def step(self, actions: torch.Tensor):
+        if self._closed:
+            raise WorkerError("the simulator workers are shut down")
+        a = actions.detach().to("cpu", torch.float32).numpy() if isinstance(actions, torch.Tensor) \
+            else np.asarray(actions, np.float32)
+        if a.shape != (self.num_envs, self.num_actions):
+            raise ValueError(f"actions must have shape ({self.num_envs}, {self.num_actions}), got {tuple(a.shape)}")
+        if not np.all(np.isfinite(a)):
+            bad = np.nonzero(~np.isfinite(a).all(1))[0]
+            raise ValueError(f"actions contain NaN or inf for environments {bad.tolist()[:10]}")
+        self.arrays["actions"][...] = a
+        replies = self._broadcast(("step", self._grid()))
+        log = self._merge_logs([r[1] for r in replies], [r[3] for r in replies])
+        if self.curriculum is not None:
+            for r in replies:
+                for cmds in r[2]:
+                    self.curriculum.update(cmds, np.ones(len(cmds), bool))
+            log["Curriculum/coverage"] = self.curriculum.coverage
+        log.update(self.log_constants)
+        self.obs = self._obs()
+        t = lambda key, dt: torch.from_numpy(self.arrays[key].copy()).to(self.device, dt)
+        self.extras = {"time_outs": t("time_outs", torch.bool), "log": log}
+        return self.obs, t("rew", torch.float32), t("done", torch.bool), self.extras
+
+    @staticmethod
+    def _merge_logs(logs: list, ended: list) -> dict:
+        """Episode means weighted by the episodes that ended in each worker; counts summed."""
+        out = {}
+        keys = {k for lg in logs for k in lg}
+        for k in keys:
+            if k.startswith("Episode_Reward/"):
+                pairs = [(lg[k], e) for lg, e in zip(logs, ended) if k in lg and e > 0]
+                if pairs:
+                    out[k] = sum(v * e for v, e in pairs) / sum(e for _, e in pairs)
+            elif k.startswith(("Episode_Termination/", "Sim/")):
+                out[k] = float(sum(lg.get(k, 0.0) for lg in logs))
+        return out
+
+    @property
+    def episode_length_buf(self) -> torch.Tensor:
+        return torch.from_numpy(self.arrays["episode_length"].copy())
+
+    @episode_length_buf.setter
+    def episode_length_buf(self, value) -> None:
+        self.arrays["episode_length"][...] = torch.as_tensor(value).cpu().numpy()
+        self._broadcast(("set_episode_length",))
+
+    def close(self) -> None:
+        if getattr(self, "_closed", True):
+            return
+        self._closed = True
+        for c, p in zip(self.conns, self.procs):
+            if p.is_alive():
+                try:
+                    c.send(("close",))
+                except (BrokenPipeError, OSError):
+                    pass
+        deadline = time.monotonic() + 3.0
+        for p in self.procs:
+            p.join(max(0.0, deadline - time.monotonic()))
+            if p.is_alive():
+                p.kill()
+                p.join(1.0)
+        for c in self.conns:
+            c.close()
+        for shm in self._shms.values():
+            try:
+                shm.close()
+                shm.unlink()
+            except FileNotFoundError:
+                pass
+        self._shms = {}
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
+
+
+def make_env(cfg, num_workers: int | None = None, device: str | None = None):
+    """``SkateEnv`` in-process (K = 0) or split across K simulator workers (``env.num_workers``)."""
+    from papl.envs.skate_env import SkateEnv
+    k = cfg.env.num_workers if num_workers is None else num_workers
+    if k == 0:
+        return SkateEnv(cfg, device=device)
+    return WorkerVecEnv(cfg, k, device=device)
