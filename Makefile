@@ -5,9 +5,9 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 NUM_ENVS ?= 4
-STEPS ?= 200
+ITERATIONS ?= 10
 
-.PHONY: train test test-fast benchmark check-skateboard clean
+.PHONY: train test benchmark scaling check-skateboard learning-check clean
 
 $(STAMP): setup.py requirements.txt
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -18,13 +18,19 @@ $(STAMP): setup.py requirements.txt
 	touch $(STAMP)
 
 train: $(STAMP)
-	$(BIN)/python scripts/train.py --task papl --num_envs $(NUM_ENVS) --headless
+	$(BIN)/python scripts/train.py --task papl --num_envs $(NUM_ENVS) --max_iterations $(ITERATIONS) --headless
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
 benchmark: $(STAMP)
-	$(BIN)/python scripts/benchmark.py --num_envs 16 --steps 300
+	taskset -c 0 $(BIN)/python scripts/benchmark.py --num_envs 16 --steps 200 --repeats 5
+
+scaling: $(STAMP)
+	$(BIN)/python scripts/benchmark.py --scaling --num_envs 32 --steps 100 --repeats 5
+
+learning-check: $(STAMP)
+	nohup bash scripts/learning_check.sh > logs/learning_check.out 2>&1 &
 
 check-skateboard: $(STAMP)
 	$(BIN)/python scripts/check_skateboard.py --roll-deg 10

@@ -8,6 +8,10 @@ physics_only_steps_per_s  the same scene (same bodies, same number of environmen
 ratio                     env_steps_per_s / physics_only_steps_per_s
 Each rate is the median over --repeats timed blocks; the two are measured alternately in the
 same run.  Use `taskset -c 0` to pin to one core.
+
+--num_workers K: the same full step with the environments split across K simulator worker
+processes (papl/envs/workers.py); --scaling runs K = 0, 1, 2 in one invocation and reports the
+scaling efficiency rate(K) / (K * rate(1)).
 """
 import argparse
 import json
@@ -64,10 +68,14 @@ def main(argv=None):
     p.add_argument("--steps", type=int, default=200, help="env steps per timed block")
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--num_workers", type=int, default=0)
+    p.add_argument("--scaling", action="store_true", help="measure K = 0, 1, 2 workers")
     a = p.parse_args(argv)
     if a.num_envs < 1 or a.steps < 1 or a.repeats < 1:
         p.error("--num_envs, --steps and --repeats must be positive")
     torch.set_num_threads(1)
+    if a.scaling or a.num_workers > 0:
+        return worker_benchmark(a)
     cfg = get_task_config(a.task, {"env": {"seed": a.seed}})
     env = SkateEnv(cfg, num_envs=a.num_envs)
     sub = env.substeps
@@ -97,6 +105,36 @@ def main(argv=None):
                                                  f"{os.cpu_count()} cores, python {platform.python_version()}",
     }))
     env.close()
+
+
+def worker_rate(a, k: int) -> float:
+    from papl.envs.workers import make_env
+    cfg = get_task_config(a.task, {"env": {"seed": a.seed, "num_envs": a.num_envs}})
+    env = make_env(cfg, k)
+    g = torch.Generator().manual_seed(a.seed)
+    try:
+        for _ in range(20):
+            env.step(torch.empty(a.num_envs, 12).uniform_(-0.5, 0.5, generator=g))
+        rates = []
+        for _ in range(a.repeats):
+            t = time.perf_counter()
+            for _ in range(a.steps):
+                env.step(torch.empty(a.num_envs, 12).uniform_(-0.5, 0.5, generator=g))
+            rates.append(a.num_envs * a.steps / (time.perf_counter() - t))
+    finally:
+        env.close()
+    return float(np.median(rates))
+
+
+def worker_benchmark(a):
+    ks = [0, 1, 2] if a.scaling else [a.num_workers]
+    rates = {k: worker_rate(a, k) for k in ks}
+    out = {"task": a.task, "num_envs": a.num_envs, "steps": a.steps, "repeats": a.repeats,
+           "env_steps_per_s": {str(k): round(v, 1) for k, v in rates.items()},
+           "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores"}
+    if 1 in rates and 2 in rates:
+        out["scaling_efficiency_1_to_2"] = round(rates[2] / (2 * rates[1]), 3)
+    print(json.dumps(out))
 
 
 if __name__ == "__main__":

@@ -30,6 +30,9 @@ def parse(argv=None):
     p.add_argument("--max_iterations", type=int, help="PPO iterations (default: runner.max_iterations)")
     p.add_argument("--seed", type=int, help="seed of the environment and of torch (default: env.seed)")
     p.add_argument("--device", default="cpu", help="torch device of the learner")
+    p.add_argument("--num_workers", default="auto",
+                   help="simulator worker processes: 'auto' (one per core less one for the learner, at least 1, "
+                        "at most one per environment), or a number (0: in-process)")
     p.add_argument("--headless", action="store_true", help="accepted for legged_gym compatibility (always headless)")
     p.add_argument("--resume", action="store_true", help="continue from a checkpoint (optimizer and curriculum too)")
     p.add_argument("--load_run", help="run directory name under logs/<task>/ to resume (default: newest)")
@@ -59,6 +62,19 @@ def git_state() -> str:
         return "git not available\n"
 
 
+def resolve_workers(flag: str, num_envs: int, world: int) -> int:
+    if flag != "auto":
+        try:
+            k = int(flag)
+        except ValueError:
+            sys.exit(f"error: --num_workers must be 'auto' or a number, got {flag!r}")
+        if k < 0:
+            sys.exit("error: --num_workers must be >= 0")
+        return k
+    cores = max(1, (os.cpu_count() or 1) // world)          # torchrun ranks share the machine's cores
+    return min(max(1, cores - 1), num_envs)
+
+
 def build(a):
     cfg = get_task_config(a.task)
     set_by_path(cfg, "env.device", a.device)
@@ -81,7 +97,7 @@ def main(argv=None):
     except ConfigError as e:
         sys.exit(f"error: {e}")
     import torch
-    from papl.envs.skate_env import SkateEnv
+    from papl.envs.workers import make_env
     from papl.runners.papl_runner import CheckpointError, PaplRunner, find_checkpoint
     # torchrun: every rank simulates its own environments, with its own seed; rank 0 logs
     rank, world = int(os.getenv("RANK", "0")), int(os.getenv("WORLD_SIZE", "1"))
@@ -105,7 +121,7 @@ def main(argv=None):
             fh.write(git_state())
     else:
         log_dir = None
-    env = SkateEnv(cfg)
+    env = make_env(cfg, resolve_workers(a.num_workers, cfg.env.num_envs, world))
     runner = PaplRunner(env, train_cfg(cfg), log_dir=log_dir, device=a.device)
     if resume_path:
         try:
