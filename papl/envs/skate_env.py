@@ -100,7 +100,7 @@ class SkateEnv(RewardTerms, VecEnv):
         self.phase = np.zeros(n); self.phase_period = np.full(n, 8.0)
         self.phase_rate = np.ones(n)          # 1: the clock runs; 0: halted; any other rate: driven
         self.time_since_push = np.zeros(n); self.time_since_command = np.zeros(n)
-        self._deck_push_steps = np.zeros(n, int)
+        self._pending_deck_push = np.zeros((n, 3))   # deck impulse, applied as a force over the next step
         self.blowups_total = 0
         self.terminated = np.zeros(n, bool); self.time_outs = np.zeros(n, bool)
         self.term_causes = {k: np.zeros(n, bool) for k in ("overturn", "off_board", "board_flip", "blowup")}
@@ -291,25 +291,20 @@ class SkateEnv(RewardTerms, VecEnv):
 
     def _push(self, env_ids: np.ndarray) -> None:
         """Random impulses to the body and the deck every ``push_interval_s`` (Sec. IV-D)."""
-        import pybullet as pb
-        dr, w, m = self.cfg.domain_rand, self.world, len(env_ids)
+        dr, w = self.cfg.domain_rand, self.world
         rngs = [self.rngs[k] for k in env_ids]
         dv = self._draw(rngs, -dr.push_body_speed, dr.push_body_speed, 2)
         for i, k in enumerate(env_ids):
-            v, om = pb.getBaseVelocity(w.robots[k], physicsClientId=w.client)
-            pb.resetBaseVelocity(w.robots[k], [v[0] + dv[i, 0], v[1] + dv[i, 1], v[2]], om,
-                                 physicsClientId=w.client)
+            w.add_body_velocity(k, dv[i])
         # The deck's impulse is a force held for one policy step; it enters f_D (Sec. III-B).
         dvd = self._draw(rngs, -dr.push_deck_speed, dr.push_deck_speed, 2)
-        self._pending_deck_push = getattr(self, "_pending_deck_push", np.zeros((self.num_envs, 3)))
         self._pending_deck_push[env_ids, :2] = dvd * w.board_mass[env_ids, None] / self.dt
         self.time_since_push[env_ids] = 0.0
 
     def _apply_deck_pushes(self) -> None:
-        pending = getattr(self, "_pending_deck_push", None)
-        if pending is not None and np.any(pending):
-            self.world.ext_deck_force_W[:] = pending
-            pending[:] = 0.0
+        if np.any(self._pending_deck_push):
+            self.world.ext_deck_force_W[:] = self._pending_deck_push
+            self._pending_deck_push[:] = 0.0
 
     # ------------------------------------------------------------------ kinematic quantities
     def _frames(self) -> dict:

@@ -451,6 +451,12 @@ class SkateWorld:
         self.q, self.qd = self.q.copy(), self.qd.copy()
         self.q[k], self.qd[k] = q, 0.0
 
+    def add_body_velocity(self, k: int, dv_xy) -> None:
+        """An impulse to robot k's trunk: add ``dv_xy`` to its horizontal velocity."""
+        c, r = self.client, self.robots[k]
+        v, om = pb.getBaseVelocity(r, physicsClientId=c)
+        pb.resetBaseVelocity(r, [v[0] + float(dv_xy[0]), v[1] + float(dv_xy[1]), v[2]], om, physicsClientId=c)
+
     def set_robot_dynamics(self, k: int, payload: float, friction: float, restitution: float) -> None:
         c, r = self.client, self.robots[k]
         self.trunk_mass[k] = self.nominal_trunk_mass + payload
