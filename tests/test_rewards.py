@@ -170,3 +170,23 @@ def test_curriculum_grows_only_when_thresholds_are_met():
     ok = g2.passed(np.array([5.0]), np.array([5.0]), np.array([5.0]), np.array([5.0]), np.array([False]))
     assert not ok[0]
     assert g2.update(cmd[:1], ok) == 0 and g2.coverage == pytest.approx(6 / 150)
+
+
+def test_only_positive_rewards_clips_all_but_termination():
+    scales = {"stabilization_body_vz": -100.0, "termination": -6.0}
+    for clip in (True, False):
+        e = SkateEnv(load_config("base", {"rewards": {"scales": scales, "only_positive_rewards": clip}}),
+                     num_envs=2)
+        rews = []
+        for _ in range(60):
+            _, rew, done, _ = e.step(torch.zeros(2, 12))
+            rews.append((rew.numpy(), done.numpy(), e.terminated & ~e.time_outs))
+        e.close()
+        for r, d, term in rews:
+            if clip:
+                assert np.all(r[~term] >= 0.0)                        # the penalty alone is clipped to 0
+                assert np.allclose(r[term], -6.0 * 0.02)              # the termination penalty is kept
+            else:
+                assert np.all(r <= 0.0)
+        if not clip:
+            assert min(r.min() for r, _, _ in rews) < -1e-3

@@ -103,6 +103,8 @@ rewards:
   scales: {}                   # reward term name -> scale (papl/envs/rewards.py: _reward_<name>); 0 or absent: not computed
   scale_by_dt: true            # multiply every scale by the policy step dt (legged_gym's convention): per-step
                                # rewards are Table III's values x 0.02, episode sums are time integrals
+  only_positive_rewards: true  # legged_gym's guard against learning to fall early: the per-step total of all
+                               # terms but `termination` is clipped at 0, then `termination` is added
   temperatures:                # Table III: exp(-eps / temperature)
     command: 0.3               # r1
     body_position: 0.2         # r2

@@ -458,13 +458,19 @@ class SkateEnv(RewardTerms, VecEnv):
         self._mode_now = self.mode
         self._safety_cache = None                      # the five r11 events: computed once per step
         blow = self.term_causes["blowup"]
+        term = np.zeros(self.num_envs)
         for name, fn in self.reward_functions.items():
             r = self.reward_scales[name] * fn()
             r = np.where(blow, 0.0, r)
             self.episode_sums[name] += r
-            rew += r
+            if name == "termination":
+                term = r
+            else:
+                rew += r
+        if self.cfg.rewards.only_positive_rewards:
+            rew = np.maximum(rew, 0.0)
         self._safety_cache = None
-        return rew
+        return rew + term
 
     def _episode_log(self, env_ids: np.ndarray) -> dict:
         log = {}
