@@ -72,6 +72,19 @@ def test_raising_worker_reports_its_traceback():
     assert all(gone(p) for p in pids)
 
 
+def test_hung_worker_is_a_named_error_after_the_timeout():
+    e = WorkerVecEnv(cfg(n=2, worker_timeout_s=2.0), 2)
+    pids = [p.pid for p in e.procs]
+    e.conns[1].send(("_hang", 60.0))
+    t = time.monotonic()
+    with pytest.raises(WorkerError, match=r"simulator worker 1 \(environments 1\.\.1, pid \d+\) did not answer "
+                                          r"within 2 s \(hung\)"):
+        e.step(torch.zeros(2, 12))
+    assert time.monotonic() - t < 6.0
+    time.sleep(0.5)
+    assert all(gone(p) for p in pids), "the hung worker is killed, not left behind"
+
+
 def test_close_leaves_no_processes():
     e = WorkerVecEnv(cfg(n=2), 2)
     pids = [p.pid for p in e.procs]

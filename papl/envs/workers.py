@@ -101,6 +101,8 @@ def _worker_main(index: int, cfg_dict: dict, env_ids: list, conn, parent_pid: in
                 conn.send(("ok",))
             elif cmd == "_raise":                    # tests: a worker whose simulation raises
                 raise RuntimeError("requested failure")
+            elif cmd == "_hang":                     # tests: a worker that stops answering
+                time.sleep(msg[1])
             elif cmd == "close":
                 env.close()
                 conn.send(("closed",))
