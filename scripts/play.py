@@ -23,6 +23,21 @@ from papl.config import ConfigError, set_by_path  # noqa: E402
 from papl.tasks import get_task_config, task_names, train_cfg  # noqa: E402
 
 
+def snapshot(env, path: str) -> str:
+    """A 480 x 360 picture of environment 0 from behind and to the side (PyBullet TinyRenderer)."""
+    import cv2
+    import numpy as np
+    import pybullet as pb
+    w = env.world
+    target = env.state["deck_pos"][0]
+    view = pb.computeViewMatrixFromYawPitchRoll(target.tolist(), 1.4, 45.0, -25.0, 0.0, 2, physicsClientId=w.client)
+    proj = pb.computeProjectionMatrixFOV(50.0, 480 / 360, 0.05, 20.0, physicsClientId=w.client)
+    img = pb.getCameraImage(480, 360, view, proj, renderer=pb.ER_TINY_RENDERER, physicsClientId=w.client)
+    rgb = np.reshape(np.asarray(img[2], dtype=np.uint8), (360, 480, 4))[..., :3]
+    cv2.imwrite(path, cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
+    return path
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--task", default="papl", help=f"one of {task_names()}")
@@ -34,6 +49,8 @@ def main(argv=None):
     p.add_argument("--log_root", default=os.path.join(ROOT, "logs"))
     p.add_argument("--export_onnx", action="store_true")
     p.add_argument("--headless", action="store_true", help="accepted for legged_gym compatibility")
+    p.add_argument("--frames", help="save PNG snapshots of environment 0 here (PyBullet's CPU renderer)")
+    p.add_argument("--frame_every", type=int, default=50, help="policy steps between snapshots")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     a = p.parse_args(argv)
     if a.task not in task_names():
@@ -78,18 +95,35 @@ def main(argv=None):
     if diff > 1e-5:
         sys.exit(f"error: exported policy differs from the checkpoint's by {diff}")
     ep_len, lengths, rets, ret = np.zeros(env.num_envs), [], [], np.zeros(env.num_envs)
+    stats = {k: [] for k in ("feet_on_deck", "feet_on_ground", "trunk_or_thigh_contact", "body_height_above_deck",
+                             "board_speed", "board_yaw_rate", "command_v", "command_w", "carving", "pushing")}
+    frames = []
+    if a.frames:
+        os.makedirs(a.frames, exist_ok=True)
     with torch.inference_mode():
-        for _ in range(a.steps):
+        for t in range(a.steps):
             obs, rew, done, _ = env.step(jit(torch.cat([obs[g] for g in groups], -1)))
             ep_len += 1; ret += rew.numpy()
             d = done.numpy()
             lengths += list(ep_len[d]); rets += list(ret[d]); ep_len[d] = 0; ret[d] = 0
+            f, w = env.frames, env.world
+            stats["feet_on_deck"].append(f["foot_on_deck"].sum(1).mean())
+            stats["feet_on_ground"].append((np.linalg.norm(w.foot_ground_force_W, axis=-1) > 1.0).sum(1).mean())
+            stats["trunk_or_thigh_contact"].append((w.body_collision | w.thigh_collision.any(1)).mean())
+            stats["body_height_above_deck"].append((env.state["body_pos"][:, 2] - env.state["deck_pos"][:, 2]).mean())
+            stats["board_speed"].append(f["board_vel_S"][:, 0].mean())
+            stats["board_yaw_rate"].append(f["deck_angvel_S"][:, 2].mean())
+            stats["command_v"].append(env.commands[:, 0].mean()); stats["command_w"].append(env.commands[:, 1].mean())
+            stats["carving"].append((env.mode == 0).mean()); stats["pushing"].append((env.mode == 1).mean())
+            if a.frames and t % a.frame_every == 0:
+                frames.append(snapshot(env, os.path.join(a.frames, f"frame_{t:04d}.png")))
     print(json.dumps({"checkpoint": path, "exported": os.path.join(export_dir, "policy.pt"),
                       "input_groups": groups, "input_dim": int(sum(obs[g].shape[1] for g in groups)),
                       "export_max_abs_diff": diff, "steps": a.steps, "episodes_ended": len(lengths),
                       "mean_episode_length_s": float(np.mean(lengths)) * env.dt if lengths else None,
                       "mean_return_ended": float(np.mean(rets)) if rets else None,
-                      "blowups": env.blowups_total}))
+                      "blowups": env.blowups_total,
+                      "means": {k: round(float(np.mean(v)), 3) for k, v in stats.items()}, "frames": frames}))
     env.close()
 
 

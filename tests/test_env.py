@@ -206,3 +206,21 @@ def test_environments_in_one_world_do_not_collide():
 def test_unknown_reward_term_is_an_error():
     with pytest.raises(ValueError, match="unknown terms \\['speed'\\]; valid terms: .*termination"):
         make(1, rewards={"scales": {"speed": 1.0}})
+
+
+def test_trunk_contact_ends_the_episode():
+    e = make(2, domain_rand={"mode": "nominal"})
+    w = e.world
+    # lay robot 1 on its belly across its deck
+    w.reset_robot(1, w.origins[1] + [0.0, 0.0, 0.13 + 0.06], [0, 0, 0, 1], [0, 0, 0], e.q0)
+    for _ in range(3):
+        obs, rew, done, extras = e.step(torch.zeros(2, 12))
+        if done[1]:
+            break
+    assert done[1] and extras["log"]["Episode_Termination/trunk_contact"] >= 1.0
+    e.close()
+    off = make(1, domain_rand={"mode": "nominal"}, termination={"trunk_contact": False})
+    off.world.reset_robot(0, off.world.origins[0] + [0.0, 0.0, 0.19], [0, 0, 0, 1], [0, 0, 0], off.q0)
+    off.step(torch.zeros(1, 12))
+    assert not off.term_causes["trunk_contact"].any()
+    off.close()

@@ -90,6 +90,8 @@ termination:
   max_body_tilt: 1.0           # rad: the body is overturned when its z axis tilts more than this from W's z
   max_body_board_distance: 0.5 # m: horizontal distance body - deck centre that ends the episode (Sec. V-B)
   max_board_tilt: 1.0          # rad: the board S is flipped when its z axis tilts more than this
+  trunk_contact: true          # the trunk touching anything (deck or ground) is a fall (legged_gym's
+                               # terminate_after_contacts_on base); without it PPO learned to lie on the deck
 
 normalization:                 # observation scales (legged_gym style)
   ang_vel: 0.25

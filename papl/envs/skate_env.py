@@ -103,7 +103,8 @@ class SkateEnv(RewardTerms, VecEnv):
         self._pending_deck_push = np.zeros((n, 3))   # deck impulse, applied as a force over the next step
         self.blowups_total = 0
         self.terminated = np.zeros(n, bool); self.time_outs = np.zeros(n, bool)
-        self.term_causes = {k: np.zeros(n, bool) for k in ("overturn", "off_board", "board_flip", "blowup")}
+        self.term_causes = {k: np.zeros(n, bool) for k in ("overturn", "off_board", "board_flip", "trunk_contact",
+                                                          "blowup")}
         self._init_rewards()
         self.extras: dict = {}
         self.log_constants: dict = {}          # scalars logged every step (the runner adds the rank layout)
@@ -432,9 +433,10 @@ class SkateEnv(RewardTerms, VecEnv):
         dist = np.linalg.norm(s_safe["body_pos"][:, :2] - s_safe["deck_pos"][:, :2], axis=1)
         off_board = dist > tc.max_body_board_distance
         board_flip = (s_safe["board_R"][:, 2, 2] < math.cos(tc.max_board_tilt)) | w.deck_ground
+        trunk = w.body_collision if tc.trunk_contact else np.zeros(self.num_envs, bool)
         self.term_causes = {"overturn": overturn & ~blowup, "off_board": off_board & ~blowup,
-                            "board_flip": board_flip & ~blowup, "blowup": blowup}
-        self.terminated = overturn | off_board | board_flip | blowup
+                            "board_flip": board_flip & ~blowup, "trunk_contact": trunk & ~blowup, "blowup": blowup}
+        self.terminated = overturn | off_board | board_flip | trunk | blowup
         self.time_outs = (self.episode_length_buf.cpu().numpy() >= self.max_episode_length)
         if blowup.any():
             self.blowups_total += int(blowup.sum())
