@@ -71,8 +71,9 @@ def resolve_workers(flag: str, num_envs: int, world: int) -> int:
         if k < 0:
             sys.exit("error: --num_workers must be >= 0")
         return k
-    cores = max(1, (os.cpu_count() or 1) // world)          # torchrun ranks share the machine's cores
-    return min(max(1, cores - 1), num_envs)
+    from papl.envs.workers import default_num_workers
+    local = int(os.getenv("LOCAL_WORLD_SIZE", str(world)))    # torchrun ranks on this machine
+    return default_num_workers(num_envs, local)
 
 
 def build(a):

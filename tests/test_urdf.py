@@ -1,5 +1,4 @@
 """The URDFs read back through PyBullet match shared/go1_facts.md; the board rests level on its wheels."""
-import math
 import os
 
 import numpy as np

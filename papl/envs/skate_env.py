@@ -29,7 +29,7 @@ except ImportError:  # pragma: no cover
 from papl.assets.build_urdf import BOARD
 from papl.config import Config
 from papl.envs.curriculum import GridCurriculum
-from papl.envs.domain_rand import DomainRandomizer, X_INT_DIM
+from papl.envs.domain_rand import DomainRandomizer
 from papl.envs.references import build_references
 from papl.envs.rewards import RewardTerms
 from papl.envs.robot import crouch_posture
@@ -197,7 +197,7 @@ class SkateEnv(RewardTerms, VecEnv):
         env_ids = np.asarray(env_ids, dtype=int)
         if len(env_ids) == 0:
             return
-        cfg, w, m = self.cfg, self.world, len(env_ids)
+        cfg, w = self.cfg, self.world
         rngs = [self.rngs[k] for k in env_ids]
         self.x_int[env_ids] = self.domain.sample(rngs)
         self._apply_domain(env_ids)
@@ -242,7 +242,6 @@ class SkateEnv(RewardTerms, VecEnv):
     # ------------------------------------------------------------------ commands and pushes
     def _sample_commands(self, env_ids: np.ndarray) -> None:
         c = self.cfg.commands
-        m = len(env_ids)
         rngs = [self.rngs[k] for k in env_ids]
         if self.curriculum is not None:
             self.commands[env_ids] = self.curriculum.sample(rngs)
@@ -411,10 +410,6 @@ class SkateEnv(RewardTerms, VecEnv):
                 raise FloatingPointError(f"observation group {k} is not finite after resets")
             out[k] = torch.as_tensor(np.clip(v, -clip, clip), dtype=torch.float32, device=self.device)
         return TensorDict(out, batch_size=[n], device=self.device)
-
-    @property
-    def obs_dims(self) -> dict:
-        return {k: int(v.shape[1]) for k, v in self.obs.items()}
 
     # ------------------------------------------------------------------ terminations
     def _check_termination(self) -> None:

@@ -19,7 +19,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-FRONT, REAR = 0, 1
 STEER_SIGN = np.array([-1.0, 1.0])     # front, rear: see the module docstring
 
 

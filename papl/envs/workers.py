@@ -38,9 +38,11 @@ class WorkerError(RuntimeError):
     """A simulator worker raised, died or hung."""
 
 
-def default_num_workers() -> int:
-    """One worker per core, less one for the learner, at least one."""
-    return max(1, (os.cpu_count() or 1) - 1)
+def default_num_workers(num_envs: int, ranks_on_machine: int = 1) -> int:
+    """One worker per core, less one for the learner, at least one, at most one per environment;
+    the machine's cores are shared by the torchrun ranks on it."""
+    cores = max(1, (os.cpu_count() or 1) // max(1, ranks_on_machine))
+    return min(max(1, cores - 1), num_envs)
 
 
 def _shm_array(shm: shared_memory.SharedMemory, shape, dtype) -> np.ndarray:
