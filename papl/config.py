@@ -167,3 +167,12 @@ def set_by_path(cfg: Config, dotted: str, value: Any) -> None:
             node[part] = _wrap(value)
         else:
             node = node[part]
+
+
+def apply_overrides(cfg: Config, items) -> None:
+    """Apply command-line ``KEY=VALUE`` overrides (VALUE read as YAML), refusing unknown keys."""
+    for item in items:
+        if "=" not in item:
+            raise ConfigError(f"--set wants KEY=VALUE, got {item!r}")
+        key, value = item.split("=", 1)
+        set_by_path(cfg, key, yaml.safe_load(value))

@@ -19,7 +19,7 @@ sys.path.insert(0, ROOT)
 
 import yaml  # noqa: E402
 
-from papl.config import ConfigError, set_by_path  # noqa: E402
+from papl.config import ConfigError, apply_overrides, set_by_path  # noqa: E402
 from papl.tasks import get_task_config, task_names, train_cfg  # noqa: E402
 
 
@@ -71,9 +71,7 @@ def main(argv=None):
         cfg = get_task_config(a.task, saved)
         set_by_path(cfg, "env.num_envs", a.num_envs)
         set_by_path(cfg, "env.seed", a.seed)
-        for item in a.set:
-            key, value = item.split("=", 1)
-            set_by_path(cfg, key, yaml.safe_load(value))
+        apply_overrides(cfg, a.set)
     except (CheckpointError, ConfigError) as e:
         sys.exit(f"error: {e}")
     env = SkateEnv(cfg)

@@ -19,7 +19,7 @@ sys.path.insert(0, ROOT)
 
 import yaml  # noqa: E402
 
-from papl.config import ConfigError, set_by_path  # noqa: E402
+from papl.config import ConfigError, apply_overrides, set_by_path  # noqa: E402
 from papl.tasks import get_task_config, task_names, train_cfg  # noqa: E402
 
 
@@ -83,11 +83,7 @@ def build(a):
         set_by_path(cfg, "env.seed", a.seed)
     if a.num_envs is not None:
         set_by_path(cfg, "env.num_envs", a.num_envs)
-    for item in a.set:
-        if "=" not in item:
-            raise ConfigError(f"--set wants KEY=VALUE, got {item!r}")
-        key, value = item.split("=", 1)
-        set_by_path(cfg, key, yaml.safe_load(value))
+    apply_overrides(cfg, a.set)
     return cfg
 
 

@@ -30,6 +30,15 @@ class GridCurriculum:
             raise ValueError(f"curriculum init_v {init_v} / init_w {init_w} select no cell of the grid")
         self.threshold_v, self.threshold_w, self.min_samples = threshold_v, threshold_w, int(min_samples)
 
+    @classmethod
+    def from_config(cls, commands_cfg) -> "GridCurriculum | None":
+        """The curriculum of ``commands.curriculum`` over ``commands.lin_vel_x`` x ``ang_vel_yaw``; None if disabled."""
+        cc = commands_cfg.curriculum
+        if not cc.enabled:
+            return None
+        return cls(commands_cfg.lin_vel_x, commands_cfg.ang_vel_yaw, cc.num_bins_v, cc.num_bins_w, cc.init_v,
+                   cc.init_w, cc.threshold_v, cc.threshold_w, cc.min_samples)
+
     @property
     def coverage(self) -> float:
         return float(self.active.mean())

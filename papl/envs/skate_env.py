@@ -41,6 +41,25 @@ CARVING, PUSHING, TRANSITION = 0, 1, 2
 DECK_HALF = np.array([BOARD["deck_size"][0] / 2, BOARD["deck_size"][1] / 2])
 
 
+def episode_steps(cfg) -> int:
+    """Policy steps of an episode: ``env.episode_length_s`` over the policy step ``sim.dt * sim.substeps``."""
+    return int(math.ceil(cfg.env.episode_length_s / (cfg.sim.dt * cfg.sim.substeps)))
+
+
+def check_actions(actions, num_envs: int, num_actions: int, dtype=np.float64) -> np.ndarray:
+    """The learner's actions as a (num_envs, num_actions) array; a wrong shape or a NaN is an error."""
+    if isinstance(actions, torch.Tensor):
+        a = actions.detach().cpu().numpy().astype(dtype, copy=False)
+    else:
+        a = np.asarray(actions, dtype=dtype)
+    if a.shape != (num_envs, num_actions):
+        raise ValueError(f"actions must have shape ({num_envs}, {num_actions}), got {tuple(a.shape)}")
+    if not np.all(np.isfinite(a)):
+        bad = np.nonzero(~np.isfinite(a).all(1))[0]
+        raise ValueError(f"actions contain NaN or inf for environments {bad.tolist()[:10]}")
+    return a
+
+
 def motion_mode(phase: np.ndarray) -> np.ndarray:
     """M(phi), paper Sec. IV-A: CARVING on [0.2pi, 0.8pi], PUSHING on [1.2pi, 1.8pi], else TRANSITION."""
     mode = np.full(phase.shape, TRANSITION)
@@ -71,16 +90,13 @@ class SkateEnv(RewardTerms, VecEnv):
         self.world = SkateWorld(cfg, n, with_robot=True, global_ids=self.global_ids, grid_size=total)
         self.substeps = int(cfg.sim.substeps)
         self.dt = cfg.sim.dt * self.substeps                    # policy step, s
-        self.max_episode_length = int(math.ceil(cfg.env.episode_length_s / self.dt))
+        self.max_episode_length = episode_steps(cfg)
         self.q0 = crouch_posture(cfg.robot.crouch.hip_to_foot, cfg.robot.crouch.foot_inset)
         rp = cfg.rewards.pushing
         self.refs = build_references(cfg.robot.crouch.hip_to_foot, cfg.robot.crouch.foot_inset, rp.body_y,
                                      rp.body_height, rp.left_foot_out)
         self._deck_half = DECK_HALF
-        cc = cfg.commands.curriculum
-        self.curriculum = GridCurriculum(cfg.commands.lin_vel_x, cfg.commands.ang_vel_yaw, cc.num_bins_v,
-                                         cc.num_bins_w, cc.init_v, cc.init_w, cc.threshold_v, cc.threshold_w,
-                                         cc.min_samples) if cc.enabled else None
+        self.curriculum = GridCurriculum.from_config(cfg.commands)
         # per-command tracking accumulators for the curriculum: sums and counts per mode
         self._track = {k: np.zeros(n) for k in ("sum_v", "n_v", "sum_w", "n_w")}
         self.curriculum_events: list = []
@@ -163,16 +179,7 @@ class SkateEnv(RewardTerms, VecEnv):
 
     # ------------------------------------------------------------------ input checks
     def _check_actions(self, actions) -> np.ndarray:
-        if isinstance(actions, torch.Tensor):
-            a = actions.detach().to("cpu", torch.float64).numpy()
-        else:
-            a = np.asarray(actions, dtype=float)
-        if a.shape != (self.num_envs, self.num_actions):
-            raise ValueError(f"actions must have shape ({self.num_envs}, {self.num_actions}), got {tuple(a.shape)}")
-        if not np.all(np.isfinite(a)):
-            bad = np.nonzero(~np.isfinite(a).all(1))[0]
-            raise ValueError(f"actions contain NaN or inf for environments {bad.tolist()[:10]}")
-        return a
+        return check_actions(actions, self.num_envs, self.num_actions)
 
     # ------------------------------------------------------------------ phase clock
     def _advance_clock(self):

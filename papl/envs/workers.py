@@ -15,7 +15,6 @@ naming the worker and its environments; every worker is then shut down (no orpha
 from __future__ import annotations
 
 import atexit
-import math
 import multiprocessing as mp
 import os
 import time
@@ -32,6 +31,7 @@ except ImportError:  # pragma: no cover
     VecEnv = object
 
 from papl.envs.curriculum import GridCurriculum
+from papl.envs.skate_env import check_actions, episode_steps
 
 
 class WorkerError(RuntimeError):
@@ -131,14 +131,11 @@ class WorkerVecEnv(VecEnv):
         k = min(int(num_workers), n)
         self.cfg, self.num_envs = cfg, n
         self.device = torch.device(device or cfg.env.device)
-        self.max_episode_length = int(math.ceil(cfg.env.episode_length_s / (cfg.sim.dt * cfg.sim.substeps)))
+        self.max_episode_length = episode_steps(cfg)
         self.timeout = float(cfg.env.worker_timeout_s)
         self.slices = [s.tolist() for s in np.array_split(np.arange(n), k)]
         self.log_constants: dict = {}
-        cc = cfg.commands.curriculum
-        self.curriculum = GridCurriculum(cfg.commands.lin_vel_x, cfg.commands.ang_vel_yaw, cc.num_bins_v,
-                                         cc.num_bins_w, cc.init_v, cc.init_w, cc.threshold_v, cc.threshold_w,
-                                         cc.min_samples) if cc.enabled else None
+        self.curriculum = GridCurriculum.from_config(cfg.commands)
         ctx = mp.get_context("spawn")
         self.procs, self.conns, self._shms = [], [], {}
         self._closed = False
@@ -240,14 +237,7 @@ class WorkerVecEnv(VecEnv):
     def step(self, actions: torch.Tensor):
         if self._closed:
             raise WorkerError("the simulator workers are shut down")
-        a = actions.detach().to("cpu", torch.float32).numpy() if isinstance(actions, torch.Tensor) \
-            else np.asarray(actions, np.float32)
-        if a.shape != (self.num_envs, self.num_actions):
-            raise ValueError(f"actions must have shape ({self.num_envs}, {self.num_actions}), got {tuple(a.shape)}")
-        if not np.all(np.isfinite(a)):
-            bad = np.nonzero(~np.isfinite(a).all(1))[0]
-            raise ValueError(f"actions contain NaN or inf for environments {bad.tolist()[:10]}")
-        self.arrays["actions"][...] = a
+        self.arrays["actions"][...] = check_actions(actions, self.num_envs, self.num_actions, np.float32)
         replies = self._broadcast(("step", self._grid()))
         log = self._merge_logs([r[1] for r in replies], [r[3] for r in replies])
         if self.curriculum is not None:
