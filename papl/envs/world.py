@@ -432,7 +432,6 @@ class SkateWorld:
         vels = [0.0, 0.0, 0.0] + [wheel_omega] * 4
         for j, q, v in zip(self.board_joints, vals, vels):
             pb.resetJointState(b, j, q, v, physicsClientId=c)
-        self.board_q, self.board_qd = self.board_q.copy(), self.board_qd.copy()
         self.board_q[k], self.board_qd[k] = vals, vels
         self.board_pos[k] = pos
         self._board_quat[k] = quat
@@ -448,7 +447,6 @@ class SkateWorld:
         pb.resetBaseVelocity(r, lin_vel, [0.0, 0.0, 0.0], physicsClientId=c)
         for j, qi in zip(self.robot_joints, q):
             pb.resetJointState(r, j, float(qi), 0.0, physicsClientId=c)
-        self.q, self.qd = self.q.copy(), self.qd.copy()
         self.q[k], self.qd[k] = q, 0.0
 
     def add_body_velocity(self, k: int, dv_xy) -> None:
