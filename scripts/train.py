@@ -94,13 +94,15 @@ def main(argv=None):
     except ConfigError as e:
         sys.exit(f"error: {e}")
     import torch
-    from papl.envs.workers import make_env
+    from papl.envs.workers import learner_threads, make_env
     from papl.runners.papl_runner import CheckpointError, PaplRunner, find_checkpoint
     # torchrun: every rank simulates its own environments, with its own seed; rank 0 logs
     rank, world = int(os.getenv("RANK", "0")), int(os.getenv("WORLD_SIZE", "1"))
     if world > 1:
         set_by_path(cfg, "env.seed", cfg.env.seed + 1000 * rank)
-        torch.set_num_threads(1)
+    num_workers = resolve_workers(a.num_workers, cfg.env.num_envs, world)
+    local = int(os.getenv("LOCAL_WORLD_SIZE", str(world)))    # torchrun ranks on this machine
+    torch.set_num_threads(learner_threads(num_workers, local))
     torch.manual_seed(cfg.env.seed)
     resume_path = None
     if a.resume:
@@ -118,7 +120,7 @@ def main(argv=None):
             fh.write(git_state())
     else:
         log_dir = None
-    env = make_env(cfg, resolve_workers(a.num_workers, cfg.env.num_envs, world))
+    env = make_env(cfg, num_workers)
     runner = PaplRunner(env, train_cfg(cfg), log_dir=log_dir, device=a.device)
     if resume_path:
         try:

@@ -132,6 +132,9 @@ runner:                        # rsl-rl-lib 5.5.1 train config (papl/runners/pap
   save_interval: 50            # iterations between checkpoints
   logger: tensorboard          # rsl-rl writer
   check_for_nan: true          # rsl-rl checks observations and rewards each step
+  overlap_collection: true     # with simulator workers (num_workers >= 1): collect rollout i+1 while PPO updates
+                               # on rollout i, with the policy from before that update (policy lag of one
+                               # iteration); false: rsl-rl's collect-then-update. In-process (K = 0): always false
   obs_groups:                  # observation groups of each model (docs/observations.md)
     actor: [o, x_scan, x_int, x_ext]     # [o, z_per, z_int, x_ext] after the encoders: 91 inputs
     critic: [o, x_scan, x_full]

@@ -45,6 +45,14 @@ def default_num_workers(num_envs: int, ranks_on_machine: int = 1) -> int:
     return min(max(1, cores - 1), num_envs)
 
 
+def learner_threads(num_workers: int, ranks_on_machine: int = 1) -> int:
+    """torch intra-op threads for the learner: the cores of this rank that its simulator workers
+    leave free, at least one.  Measured (docs/scaling.md): on two cores with one worker, a learner
+    with two threads slows the worker it overlaps with; one thread is faster overall."""
+    cores = max(1, (os.cpu_count() or 1) // max(1, ranks_on_machine))
+    return max(1, cores - max(0, int(num_workers)))
+
+
 def _shm_array(shm: shared_memory.SharedMemory, shape, dtype) -> np.ndarray:
     return np.ndarray(shape, dtype=dtype, buffer=shm.buf)
 
@@ -123,6 +131,7 @@ def _worker_main(index: int, cfg_dict: dict, env_ids: list, conn, parent_pid: in
 
 class WorkerVecEnv(VecEnv):
     num_actions = 12
+    runs_in_workers = True        # PaplRunner may overlap collection with its update (other processes step)
 
     def __init__(self, cfg, num_workers: int, device: str | None = None):
         n = int(cfg.env.num_envs)

@@ -11,16 +11,28 @@
   (gloo) as well as GPUs (nccl): rsl-rl's own set-up insists on ``cuda:LOCAL_RANK`` and NCCL.
   Each rank runs its own environments; PPO (rsl-rl) broadcasts the parameters at the start and
   averages the gradients; only rank 0 writes logs and checkpoints.
+* Rollout collection overlapped with the PPO update (``runner.overlap_collection``, on with
+  simulator workers): while the learner updates on rollout i, a ``RolloutCollector`` thread steps
+  the workers for rollout i+1 with a frozen copy of the policy from before that update.  PPO then
+  learns from data one update old (a policy lag of one iteration, as in asynchronous PPO); its
+  ratio and clip are taken against the policy that acted, whose log-probabilities are stored.
+  ``Perf/learner_wait_fraction`` is the share of each iteration the learner spent waiting for the
+  simulator; ``Perf/collection_time`` is that wait, so rsl-rl's ``Perf/total_fps`` stays the
+  real throughput, and ``Perf/rollout_time`` is how long the rollout itself took.
 """
 from __future__ import annotations
 
 import glob
 import os
 import re
+import time
 
+import numpy as np
 import torch
 
 from rsl_rl.runners import OnPolicyRunner
+
+from papl.runners.collector import RolloutCollector
 
 
 class CheckpointError(ValueError):
@@ -39,6 +51,72 @@ class PaplRunner(OnPolicyRunner):
         if hasattr(env, "log_constants"):
             env.log_constants["Sim/total_num_envs"] = float(self.total_num_envs)
             env.log_constants["Sim/world_size"] = float(self.gpu_world_size)
+
+    # ------------------------------------------------------------------ learning loop
+    def overlap_enabled(self) -> bool:
+        """Overlap needs the simulator in other processes (``WorkerVecEnv``): in-process PyBullet
+        runs on the learner's own core and thread."""
+        return bool(self.cfg.get("overlap_collection", False)) and getattr(self.env, "runs_in_workers", False)
+
+    def learn(self, num_learning_iterations: int, init_at_random_ep_len: bool = False) -> None:
+        """rsl-rl's collect / compute returns / update / log / save loop, with the collection done by a
+        ``RolloutCollector``: sequentially (policy lag 0), or overlapped with the update (lag 1)."""
+        if init_at_random_ep_len:
+            self.env.episode_length_buf = torch.randint_like(
+                self.env.episode_length_buf, high=int(self.env.max_episode_length))
+        obs = self.env.get_observations().to(self.device)
+        self.alg.train_mode()
+        if self.is_distributed:
+            self.alg.broadcast_parameters()
+        self.logger.init_logging_writer()
+        overlap = self.overlap_enabled()
+        collector = RolloutCollector(self.alg, self.env, self.cfg["num_steps_per_env"], self.logger,
+                                     self.cfg.get("check_for_nan", True))
+        seed = torch.initial_seed()
+        start_it = self.current_learning_iteration
+        total_it = start_it + num_learning_iterations
+        self.iteration_timings = []
+        ready = False                              # a rollout for this iteration is already collected
+        try:
+            for it in range(start_it, total_it):
+                t0 = time.monotonic()
+                if not ready:
+                    collector.sync(self.alg)
+                    collector.generator.manual_seed(_stream_seed(seed, it))
+                    obs = collector.collect(obs)
+                collector.swap_storage(self.alg)
+                overlap_now = overlap and it + 1 < total_it
+                if overlap_now:                    # rollout it+1 with the parameters before update it
+                    collector.sync(self.alg)
+                    collector.generator.manual_seed(_stream_seed(seed, it + 1))
+                    collector.start(obs)
+                t1 = time.monotonic()
+                loss_dict = self.alg.update()
+                t2 = time.monotonic()
+                if overlap_now:
+                    obs = collector.wait()
+                ready = overlap_now
+                t3 = time.monotonic()
+                wait, learn = (t1 - t0) + (t3 - t2), t2 - t1
+                self.iteration_timings.append({"wait": wait, "learn": learn, "iteration": t3 - t0,
+                                               "rollout": collector.last_duration})
+                self.current_learning_iteration = it
+                self.logger.log(it=it, start_it=start_it, total_it=total_it, collect_time=wait, learn_time=learn,
+                                loss_dict=loss_dict, learning_rate=self.alg.learning_rate,
+                                action_std=self.alg.get_policy().output_std, rnd_weight=None)
+                if self.logger.writer is not None:
+                    w = self.logger.writer
+                    w.add_scalar("Perf/learner_wait_fraction", wait / max(t3 - t0, 1e-9), it)
+                    w.add_scalar("Perf/rollout_time", collector.last_duration, it)
+                    w.add_scalar("Perf/policy_lag", 1.0 if overlap_now else 0.0, it)
+                    if it % self.cfg["save_interval"] == 0:
+                        self.save(os.path.join(self.logger.log_dir, f"model_{it}.pt"))
+        except BaseException:
+            collector.stop()
+            raise
+        if self.logger.writer is not None:
+            self.save(os.path.join(self.logger.log_dir, f"model_{self.current_learning_iteration}.pt"))
+            self.logger.stop_logging_writer()
 
     def _configure_multi_gpu(self) -> None:
         """rsl-rl's multi-GPU set-up, opened to CPUs: gloo for CPU devices, nccl for CUDA."""
@@ -99,6 +177,12 @@ class PaplRunner(OnPolicyRunner):
         if cur is not None and "curriculum" in infos:
             cur.load_state_dict(infos["curriculum"])
         return infos
+
+
+def _stream_seed(seed: int, it: int) -> int:
+    """The action-noise seed of the rollout of iteration ``it``: a function of the run's seed and the
+    iteration only, so a resumed run draws what the uninterrupted run would have drawn."""
+    return int(np.random.SeedSequence([seed % 2**63, it]).generate_state(1, np.uint64)[0] % 2**63)
 
 
 def check_state_dict(expected: dict, got: dict, where: str) -> None:
