@@ -10,8 +10,9 @@ Each rate is the median over --repeats timed blocks; the two are measured altern
 same run.  Use `taskset -c 0` to pin to one core.
 
 --num_workers K: the same full step with the environments split across K simulator worker
-processes (papl/envs/workers.py); --scaling runs K = 0, 1, 2 in one invocation and reports the
-scaling efficiency rate(K) / (K * rate(1)).
+processes (papl/envs/workers.py); --scaling runs K = 0, 1, 2 in one invocation, their timed
+blocks alternating, and reports the scaling efficiency rate(2) / (2 * rate(1)) (median over the
+rounds of the ratio within each round) and where a step with workers spends its time.
 """
 import argparse
 import json
@@ -107,33 +108,55 @@ def main(argv=None):
     env.close()
 
 
-def worker_rate(a, k: int) -> float:
-    from papl.envs.workers import make_env
-    cfg = get_task_config(a.task, {"env": {"seed": a.seed, "num_envs": a.num_envs}})
-    env = make_env(cfg, k)
-    g = torch.Generator().manual_seed(a.seed)
-    try:
-        for _ in range(20):
-            env.step(torch.empty(a.num_envs, 12).uniform_(-0.5, 0.5, generator=g))
-        rates = []
-        for _ in range(a.repeats):
-            t = time.perf_counter()
-            for _ in range(a.steps):
-                env.step(torch.empty(a.num_envs, 12).uniform_(-0.5, 0.5, generator=g))
-            rates.append(a.num_envs * a.steps / (time.perf_counter() - t))
-    finally:
-        env.close()
-    return float(np.median(rates))
-
-
 def worker_benchmark(a):
+    """Every K's environments built once and kept alive; the timed blocks of the K's alternate
+    (round r times K = 0, 1, 2 in turn), so machine noise falls on all of them alike.  The
+    efficiency is the median over rounds of rate(2) / (2 rate(1)) within each round."""
+    from papl.envs.workers import make_env
     ks = [0, 1, 2] if a.scaling else [a.num_workers]
-    rates = {k: worker_rate(a, k) for k in ks}
+    cfg = get_task_config(a.task, {"env": {"seed": a.seed, "num_envs": a.num_envs}})
+    envs = {}
+    try:
+        for k in ks:
+            envs[k] = make_env(cfg, k)
+        gens = {k: torch.Generator().manual_seed(a.seed) for k in ks}
+        act = lambda k: torch.empty(a.num_envs, 12).uniform_(-0.5, 0.5, generator=gens[k])
+        for k in ks:
+            for _ in range(20):                                   # warm up
+                envs[k].step(act(k))
+        rates = {k: [] for k in ks}
+        worker_s = {k: [] for k in ks if k > 0}
+        wall_s = {k: [] for k in ks if k > 0}
+        for _ in range(a.repeats):
+            for k in ks:
+                t = time.perf_counter()
+                for _ in range(a.steps):
+                    ts = time.perf_counter()
+                    envs[k].step(act(k))
+                    if k > 0:
+                        wall_s[k].append(time.perf_counter() - ts)
+                        worker_s[k].append(envs[k].worker_step_s.copy())
+                rates[k].append(a.num_envs * a.steps / (time.perf_counter() - t))
+    finally:
+        for e in envs.values():
+            e.close()
     out = {"task": a.task, "num_envs": a.num_envs, "steps": a.steps, "repeats": a.repeats,
-           "env_steps_per_s": {str(k): round(v, 1) for k, v in rates.items()},
+           "env_steps_per_s": {str(k): round(float(np.median(v)), 1) for k, v in rates.items()},
            "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores"}
     if 1 in rates and 2 in rates:
-        out["scaling_efficiency_1_to_2"] = round(rates[2] / (2 * rates[1]), 3)
+        per_round = [r2 / (2 * r1) for r1, r2 in zip(rates[1], rates[2])]
+        out["scaling_efficiency_1_to_2"] = round(float(np.median(per_round)), 3)
+        out["scaling_efficiency_per_round"] = [round(float(e), 3) for e in per_round]
+    # where a step with workers goes: the slowest worker's own step, the spread between the
+    # workers (the step waits for the slowest), and the main process's share (pipes, copies)
+    out["worker_step"] = {}
+    for k in worker_s:
+        ws, wall = np.array(worker_s[k]), np.array(wall_s[k])
+        out["worker_step"][str(k)] = {
+            "wall_ms": round(1e3 * float(np.median(wall)), 3),
+            "slowest_worker_ms": round(1e3 * float(np.median(ws.max(1))), 3),
+            "mean_worker_ms": round(1e3 * float(np.median(ws.mean(1))), 3),
+            "main_process_ms": round(1e3 * float(np.median(wall - ws.max(1))), 3)}
     print(json.dumps(out))
 
 

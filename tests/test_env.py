@@ -85,6 +85,24 @@ def test_reset_of_one_env_leaves_others_untouched():
     e.close()
 
 
+def test_state_after_a_reset_step_equals_a_full_read():
+    """After a step that reset some environments, only those are read again: the result must be
+    what a read of every environment gives."""
+    e = make(4)
+    g = torch.Generator().manual_seed(1)
+    resets = 0
+    for _ in range(150):
+        _, _, done, _ = e.step(torch.empty(4, 12).uniform_(-1.0, 1.0, generator=g))
+        if 0 < int(done.sum()) < 4:
+            resets += 1
+            full = e.world.read_full_state()
+            assert set(full) == set(e.state)
+            for k, v in full.items():
+                np.testing.assert_array_equal(e.state[k], v, err_msg=k)
+    e.close()
+    assert resets > 0, "no step reset only some of the environments"
+
+
 def test_same_seed_same_first_100_steps():
     def roll(seed):
         e = make(2, env={"seed": seed})

@@ -14,23 +14,30 @@ def cfg(n=4, **env):
     return load_config("papl", {"env": {"num_envs": n, "seed": 5, **env}})
 
 
-def roll(k, steps=20):
+def roll(k, steps=40):
     e = make_env(cfg(), k)
     g = torch.Generator().manual_seed(0)
-    out = []
+    out, logs = [], []
     try:
         for _ in range(steps):
-            obs, rew, done, extras = e.step(0.3 * torch.randn(4, 12, generator=g))
-            out.append(torch.cat([obs["o"].flatten(), obs["x_full"].flatten(), obs["x_scan"].flatten(),
-                                  rew, done.float(), extras["time_outs"].float()]))
+            obs, rew, done, extras = e.step(0.6 * torch.randn(4, 12, generator=g))
+            out.append(torch.cat([obs[grp].flatten() for grp in ("o", "x_scan", "x_ext", "x_int", "x_full")]
+                                 + [rew, done.float(), extras["time_outs"].float()]))
+            logs.append(extras["log"])
     finally:
         e.close()
-    return torch.stack(out)
+    return torch.stack(out), logs
 
 
 def test_same_seed_same_results_whatever_the_number_of_workers():
-    a, b, c = roll(0), roll(1), roll(2)
+    (a, la), (b, lb), (c, lc) = roll(0), roll(1), roll(2)
     assert torch.equal(a, b) and torch.equal(a, c)
+    assert any(k.startswith("Episode_Reward/") for lg in la for k in lg), "no episode ended: nothing compared"
+    for other in (lb, lc):               # the workers' merged episode statistics are the in-process ones
+        for x, y in zip(la, other):
+            assert set(x) == set(y)
+            for key in x:
+                assert x[key] == pytest.approx(y[key], rel=1e-9, abs=1e-12), key
 
 
 def gone(pid):

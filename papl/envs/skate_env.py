@@ -163,7 +163,7 @@ class SkateEnv(RewardTerms, VecEnv):
         if len(env_ids):
             self._judge_commands(env_ids, self.terminated[env_ids])
             self.reset_idx(env_ids)
-            self.state = self.world.read_full_state()
+            self.state = self.world.read_full_state(env_ids, into=self.state)    # only the reset ones again
         self._resample_commands_and_push()
         if self.curriculum is not None and self.apply_curriculum_each_step:
             self.apply_curriculum()

@@ -3,9 +3,10 @@
 ``WorkerVecEnv`` has ``SkateEnv``'s ``VecEnv`` interface.  Worker i runs a ``SkateEnv`` on a
 contiguous slice of the environments (their global indices fix each one's random stream and
 grid place, so results do not depend on K).  Per policy step the main process writes the
-actions into shared memory and sends each worker one short message; the worker steps its
-environments and writes observations, rewards and dones back into shared memory (nothing large
-is pickled).  The command curriculum's grid lives here, in the main process: workers sample from
+actions and the curriculum grid into shared memory and sends each worker one short message; the
+worker steps its environments and writes observations (one block, one contiguous segment per
+group), rewards, dones and its episode statistics (a fixed vector of log keys) back into shared
+memory.  Only the rare curriculum events and the step's duration are pickled.  The command curriculum's grid lives here, in the main process: workers sample from
 the grid as it was when the step began and report their successful commands, which grow it at
 the end of the step (as ``SkateEnv`` does in-process).
 
@@ -32,6 +33,9 @@ except ImportError:  # pragma: no cover
 
 from papl.envs.curriculum import GridCurriculum
 from papl.envs.skate_env import check_actions, episode_steps
+
+
+MERGED_LOG_PREFIXES = ("Episode_Reward/", "Episode_Termination/", "Sim/")   # what workers report per step
 
 
 class WorkerError(RuntimeError):
@@ -66,23 +70,38 @@ def _worker_main(index: int, cfg_dict: dict, env_ids: list, conn, parent_pid: in
         from papl.envs.skate_env import SkateEnv
         env = SkateEnv(_wrap(cfg_dict), env_ids=env_ids, device="cpu")
         env.apply_curriculum_each_step = False
-        conn.send(("ready", {k: int(v.shape[1]) for k, v in env.obs.items()}))
-        _, names, layout = conn.recv()
+        log_keys = [k for k in env._episode_log(np.arange(env.num_envs)) if k.startswith(MERGED_LOG_PREFIXES)]
+        conn.send(("ready", {k: int(v.shape[1]) for k, v in env.obs.items()}, log_keys))
+        _, names, layout, offsets = conn.recv()
         arrays = {}
         for key, (shape, dtype) in layout.items():
             shm = shared_memory.SharedMemory(name=names[key])
             shms.append(shm)
             arrays[key] = _shm_array(shm, shape, dtype)
         lo, hi = env_ids[0], env_ids[-1] + 1
+        n_all = layout["rew"][0][0]
+        obs_views = {g: arrays["obs"][o:o + n_all * d].reshape(n_all, d)[lo:hi] for g, (o, d) in offsets.items()}
+        log_row = arrays["log"][index]
+        log_index = {k: i for i, k in enumerate(log_keys)}
 
-        def publish(obs, rew=None, done=None, time_outs=None):
+        def publish(obs, rew=None, done=None, time_outs=None, log=None):
             for g, v in obs.items():
-                arrays[f"obs/{g}"][lo:hi] = v.numpy()
+                obs_views[g][...] = v.numpy()
             if rew is not None:
                 arrays["rew"][lo:hi] = rew.numpy()
                 arrays["done"][lo:hi] = done.numpy()
                 arrays["time_outs"][lo:hi] = time_outs.numpy()
+                log_row[:] = np.nan                  # a key this step did not report stays NaN
+                for k, v in log.items():
+                    i = log_index.get(k)
+                    if i is not None:
+                        log_row[i] = v
+                arrays["ended"][index] = int(done.sum())
             arrays["episode_length"][lo:hi] = env.episode_length_buf.numpy()
+
+        def read_grid():
+            if env.curriculum is not None:
+                env.curriculum.active[...] = arrays["grid"]
 
         publish(env.obs)
         conn.send(("attached",))
@@ -94,18 +113,17 @@ def _worker_main(index: int, cfg_dict: dict, env_ids: list, conn, parent_pid: in
             msg = conn.recv()
             cmd = msg[0]
             if cmd == "step":
-                if env.curriculum is not None:
-                    env.curriculum.active[...] = msg[1]
+                read_grid()
+                t = time.perf_counter()
                 obs, rew, done, extras = env.step(torch.from_numpy(arrays["actions"][lo:hi].copy()))
-                publish(obs, rew, done, extras["time_outs"])
-                conn.send(("stepped", extras["log"], env.curriculum_events, int(done.sum())))
+                publish(obs, rew, done, extras["time_outs"], extras["log"])
+                conn.send(("stepped", env.curriculum_events or None, time.perf_counter() - t))
                 env.curriculum_events = []
             elif cmd == "set_episode_length":
                 env.episode_length_buf[:] = torch.from_numpy(arrays["episode_length"][lo:hi].copy())
                 conn.send(("ok",))
             elif cmd == "reset":
-                if env.curriculum is not None:
-                    env.curriculum.active[...] = msg[1]
+                read_grid()
                 obs, _ = env.reset()
                 publish(obs)
                 conn.send(("ok",))
@@ -162,10 +180,16 @@ class WorkerVecEnv(VecEnv):
             dims = None
             for i in range(k):
                 msg = self._recv(i, timeout=max(self.timeout, 120.0))    # start-up imports torch
-                dims = msg[1]
+                dims, self.log_keys = msg[1], msg[2]
+            self.obs_offsets, total = {}, 0
+            for g, d in dims.items():                # group-major: each group a contiguous (n, d) segment
+                self.obs_offsets[g] = (total, d)
+                total += n * d
+            grid = (1, 1) if self.curriculum is None else self.curriculum.active.shape
             layout = {"actions": ((n, 12), np.float32), "rew": ((n,), np.float32), "done": ((n,), np.bool_),
-                      "time_outs": ((n,), np.bool_), "episode_length": ((n,), np.int64)}
-            layout.update({f"obs/{g}": ((n, d), np.float32) for g, d in dims.items()})
+                      "time_outs": ((n,), np.bool_), "episode_length": ((n,), np.int64),
+                      "obs": ((total,), np.float32), "grid": (grid, np.bool_),
+                      "log": ((k, max(1, len(self.log_keys))), np.float64), "ended": ((k,), np.int64)}
             self.arrays, names = {}, {}
             for key, (shape, dtype) in layout.items():
                 size = max(1, int(np.prod(shape)) * np.dtype(dtype).itemsize)
@@ -175,13 +199,16 @@ class WorkerVecEnv(VecEnv):
                 self.arrays[key] = _shm_array(shm, shape, dtype)
                 self.arrays[key][...] = 0
             for c in self.conns:
-                c.send(("attach", names, layout))
+                c.send(("attach", names, layout, self.obs_offsets))
             for i in range(k):
                 self._recv(i)
         except BaseException:
             self.close()
             raise
         self.groups = list(dims)
+        keys = np.array(self.log_keys, dtype=object)
+        self._reward_keys = np.array([k.startswith("Episode_Reward/") for k in self.log_keys], bool)
+        self._log_names = keys
         self.obs = self._obs()
         self.extras: dict = {}
 
@@ -228,18 +255,24 @@ class WorkerVecEnv(VecEnv):
         return [self._recv(i) for i in range(len(self.conns))]
 
     def _obs(self) -> TensorDict:
-        return TensorDict({g: torch.from_numpy(self.arrays[f"obs/{g}"].copy()).to(self.device) for g in self.groups},
-                          batch_size=[self.num_envs], device=self.device)
+        """One copy of the whole observation block (the shared memory is overwritten by the next
+        step, and rsl-rl stores the observations only after it), then a view per group."""
+        n = self.num_envs
+        block = torch.from_numpy(self.arrays["obs"].copy()).to(self.device)
+        return TensorDict({g: block[o:o + n * d].view(n, d) for g, (o, d) in self.obs_offsets.items()},
+                          batch_size=[n], device=self.device)
 
-    def _grid(self):
-        return None if self.curriculum is None else self.curriculum.active.copy()
+    def _publish_grid(self) -> None:
+        if self.curriculum is not None:
+            self.arrays["grid"][...] = self.curriculum.active
 
     # ------------------------------------------------------------------ VecEnv
     def get_observations(self) -> TensorDict:
         return self.obs
 
     def reset(self):
-        self._broadcast(("reset", self._grid()))
+        self._publish_grid()
+        self._broadcast(("reset",))
         self.obs = self._obs()
         return self.obs, self.extras
 
@@ -247,11 +280,13 @@ class WorkerVecEnv(VecEnv):
         if self._closed:
             raise WorkerError("the simulator workers are shut down")
         self.arrays["actions"][...] = check_actions(actions, self.num_envs, self.num_actions, np.float32)
-        replies = self._broadcast(("step", self._grid()))
-        log = self._merge_logs([r[1] for r in replies], [r[3] for r in replies])
+        self._publish_grid()
+        replies = self._broadcast(("step",))
+        self.worker_step_s = np.array([r[2] for r in replies])     # each worker's own step time (diagnostics)
+        log = self._merge_logs()
         if self.curriculum is not None:
             for r in replies:
-                for cmds in r[2]:
+                for cmds in r[1] or ():
                     self.curriculum.update(cmds, np.ones(len(cmds), bool))
             log["Curriculum/coverage"] = self.curriculum.coverage
         log.update(self.log_constants)
@@ -260,19 +295,20 @@ class WorkerVecEnv(VecEnv):
         self.extras = {"time_outs": t("time_outs", torch.bool), "log": log}
         return self.obs, t("rew", torch.float32), t("done", torch.bool), self.extras
 
-    @staticmethod
-    def _merge_logs(logs: list, ended: list) -> dict:
-        """Episode means weighted by the episodes that ended in each worker; counts summed."""
-        out = {}
-        keys = {k for lg in logs for k in lg}
-        for k in keys:
-            if k.startswith("Episode_Reward/"):
-                pairs = [(lg[k], e) for lg, e in zip(logs, ended) if k in lg and e > 0]
-                if pairs:
-                    out[k] = sum(v * e for v, e in pairs) / sum(e for _, e in pairs)
-            elif k.startswith(("Episode_Termination/", "Sim/")):
-                out[k] = float(sum(lg.get(k, 0.0) for lg in logs))
-        return out
+    def _merge_logs(self) -> dict:
+        """The workers' log vectors merged: episode means weighted by the episodes that ended in
+        each worker (workers where none ended do not count), counts summed; a key no worker
+        reported this step is left out (as SkateEnv leaves it out)."""
+        rows, ended = self.arrays["log"], self.arrays["ended"].astype(float)
+        present = ~np.isnan(rows)
+        w = np.where(present & (ended[:, None] > 0), ended[:, None], 0.0)
+        wsum = w.sum(0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            means = (np.where(w > 0, rows, 0.0) * w).sum(0) / wsum
+        sums = np.where(present, rows, 0.0).sum(0)
+        values = np.where(self._reward_keys, means, sums)
+        keep = np.where(self._reward_keys, wsum > 0, present.any(0))
+        return dict(zip(self._log_names[keep].tolist(), values[keep].tolist()))
 
     @property
     def episode_length_buf(self) -> torch.Tensor:

@@ -381,46 +381,61 @@ class SkateWorld:
         dg = board & (kB == GROUND) & (linkA == self.deck_link)
         self.deck_ground[env[dg]] = True
 
-    def read_full_state(self) -> dict:
-        """Everything the observations and rewards need, read once per policy step."""
-        c, n = self.client, self.n
-        out = {k: np.zeros(s) for k, s in (("body_pos", (n, 3)), ("body_quat", (n, 4)), ("body_vel", (n, 3)),
-                                              ("body_angvel", (n, 3)), ("board_vel", (n, 3)),
-                                              ("board_angvel", (n, 3)), ("deck_pos", (n, 3)), ("deck_quat", (n, 4)),
-                                              ("deck_vel", (n, 3)), ("deck_angvel", (n, 3)),
-                                              ("foot_pos", (n, 4, 3)), ("foot_vel", (n, 4, 3)),
-                                              ("foot_quat", (n, 4, 4)))}
-        for k in range(n):
+    def read_full_state(self, env_ids=None, into: dict | None = None) -> dict:
+        """Everything the observations and rewards need, read once per policy step.
+
+        With ``env_ids`` and ``into`` (the state read earlier in the step), only those environments
+        are read again (after their reset) and a new dict is returned: ``into`` with their rows
+        replaced.  The other environments' rows are not touched, which is exact, since a reset
+        moves only its own bodies."""
+        if env_ids is None:
+            return self._read_state_rows(np.arange(self.n))
+        ids = np.asarray(env_ids, dtype=int)
+        rows = self._read_state_rows(ids)
+        out = {k: v.copy() for k, v in into.items()}
+        for k, v in rows.items():
+            out[k][ids] = v
+        return out
+
+    def _read_state_rows(self, ids: np.ndarray) -> dict:
+        c, m = self.client, len(ids)
+        out = {k: np.zeros(s) for k, s in (("body_pos", (m, 3)), ("body_quat", (m, 4)), ("body_vel", (m, 3)),
+                                              ("body_angvel", (m, 3)), ("board_vel", (m, 3)),
+                                              ("board_angvel", (m, 3)), ("deck_pos", (m, 3)), ("deck_quat", (m, 4)),
+                                              ("deck_vel", (m, 3)), ("deck_angvel", (m, 3)),
+                                              ("foot_pos", (m, 4, 3)), ("foot_vel", (m, 4, 3)),
+                                              ("foot_quat", (m, 4, 4)))}
+        for i, k in enumerate(ids):
             b = self.boards[k]
             v, w = pb.getBaseVelocity(b, physicsClientId=c)
-            out["board_vel"][k], out["board_angvel"][k] = v, w
+            out["board_vel"][i], out["board_angvel"][i] = v, w
             ls = pb.getLinkState(b, self.deck_link, computeLinkVelocity=1, physicsClientId=c)
-            out["deck_pos"][k], out["deck_quat"][k] = ls[0], ls[1]
-            out["deck_vel"][k], out["deck_angvel"][k] = ls[6], ls[7]
+            out["deck_pos"][i], out["deck_quat"][i] = ls[0], ls[1]
+            out["deck_vel"][i], out["deck_angvel"][i] = ls[6], ls[7]
             if self.with_robot:
                 r = self.robots[k]
                 p, q = pb.getBasePositionAndOrientation(r, physicsClientId=c)
                 v, w = pb.getBaseVelocity(r, physicsClientId=c)
-                out["body_pos"][k], out["body_quat"][k], out["body_vel"][k], out["body_angvel"][k] = p, q, v, w
+                out["body_pos"][i], out["body_quat"][i], out["body_vel"][i], out["body_angvel"][i] = p, q, v, w
                 fs = pb.getLinkStates(r, self.foot_links, computeLinkVelocity=1, physicsClientId=c)
-                out["foot_pos"][k] = [f[0] for f in fs]
-                out["foot_vel"][k] = [f[6] for f in fs]
-                out["foot_quat"][k] = [f[1] for f in fs]
-        out["board_pos"] = self.board_pos.copy()
-        out["board_R"] = self.board_R.copy()
+                out["foot_pos"][i] = [f[0] for f in fs]
+                out["foot_vel"][i] = [f[6] for f in fs]
+                out["foot_quat"][i] = [f[1] for f in fs]
+        out["board_pos"] = self.board_pos[ids].copy()
+        out["board_R"] = self.board_R[ids].copy()
         out["deck_R"] = quat_to_matrix(out["deck_quat"])
         if self.with_robot:
             # inertial frame (what PyBullet reports) -> URDF trunk frame B
             R_I = quat_to_matrix(out["body_quat"])
             R_B = np.einsum("nij,kj->nik", R_I, self.trunk_inertial_R)        # R_I R_local^T
-            offset = from_frame(R_B, np.broadcast_to(self.trunk_inertial_pos, (n, 3)))
+            offset = from_frame(R_B, np.broadcast_to(self.trunk_inertial_pos, (m, 3)))
             out["body_pos"] = out["body_pos"] - offset
             out["body_vel"] = out["body_vel"] - np.cross(out["body_angvel"], offset)
             out["body_R"] = R_B
             out["foot_R"] = quat_to_matrix(out["foot_quat"])
         else:
-            out["foot_R"] = np.tile(np.eye(3), (n, 4, 1, 1))
-            out["body_R"] = np.tile(np.eye(3), (n, 1, 1))
+            out["foot_R"] = np.tile(np.eye(3), (m, 4, 1, 1))
+            out["body_R"] = np.tile(np.eye(3), (m, 1, 1))
         return out
 
     # ------------------------------------------------------------------ resets and parameters
