@@ -70,7 +70,8 @@ def main(argv=None):
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--num_workers", type=int, default=0)
-    p.add_argument("--scaling", action="store_true", help="measure K = 0, 1, 2 workers")
+    p.add_argument("--scaling", action="store_true", help="measure K = 0, 1, 2 workers (or --ks)")
+    p.add_argument("--ks", default="0,1,2", help="with --scaling: the worker counts to compare, e.g. 0,1,2,4")
     a = p.parse_args(argv)
     if a.num_envs < 1 or a.steps < 1 or a.repeats < 1:
         p.error("--num_envs, --steps and --repeats must be positive")
@@ -113,7 +114,12 @@ def worker_benchmark(a):
     (round r times K = 0, 1, 2 in turn), so machine noise falls on all of them alike.  The
     efficiency is the median over rounds of rate(2) / (2 rate(1)) within each round."""
     from papl.envs.workers import make_env
-    ks = [0, 1, 2] if a.scaling else [a.num_workers]
+    try:
+        ks = sorted({int(k) for k in a.ks.split(",")}) if a.scaling else [a.num_workers]
+    except ValueError:
+        sys.exit(f"error: --ks must be a comma-separated list of worker counts, got {a.ks!r}")
+    if min(ks) < 0:
+        sys.exit("error: worker counts must be >= 0")
     cfg = get_task_config(a.task, {"env": {"seed": a.seed, "num_envs": a.num_envs}})
     envs = {}
     try:

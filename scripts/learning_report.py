@@ -12,15 +12,16 @@ import os
 import statistics
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+from papl.utils.tb_events import NoEventsError, load_scalars as _load  # noqa: E402
+
 
 def load_scalars(run_dir: str) -> dict:
-    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
-    files = glob.glob(os.path.join(run_dir, "events.out.tfevents.*"))
-    if not files:
-        sys.exit(f"error: no tensorboard event file in {run_dir}")
-    acc = EventAccumulator(run_dir, size_guidance={"scalars": 0})
-    acc.Reload()
-    return {tag: [(e.step, e.value) for e in acc.Scalars(tag)] for tag in acc.Tags()["scalars"]}
+    try:
+        return _load(run_dir)
+    except NoEventsError as e:
+        sys.exit(f"error: {e}")
 
 
 def window(series, first: bool, n: int):

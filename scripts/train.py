@@ -102,7 +102,7 @@ def main(argv=None):
         set_by_path(cfg, "env.seed", cfg.env.seed + 1000 * rank)
     num_workers = resolve_workers(a.num_workers, cfg.env.num_envs, world)
     local = int(os.getenv("LOCAL_WORLD_SIZE", str(world)))    # torchrun ranks on this machine
-    torch.set_num_threads(learner_threads(num_workers, local))
+    torch.set_num_threads(learner_threads(num_workers, local, bool(cfg.runner.overlap_collection)))
     torch.manual_seed(cfg.env.seed)
     resume_path = None
     if a.resume:

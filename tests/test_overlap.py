@@ -116,3 +116,13 @@ def test_non_gaussian_policy_is_a_clear_error_when_overlapped():
             runner.learn(1)
     finally:
         env.close()
+
+
+def test_learner_threads_rule():
+    from papl.envs.workers import learner_threads
+    cores = os.cpu_count() or 1
+    assert learner_threads(0, 1) == cores                      # in-process: every core
+    assert learner_threads(1, 1, overlapped=False) == cores    # workers sleep while it learns
+    assert learner_threads(cores - 1, 1) == 1                  # overlapped: the cores left, at least one
+    assert learner_threads(cores + 3, 1) == 1
+    assert learner_threads(1, 2 * cores) == 1

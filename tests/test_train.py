@@ -118,3 +118,44 @@ def test_play_exports_a_torchscript_policy_that_rides(trained):
     assert out["export_max_abs_diff"] < 1e-5 and out["input_dim"] == 45 + 182 + 35 + 14
     policy = torch.jit.load(out["exported"])
     assert policy(torch.zeros(3, out["input_dim"])).shape == (3, 12)
+
+
+def test_compare_runs_reads_the_runs(trained):
+    root, run = trained
+    import json
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "compare_runs.py"), f"a={run}", f"b={run}",
+                        "--tags", "Loss/value,Perf/total_fps"],
+                       capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]
+    out = json.loads(r.stdout)
+    assert out["common_iterations"] == 3 and out["runs"]["a"] == out["runs"]["b"]
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "compare_runs.py"), f"a={run}",
+                        "--tags", "Loss/nope"], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert r.returncode != 0 and "has no scalar 'Loss/nope'" in r.stderr
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "compare_runs.py"), f"a={root}"],
+                       capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert r.returncode != 0 and "no tensorboard event file" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_training_logs_the_learner_wait(trained):
+    root, run = trained
+    s = scalars(run)
+    for tag in ("Perf/learner_wait_fraction", "Perf/rollout_time", "Perf/policy_lag"):
+        assert tag in s, tag
+    assert all(0.0 <= v <= 1.0 for v in s["Perf/learner_wait_fraction"])
+    # train.py's default here is one simulator worker (2 cores) and overlapped collection:
+    # every iteration but the last collected the next rollout during its update
+    assert s["Perf/policy_lag"][:-1] == [1.0] * (len(s["Perf/policy_lag"]) - 1) and s["Perf/policy_lag"][-1] == 0.0
+
+
+def test_benchmark_train_runs_both_modes():
+    import json
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "benchmark_train.py"), "--num_envs", "2",
+                        "--iterations", "2", "--repeats", "1", "--set", "runner.num_steps_per_env=4",
+                        "--set", "runner.actor.hidden_dims=[32,32]", "--set", "runner.critic.hidden_dims=[32,32]"],
+                       capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    out = json.loads(r.stdout)
+    for mode in ("sequential", "overlapped"):
+        assert out[mode]["timed_iterations"] == 1 and 0.0 <= out[mode]["wait_fraction"] <= 1.0
+    assert out["speedup"] > 0

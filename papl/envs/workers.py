@@ -49,12 +49,16 @@ def default_num_workers(num_envs: int, ranks_on_machine: int = 1) -> int:
     return min(max(1, cores - 1), num_envs)
 
 
-def learner_threads(num_workers: int, ranks_on_machine: int = 1) -> int:
-    """torch intra-op threads for the learner: the cores of this rank that its simulator workers
-    leave free, at least one.  Measured (docs/scaling.md): on two cores with one worker, a learner
-    with two threads slows the worker it overlaps with; one thread is faster overall."""
+def learner_threads(num_workers: int, ranks_on_machine: int = 1, overlapped: bool = True) -> int:
+    """torch intra-op threads for the learner.  Overlapped with collection, the learner runs
+    while the workers simulate: it gets the cores they leave, at least one.  Otherwise the
+    workers sleep while it learns, and it gets every core of its rank.  Measured on two cores,
+    one worker (docs/scaling.md): overlapped, one thread beats two (0.91 s against 1.12 s an
+    iteration); sequential, two beat one (1.55 s against 1.70 s)."""
     cores = max(1, (os.cpu_count() or 1) // max(1, ranks_on_machine))
-    return max(1, cores - max(0, int(num_workers)))
+    if not overlapped or num_workers < 1:
+        return cores
+    return max(1, cores - int(num_workers))
 
 
 def _shm_array(shm: shared_memory.SharedMemory, shape, dtype) -> np.ndarray:
