@@ -7,7 +7,7 @@ STAMP := $(VENV)/.installed
 NUM_ENVS ?= 4
 ITERATIONS ?= 10
 
-.PHONY: train test benchmark scaling check-skateboard learning-check clean
+.PHONY: train test benchmark scaling benchmark-train check-skateboard learning-check clean
 
 $(STAMP): setup.py requirements.txt
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -27,7 +27,10 @@ benchmark: $(STAMP)
 	taskset -c 0 $(BIN)/python scripts/benchmark.py --num_envs 16 --steps 200 --repeats 5
 
 scaling: $(STAMP)
-	$(BIN)/python scripts/benchmark.py --scaling --num_envs 32 --steps 100 --repeats 5
+	$(BIN)/python scripts/benchmark.py --scaling --num_envs 32 --steps 100 --repeats 7
+
+benchmark-train: $(STAMP)
+	$(BIN)/python scripts/benchmark_train.py --num_envs 32 --num_workers 1 --iterations 8 --repeats 3
 
 learning-check: $(STAMP)
 	nohup bash scripts/learning_check.sh > logs/learning_check.out 2>&1 &
