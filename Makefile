@@ -28,6 +28,7 @@ benchmark: $(STAMP)
 
 scaling: $(STAMP)
 	$(BIN)/python scripts/benchmark.py --scaling --num_envs 32 --steps 100 --repeats 7
+	$(BIN)/python scripts/benchmark.py --scaling --num_envs 64 --steps 100 --repeats 7
 
 benchmark-train: $(STAMP)
 	$(BIN)/python scripts/benchmark_train.py --num_envs 32 --num_workers 1 --iterations 8 --repeats 3

@@ -143,9 +143,9 @@ def test_training_logs_the_learner_wait(trained):
     for tag in ("Perf/learner_wait_fraction", "Perf/rollout_time", "Perf/policy_lag"):
         assert tag in s, tag
     assert all(0.0 <= v <= 1.0 for v in s["Perf/learner_wait_fraction"])
-    # train.py's default here is one simulator worker (2 cores) and overlapped collection:
-    # every iteration but the last collected the next rollout during its update
-    assert s["Perf/policy_lag"][:-1] == [1.0] * (len(s["Perf/policy_lag"]) - 1) and s["Perf/policy_lag"][-1] == 0.0
+    # train.py's default here is one simulator worker (2 cores) and overlapped collection: the
+    # first update learns from a rollout of its own parameters, every later one from the previous
+    assert s["Perf/policy_lag"] == [0.0] + [1.0] * (len(s["Perf/policy_lag"]) - 1)
 
 
 def test_benchmark_train_runs_both_modes():

@@ -80,6 +80,7 @@ class PaplRunner(OnPolicyRunner):
         try:
             for it in range(start_it, total_it):
                 t0 = time.monotonic()
+                lag = 1.0 if ready else 0.0        # this update's data: collected before the last update?
                 if not ready:
                     collector.sync(self.alg)
                     collector.generator.manual_seed(_stream_seed(seed, it))
@@ -108,7 +109,7 @@ class PaplRunner(OnPolicyRunner):
                     w = self.logger.writer
                     w.add_scalar("Perf/learner_wait_fraction", wait / max(t3 - t0, 1e-9), it)
                     w.add_scalar("Perf/rollout_time", collector.last_duration, it)
-                    w.add_scalar("Perf/policy_lag", 1.0 if overlap_now else 0.0, it)
+                    w.add_scalar("Perf/policy_lag", lag, it)
                     if it % self.cfg["save_interval"] == 0:
                         self.save(os.path.join(self.logger.log_dir, f"model_{it}.pt"))
         except BaseException:
