@@ -6,7 +6,6 @@ split, steps per second; and a PNG of the curves.  Prints JSON.
   python scripts/learning_report.py logs/papl/<run> --png docs/learning_curves.png
 """
 import argparse
-import glob
 import json
 import os
 import statistics

@@ -62,7 +62,7 @@ def git_state() -> str:
         return "git not available\n"
 
 
-def resolve_workers(flag: str, num_envs: int, world: int) -> int:
+def resolve_workers(flag: str, num_envs: int, ranks_on_machine: int) -> int:
     if flag != "auto":
         try:
             k = int(flag)
@@ -72,8 +72,7 @@ def resolve_workers(flag: str, num_envs: int, world: int) -> int:
             sys.exit("error: --num_workers must be >= 0")
         return k
     from papl.envs.workers import default_num_workers
-    local = int(os.getenv("LOCAL_WORLD_SIZE", str(world)))    # torchrun ranks on this machine
-    return default_num_workers(num_envs, local)
+    return default_num_workers(num_envs, ranks_on_machine)
 
 
 def build(a):
@@ -100,8 +99,8 @@ def main(argv=None):
     rank, world = int(os.getenv("RANK", "0")), int(os.getenv("WORLD_SIZE", "1"))
     if world > 1:
         set_by_path(cfg, "env.seed", cfg.env.seed + 1000 * rank)
-    num_workers = resolve_workers(a.num_workers, cfg.env.num_envs, world)
     local = int(os.getenv("LOCAL_WORLD_SIZE", str(world)))    # torchrun ranks on this machine
+    num_workers = resolve_workers(a.num_workers, cfg.env.num_envs, local)
     torch.set_num_threads(learner_threads(num_workers, local, bool(cfg.runner.overlap_collection)))
     torch.manual_seed(cfg.env.seed)
     resume_path = None

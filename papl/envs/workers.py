@@ -6,9 +6,10 @@ grid place, so results do not depend on K).  Per policy step the main process wr
 actions and the curriculum grid into shared memory and sends each worker one short message; the
 worker steps its environments and writes observations (one block, one contiguous segment per
 group), rewards, dones and its episode statistics (a fixed vector of log keys) back into shared
-memory.  Only the rare curriculum events and the step's duration are pickled.  The command curriculum's grid lives here, in the main process: workers sample from
-the grid as it was when the step began and report their successful commands, which grow it at
-the end of the step (as ``SkateEnv`` does in-process).
+memory.  Only the rare curriculum events and the step's duration are pickled.  The command
+curriculum's grid lives here, in the main process: workers sample from the grid as it was when
+the step began and report their successful commands, which grow it at the end of the step (as
+``SkateEnv`` does in-process).
 
 A worker that raises, dies or does not answer within ``env.worker_timeout_s`` is an error
 naming the worker and its environments; every worker is then shut down (no orphans).
@@ -100,6 +101,8 @@ def _worker_main(index: int, cfg_dict: dict, env_ids: list, conn, parent_pid: in
                     i = log_index.get(k)
                     if i is not None:
                         log_row[i] = v
+                    elif k.startswith(MERGED_LOG_PREFIXES):     # would be lost: never silently
+                        raise KeyError(f"log key {k!r} was not among the keys announced at start-up")
                 arrays["ended"][index] = int(done.sum())
             arrays["episode_length"][lo:hi] = env.episode_length_buf.numpy()
 
@@ -209,10 +212,8 @@ class WorkerVecEnv(VecEnv):
         except BaseException:
             self.close()
             raise
-        self.groups = list(dims)
-        keys = np.array(self.log_keys, dtype=object)
+        self._log_names = np.array(self.log_keys, dtype=object)
         self._reward_keys = np.array([k.startswith("Episode_Reward/") for k in self.log_keys], bool)
-        self._log_names = keys
         self.obs = self._obs()
         self.extras: dict = {}
 

@@ -398,6 +398,7 @@ class SkateWorld:
         return out
 
     def _read_state_rows(self, ids: np.ndarray) -> dict:
+        """The state of environments ``ids``, one row each, in frame B for the trunk."""
         c, m = self.client, len(ids)
         out = {k: np.zeros(s) for k, s in (("body_pos", (m, 3)), ("body_quat", (m, 4)), ("body_vel", (m, 3)),
                                               ("body_angvel", (m, 3)), ("board_vel", (m, 3)),

@@ -45,12 +45,17 @@ def model_copy(model: torch.nn.Module) -> torch.nn.Module:
 
 
 class RolloutCollector:
-    def __init__(self, alg, env, num_steps: int, logger, check_for_nan: bool = True, seed: int = 0):
-        if alg.rnd is not None:
+    """``threaded``: the rollout will run beside the learner's update (``start`` / ``wait``).  That
+    needs a Gaussian action distribution (sampled from the collector's own generator) and no RND
+    (whose network the update trains).  Collected in the learner's thread (``collect``), any
+    rsl-rl configuration works."""
+
+    def __init__(self, alg, env, num_steps: int, logger, check_for_nan: bool = True, threaded: bool = False):
+        dist = getattr(alg.get_policy(), "distribution", None)
+        if threaded and alg.rnd is not None:
             raise CollectorError("runner.overlap_collection does not support RND (its intrinsic reward network "
                                  "would be trained and queried from two threads); set runner.overlap_collection=false")
-        dist = getattr(alg.get_policy(), "distribution", None)
-        if not isinstance(dist, GaussianDistribution):
+        if threaded and not isinstance(dist, GaussianDistribution):
             raise CollectorError(f"runner.overlap_collection needs a Gaussian action distribution, got "
                                  f"{type(dist).__name__}; set runner.overlap_collection=false")
         self.env, self.num_steps, self.logger, self.check_for_nan = env, int(num_steps), logger, check_for_nan
@@ -62,8 +67,8 @@ class RolloutCollector:
         self.shadow.storage = copy.deepcopy(alg.storage)
         self.shadow.transition = type(alg.transition)()
         self.generator = torch.Generator(device=alg.device)
-        self.generator.manual_seed(int(seed))
-        self.shadow.actor.distribution.sample = self._sample     # instance attribute: this copy only
+        if isinstance(dist, GaussianDistribution):
+            self.shadow.actor.distribution.sample = self._sample     # instance attribute: this copy only
         self._thread: threading.Thread | None = None
         self._result = None
         self._stop = threading.Event()
@@ -98,7 +103,7 @@ class RolloutCollector:
                     check_nan(obs, rewards, dones)
                 obs, rewards, dones = obs.to(sh.device), rewards.to(sh.device), dones.to(sh.device)
                 sh.process_env_step(obs, rewards, dones, extras)
-                self.logger.process_env_step(rewards, dones, extras, None)
+                self.logger.process_env_step(rewards, dones, extras, sh.intrinsic_rewards if sh.rnd else None)
             sh.compute_returns(obs)
         self.last_duration = time.monotonic() - start
         return obs

@@ -71,8 +71,8 @@ class PaplRunner(OnPolicyRunner):
         self.logger.init_logging_writer()
         overlap = self.overlap_enabled()
         collector = RolloutCollector(self.alg, self.env, self.cfg["num_steps_per_env"], self.logger,
-                                     self.cfg.get("check_for_nan", True))
-        seed = torch.initial_seed()
+                                     self.cfg.get("check_for_nan", True), threaded=overlap)
+        seed = torch.initial_seed()                # the action-noise streams derive from torch's seed
         start_it = self.current_learning_iteration
         total_it = start_it + num_learning_iterations
         self.iteration_timings = []
@@ -104,7 +104,8 @@ class PaplRunner(OnPolicyRunner):
                 self.current_learning_iteration = it
                 self.logger.log(it=it, start_it=start_it, total_it=total_it, collect_time=wait, learn_time=learn,
                                 loss_dict=loss_dict, learning_rate=self.alg.learning_rate,
-                                action_std=self.alg.get_policy().output_std, rnd_weight=None)
+                                action_std=self.alg.get_policy().output_std,
+                                rnd_weight=self.alg.rnd.weight if self.alg.rnd else None)
                 if self.logger.writer is not None:
                     w = self.logger.writer
                     w.add_scalar("Perf/learner_wait_fraction", wait / max(t3 - t0, 1e-9), it)
