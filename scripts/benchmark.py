@@ -65,7 +65,9 @@ def profile_split(env, steps):
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--task", default="papl")
-    p.add_argument("--num_envs", type=int, default=16)
+    p.add_argument("--num_envs", type=int, default=None,
+                   help="environments (default 16; with --scaling 64, i.e. 32 per worker at K = 2: "
+                        "docs/scaling.md shows why the per-worker count matters)")
     p.add_argument("--steps", type=int, default=200, help="env steps per timed block")
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--seed", type=int, default=0)
@@ -73,6 +75,8 @@ def main(argv=None):
     p.add_argument("--scaling", action="store_true", help="measure K = 0, 1, 2 workers (or --ks)")
     p.add_argument("--ks", default="0,1,2", help="with --scaling: the worker counts to compare, e.g. 0,1,2,4")
     a = p.parse_args(argv)
+    if a.num_envs is None:
+        a.num_envs = 64 if a.scaling else 16
     if a.num_envs < 1 or a.steps < 1 or a.repeats < 1:
         p.error("--num_envs, --steps and --repeats must be positive")
     torch.set_num_threads(1)

@@ -159,3 +159,13 @@ def test_benchmark_train_runs_both_modes():
     for mode in ("sequential", "overlapped"):
         assert out[mode]["timed_iterations"] == 1 and 0.0 <= out[mode]["wait_fraction"] <= 1.0
     assert out["speedup"] > 0
+
+
+def test_profile_step_reports_its_figures():
+    import json
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "profile_step.py"), "--num_envs", "2",
+                        "--steps", "150"], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    out = json.loads(r.stdout)
+    assert out["pipe_round_trip_us"] > 0 and out["main_merge_us"] > 0 and out["main_obs_us"] > 0
+    assert out["reset_step"]["plain_step_ms"] > 0
