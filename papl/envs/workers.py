@@ -54,8 +54,8 @@ def learner_threads(num_workers: int, ranks_on_machine: int = 1, overlapped: boo
     """torch intra-op threads for the learner.  Overlapped with collection, the learner runs
     while the workers simulate: it gets the cores they leave, at least one.  Otherwise the
     workers sleep while it learns, and it gets every core of its rank.  Measured on two cores,
-    one worker (docs/scaling.md): overlapped, one thread beats two (0.91 s against 1.12 s an
-    iteration); sequential, two beat one (1.55 s against 1.70 s)."""
+    one worker (docs/scaling.md): overlapped, one thread beats two (0.92 s against 1.15 s an
+    iteration); sequential, two beat one (1.52 s against 1.76 s)."""
     cores = max(1, (os.cpu_count() or 1) // max(1, ranks_on_machine))
     if not overlapped or num_workers < 1:
         return cores
