@@ -47,8 +47,8 @@ def model_copy(model: torch.nn.Module) -> torch.nn.Module:
 class RolloutCollector:
     """``threaded``: the rollout will run beside the learner's update (``start`` / ``wait``).  That
     needs a Gaussian action distribution (sampled from the collector's own generator) and no RND
-    (whose network the update trains).  Collected in the learner's thread (``collect``), any
-    rsl-rl configuration works."""
+    (whose network the update trains).  Collected in the learner's thread (``collect``), other
+    distributions (sampled from torch's global generator, as rsl-rl does) and RND work too."""
 
     def __init__(self, alg, env, num_steps: int, logger, check_for_nan: bool = True, threaded: bool = False):
         dist = getattr(alg.get_policy(), "distribution", None)
