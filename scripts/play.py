@@ -57,7 +57,7 @@ def main(argv=None):
         p.error(f"unknown task {a.task!r}; valid tasks: {task_names()}")
     import numpy as np
     import torch
-    from papl.envs.skate_env import SkateEnv
+    from papl.envs.skate_env import CARVING, PUSHING, SkateEnv
     from papl.runners.papl_runner import CheckpointError, PaplRunner, find_checkpoint
     try:
         path = find_checkpoint(a.log_root, a.task, a.load_run, a.checkpoint)
@@ -75,7 +75,8 @@ def main(argv=None):
     except (CheckpointError, ConfigError) as e:
         sys.exit(f"error: {e}")
     env = SkateEnv(cfg)
-    runner = PaplRunner(env, train_cfg(cfg), log_dir=None, device="cpu")
+    tc = train_cfg(cfg)
+    runner = PaplRunner(env, tc, log_dir=None, device="cpu")
     try:
         runner.load(path)
     except CheckpointError as e:
@@ -86,7 +87,7 @@ def main(argv=None):
         runner.export_policy_to_onnx(export_dir, "policy.onnx")
     policy = runner.get_inference_policy()
     jit = torch.jit.load(os.path.join(export_dir, "policy.pt"))
-    groups = train_cfg(cfg)["obs_groups"]["actor"]
+    groups = tc["obs_groups"]["actor"]
     obs = env.get_observations()
     with torch.inference_mode():
         diff = (jit(torch.cat([obs[g] for g in groups], -1)) - policy(obs)).abs().max().item()
@@ -112,7 +113,8 @@ def main(argv=None):
             stats["board_speed"].append(f["board_vel_S"][:, 0].mean())
             stats["board_yaw_rate"].append(f["deck_angvel_S"][:, 2].mean())
             stats["command_v"].append(env.commands[:, 0].mean()); stats["command_w"].append(env.commands[:, 1].mean())
-            stats["carving"].append((env.mode == 0).mean()); stats["pushing"].append((env.mode == 1).mean())
+            stats["carving"].append((env.mode == CARVING).mean())
+            stats["pushing"].append((env.mode == PUSHING).mean())
             if a.frames and t % a.frame_every == 0:
                 frames.append(snapshot(env, os.path.join(a.frames, f"frame_{t:04d}.png")))
     print(json.dumps({"checkpoint": path, "exported": os.path.join(export_dir, "policy.pt"),

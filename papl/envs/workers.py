@@ -43,10 +43,14 @@ class WorkerError(RuntimeError):
     """A simulator worker raised, died or hung."""
 
 
+def cores_per_rank(ranks_on_machine: int = 1) -> int:
+    """This rank's share of the machine's cores (torchrun ranks on one machine share them)."""
+    return max(1, (os.cpu_count() or 1) // max(1, ranks_on_machine))
+
+
 def default_num_workers(num_envs: int, ranks_on_machine: int = 1) -> int:
-    """One worker per core, less one for the learner, at least one, at most one per environment;
-    the machine's cores are shared by the torchrun ranks on it."""
-    cores = max(1, (os.cpu_count() or 1) // max(1, ranks_on_machine))
+    """One worker per core, less one for the learner, at least one, at most one per environment."""
+    cores = cores_per_rank(ranks_on_machine)
     return min(max(1, cores - 1), num_envs)
 
 
@@ -56,7 +60,7 @@ def learner_threads(num_workers: int, ranks_on_machine: int = 1, overlapped: boo
     workers sleep while it learns, and it gets every core of its rank.  Measured on two cores,
     one worker (docs/scaling.md): overlapped, one thread beats two (0.92 s against 1.15 s an
     iteration); sequential, two beat one (1.52 s against 1.76 s)."""
-    cores = max(1, (os.cpu_count() or 1) // max(1, ranks_on_machine))
+    cores = cores_per_rank(ranks_on_machine)
     if not overlapped or num_workers < 1:
         return cores
     return max(1, cores - int(num_workers))

@@ -70,10 +70,7 @@ class MoEMLP(nn.Module):
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         phase, h = x[..., : self.phase_dim], x[..., self.phase_dim:]
         weights = torch.softmax(self.gate(phase), dim=-1)                    # (B, K): blended by phase
-        outs = []
-        for expert in self.experts:
-            outs.append(expert(h))
-        outs = torch.stack(outs, dim=-1)                                     # (B, out, K)
+        outs = torch.stack([expert(h) for expert in self.experts], dim=-1)   # (B, out, K)
         return (outs * weights.unsqueeze(-2)).sum(-1)
 
 

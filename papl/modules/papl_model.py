@@ -14,6 +14,8 @@ runner's ``obs_groups``; the ablations (No-FiLM, No-Extero, No-Priv, MoE) are ot
 """
 from __future__ import annotations
 
+import copy
+
 import torch
 import torch.nn as nn
 from tensordict import TensorDict
@@ -117,7 +119,6 @@ class _JitPaplModel(nn.Module):
 
     def __init__(self, model: PaplModel):
         super().__init__()
-        import copy
         self.group_names = list(model.obs_groups)
         self.group_dims = list(model.group_dims)
         self.input_size = sum(self.group_dims)
