@@ -107,7 +107,7 @@ def main(argv=None):
             lengths += list(ep_len[d]); rets += list(ret[d]); ep_len[d] = 0; ret[d] = 0
             f, w = env.frames, env.world
             stats["feet_on_deck"].append(f["foot_on_deck"].sum(1).mean())
-            stats["feet_on_ground"].append((np.linalg.norm(w.foot_ground_force_W, axis=-1) > 1.0).sum(1).mean())
+            stats["feet_on_ground"].append(f["foot_on_ground"].sum(1).mean())
             stats["trunk_or_thigh_contact"].append((w.body_collision | w.thigh_collision.any(1)).mean())
             stats["body_height_above_deck"].append((env.state["body_pos"][:, 2] - env.state["deck_pos"][:, 2]).mean())
             stats["board_speed"].append(f["board_vel_S"][:, 0].mean())

@@ -12,7 +12,7 @@ COMMANDS = np.array([[1.0, 0.4], [1.0, -0.4]])          # left turn, right turn
 
 
 def ride(scripted: bool, seed: int = 1, steps: int = 150):
-    cfg = load_config("papl", {"env": {"board_start_speed": 1.0, "seed": seed},
+    cfg = load_config("papl", {"env": {"board_start_speed": [1.0, 1.0], "seed": seed},
                                "commands": {"resampling_time_s": 100.0},
                                "domain_rand": {"push_interval_s": 100.0}})
     e = SkateEnv(cfg, num_envs=2)

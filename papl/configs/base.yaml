@@ -6,7 +6,10 @@ env:
   num_envs: 16                 # environments simulated together (one PyBullet world)
   episode_length_s: 20.0       # time-out of an episode, s (flagged as time_outs for rsl-rl)
   env_spacing: 6.0             # m between neighbouring environment origins on the grid
-  board_start_speed: 0.0       # m/s: board and robot start rolling forward at this speed
+  board_start_speed: [0.0, 0.0]  # m/s [low, high]: board and robot start rolling forward at a speed drawn
+                               # uniformly per reset (the paper starts at rest: [0, 0])
+  init_phase: [0.0, 0.0]       # rad [low, high]: phase phi_0 at a reset, drawn uniformly (the paper gives no
+                               # phi_0; [0, 6.2832] lets every episode start in any mode; issue 11)
   seed: 0                      # seed of every random draw of the environment (numpy Generator)
   device: cpu                  # torch device of the tensors handed to the learner
   num_workers: 0               # simulator worker processes (papl/envs/workers.py); 0: in-process
@@ -19,6 +22,8 @@ sim:
   gravity: 9.81                # m/s^2, along -z of W
   blowup_speed: 30.0           # m/s: a body or deck faster than this is a blown-up simulation
   blowup_height: 3.0           # m: a body or board base higher than this above the ground, idem
+  contact_force: mean          # foot contact forces seen by rewards and observations: mean (over the policy
+                               # step's substeps) | last (the last substep's, PyBullet's raw impulse / dt)
 
 robot:
   urdf: go1.urdf               # in resources/urdf/
@@ -61,6 +66,8 @@ domain_rand:
     truck_kd: {train: [2.5, 3.0], test: [2.2, 3.3]}            # N m s/rad
     bushing_kp: {train: [30.0, 35.0], test: [25.0, 40.0]}      # N m/rad
     bushing_kd: {train: [1.8, 2.0], test: [1.5, 2.3]}          # N m s/rad
+  bushing_kp_scale: 1.0        # training aid (issue 11): the simulated bushing K_P is the drawn Table I value
+                               # times this; x_int still carries the Table I draw. 1: the paper's bushing
   push_interval_s: 3.0         # s between random impulses to the body and the deck (Sec. IV-D)
   push_body_speed: 0.3         # m/s, max horizontal velocity change of the body per impulse
   push_deck_speed: 0.2         # m/s, max horizontal velocity change of the deck per impulse

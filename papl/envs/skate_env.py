@@ -117,6 +117,14 @@ class SkateEnv(RewardTerms, VecEnv):
         self.phase_rate = np.ones(n)          # 1: the clock runs; 0: halted; any other rate: driven
         self.time_since_push = np.zeros(n); self.time_since_command = np.zeros(n)
         self._pending_deck_push = np.zeros((n, 3))   # deck impulse, applied as a force over the next step
+        if cfg.sim.contact_force not in ("mean", "last"):
+            raise ValueError(f"sim.contact_force must be 'mean' or 'last', got {cfg.sim.contact_force!r}")
+        # foot contact forces of the last policy step (sim.contact_force): on the deck, on the ground, in W
+        self.foot_deck_force_W = np.zeros((n, 4, 3)); self.foot_ground_force_W = np.zeros((n, 4, 3))
+        for key in ("board_start_speed", "init_phase"):
+            r = cfg.env[key]
+            if len(r) != 2 or not r[0] <= r[1]:
+                raise ValueError(f"env.{key} must be [low, high] with low <= high, got {r}")
         self.blowups_total = 0
         self.terminated = np.zeros(n, bool); self.time_outs = np.zeros(n, bool)
         self.term_causes = {k: np.zeros(n, bool) for k in ("overturn", "off_board", "board_flip", "trunk_contact",
@@ -148,8 +156,17 @@ class SkateEnv(RewardTerms, VecEnv):
         w = self.world
         w.update_com_torque(self.state["body_R"])
         self._apply_deck_pushes()
+        mean_force = self.cfg.sim.contact_force == "mean"
+        if mean_force:
+            self.foot_deck_force_W[:] = 0.0; self.foot_ground_force_W[:] = 0.0
         for _ in range(self.substeps):
             w.substep(q_target)
+            if mean_force:
+                self.foot_deck_force_W += w.foot_deck_force_W; self.foot_ground_force_W += w.foot_ground_force_W
+        if mean_force:
+            self.foot_deck_force_W /= self.substeps; self.foot_ground_force_W /= self.substeps
+        else:
+            self.foot_deck_force_W[:] = w.foot_deck_force_W; self.foot_ground_force_W[:] = w.foot_ground_force_W
         w.ext_deck_force_W[:] = 0.0
         self.state = self.world.read_full_state()
         self.episode_length_buf += 1
@@ -209,20 +226,23 @@ class SkateEnv(RewardTerms, VecEnv):
         self.x_int[env_ids] = self.domain.sample(rngs)
         self._apply_domain(env_ids)
         noise = cfg.robot.init_noise
-        v0 = cfg.env.board_start_speed
+        v_lo, v_hi = cfg.env.board_start_speed
+        v0 = self._draw(rngs, v_lo, v_hi, 1)[:, 0] if v_hi > v_lo else np.full(len(env_ids), float(v_lo))
         for i, k in enumerate(env_ids):
             origin = w.origins[k]
-            w.reset_board(k, origin + [0.0, 0.0, BOARD["wheel_radius"]], [0.0, 0.0, 0.0, 1.0], [v0, 0.0, 0.0],
-                          [0.0, 0.0, 0.0], wheel_omega=v0 / BOARD["wheel_radius"])
+            w.reset_board(k, origin + [0.0, 0.0, BOARD["wheel_radius"]], [0.0, 0.0, 0.0, 1.0], [v0[i], 0.0, 0.0],
+                          [0.0, 0.0, 0.0], wheel_omega=v0[i] / BOARD["wheel_radius"])
         dxy = self._draw(rngs, -noise.body_xy, noise.body_xy, 2)
         yaw = self._draw(rngs, -noise.body_yaw, noise.body_yaw, 1)[:, 0]
         q = self.q0 + self._draw(rngs, -noise.joint_pos, noise.joint_pos, 12)
         for i, k in enumerate(env_ids):
             pos = w.origins[k] + [dxy[i, 0], dxy[i, 1], self._start_height]
-            w.reset_robot(k, pos, euler_to_quat([0.0, 0.0, yaw[i]]), [v0, 0.0, 0.0], q[i])
+            w.reset_robot(k, pos, euler_to_quat([0.0, 0.0, yaw[i]]), [v0[i], 0.0, 0.0], q[i])
         self.actions[env_ids] = 0.0; self.last_actions[env_ids] = 0.0
+        self.foot_deck_force_W[env_ids] = 0.0; self.foot_ground_force_W[env_ids] = 0.0
         self.episode_length_buf[torch.as_tensor(env_ids)] = 0
-        self.phase[env_ids] = 0.0
+        p_lo, p_hi = cfg.env.init_phase                                  # phi_0 (issue 11; the paper: none given)
+        self.phase[env_ids] = np.mod(self._draw(rngs, p_lo, p_hi, 1)[:, 0], TWO_PI) if p_hi > p_lo else p_lo % TWO_PI
         self.phase_rate[env_ids] = 1.0
         lo, hi = cfg.phase.period_range
         self.phase_period[env_ids] = self._draw(rngs, lo, hi, 1)[:, 0]   # T_phi ~ U(4, 12) s per episode
@@ -240,6 +260,7 @@ class SkateEnv(RewardTerms, VecEnv):
         bp = w.board_params
         for name in ("truck_kp", "truck_kd", "bushing_kp", "bushing_kd"):
             getattr(bp, name)[env_ids] = d.get(x[env_ids], name)
+        bp.bushing_kp[env_ids] *= self.cfg.domain_rand.bushing_kp_scale      # training aid (base.yaml)
         payload, fric, rest = d.get(x, "payload_mass"), d.get(x, "friction"), d.get(x, "restitution")
         deck = d.get(x, "deck_mass")
         for k in env_ids:
@@ -349,10 +370,11 @@ class SkateEnv(RewardTerms, VecEnv):
         f["body_acc_W"], f["deck_acc_W"], f["deck_angacc_S"], f["qdd"] = (acc["body_vel"], acc["deck_vel"],
                                                                          acc["deck_angvel_S"], acc["qd"])
         f["_cur"] = cur
-        force = w.foot_deck_force_W + w.foot_ground_force_W
+        force = self.foot_deck_force_W + self.foot_ground_force_W             # sim.contact_force: mean or last
         f["foot_force_W"] = force
         f["foot_contact"] = np.linalg.norm(force, axis=-1) > 1.0
-        f["foot_on_deck"] = np.linalg.norm(w.foot_deck_force_W, axis=-1) > 1.0
+        f["foot_on_deck"] = np.linalg.norm(self.foot_deck_force_W, axis=-1) > 1.0
+        f["foot_on_ground"] = np.linalg.norm(self.foot_ground_force_W, axis=-1) > 1.0
         return f
 
     def _height_scan(self) -> tuple[np.ndarray, np.ndarray]:
