@@ -15,6 +15,9 @@ setup(
         "opencv-python-headless",
         "pyyaml",
         "tensorboard",
+        "matplotlib",
+        "tqdm",
+        "scikit-learn",
     ],
-    extras_require={"dev": ["pytest", "matplotlib"]},
+    extras_require={"dev": ["pytest"]},
 )

@@ -46,6 +46,7 @@ def main(argv=None):
     p.add_argument("--num_envs", type=int, default=4)
     p.add_argument("--steps", type=int, default=250, help="policy steps to ride (0: export only)")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--device", default="cpu", help="torch device of the policy")
     p.add_argument("--log_root", default=os.path.join(ROOT, "logs"))
     p.add_argument("--export_onnx", action="store_true")
     p.add_argument("--headless", action="store_true", help="accepted for legged_gym compatibility")
@@ -59,7 +60,9 @@ def main(argv=None):
     import torch
     from papl.envs.skate_env import CARVING, PUSHING, SkateEnv
     from papl.runners.papl_runner import CheckpointError, PaplRunner, find_checkpoint
+    from papl.utils.device import check_device
     try:
+        check_device(a.device)
         path = find_checkpoint(a.log_root, a.task, a.load_run, a.checkpoint)
         saved = {}
         run_cfg = os.path.join(os.path.dirname(path), "config.yaml")
@@ -71,12 +74,13 @@ def main(argv=None):
         cfg = get_task_config(a.task, saved)
         set_by_path(cfg, "env.num_envs", a.num_envs)
         set_by_path(cfg, "env.seed", a.seed)
+        set_by_path(cfg, "env.device", a.device)
         apply_overrides(cfg, a.set)
-    except (CheckpointError, ConfigError) as e:
+    except (CheckpointError, ConfigError, ValueError) as e:
         sys.exit(f"error: {e}")
     env = SkateEnv(cfg)
     tc = train_cfg(cfg)
-    runner = PaplRunner(env, tc, log_dir=None, device="cpu")
+    runner = PaplRunner(env, tc, log_dir=None, device=a.device)
     try:
         runner.load(path)
     except CheckpointError as e:

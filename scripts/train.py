@@ -88,9 +88,11 @@ def build(a):
 
 def main(argv=None):
     a = parse(argv)
+    from papl.utils.device import check_device
     try:
+        check_device(a.device)
         cfg = build(a)
-    except ConfigError as e:
+    except (ConfigError, ValueError) as e:
         sys.exit(f"error: {e}")
     import torch
     from papl.envs.workers import learner_threads, make_env

@@ -169,3 +169,14 @@ def test_profile_step_reports_its_figures():
     out = json.loads(r.stdout)
     assert out["pipe_round_trip_us"] > 0 and out["main_merge_us"] > 0 and out["main_obs_us"] > 0
     assert out["reset_step"]["plain_step_ms"] > 0
+
+
+def test_cuda_without_cuda_is_a_one_line_error_and_leaves_no_run_folder(tmp_path):
+    if torch.cuda.is_available():
+        pytest.skip("this machine has CUDA")
+    r = train(tmp_path, "--task", "papl", "--max_iterations", "1", "--device", "cuda", *SMALL, check=False)
+    assert r.returncode != 0 and "no CUDA" in r.stderr and "Traceback" not in r.stderr
+    assert not os.path.exists(os.path.join(tmp_path, "papl"))
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "play.py"), "--log_root", str(tmp_path),
+                        "--device", "cuda:0"], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert r.returncode != 0 and "no CUDA" in r.stderr and "Traceback" not in r.stderr

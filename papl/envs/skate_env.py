@@ -194,6 +194,12 @@ class SkateEnv(RewardTerms, VecEnv):
     def close(self):
         self.world.close()
 
+    def refresh_observations(self) -> TensorDict:
+        """Recompute the observation from the current state, after commands or the phase were set
+        from outside (evaluation, a navigator); the simulation does not advance."""
+        self.obs = self._compute_observations()
+        return self.obs
+
     # ------------------------------------------------------------------ input checks
     def _check_actions(self, actions) -> np.ndarray:
         return check_actions(actions, self.num_envs, self.num_actions)

@@ -227,3 +227,33 @@ def find_checkpoint(log_root: str, task: str, load_run: str | None = None, check
     if checkpoint not in ckpts:
         raise CheckpointError(f"checkpoint {checkpoint} not in run {run}; available: {sorted(ckpts)}")
     return ckpts[checkpoint]
+
+
+def resolve_policy(path: str) -> tuple[str, dict]:
+    """A policy given on the command line: a run folder (its newest ``model_N.pt``), a ``model_N.pt``
+    file, or a shipped policy folder (``resources/policies/<name>/`` with ``model.pt``).  Returns the
+    checkpoint file and the config stored beside it (``config.yaml``, with its ``task`` key; ``{}``
+    when there is none)."""
+    import yaml
+    if os.path.isdir(path):
+        shipped = os.path.join(path, "model.pt")
+        if os.path.isfile(shipped):
+            ckpt = shipped
+        else:
+            found = {int(m.group(1)): p for p in glob.glob(os.path.join(path, "model_*.pt"))
+                     if (m := re.search(r"model_(\d+)\.pt$", p))}
+            if not found:
+                raise CheckpointError(f"{path} holds neither model.pt nor model_N.pt checkpoints")
+            ckpt = found[max(found)]
+    elif os.path.isfile(path):
+        ckpt = path
+    else:
+        raise CheckpointError(f"checkpoint not found: {path}")
+    cfg_path = os.path.join(os.path.dirname(os.path.abspath(ckpt)), "config.yaml")
+    saved = {}
+    if os.path.isfile(cfg_path):
+        with open(cfg_path) as fh:
+            saved = yaml.safe_load(fh) or {}
+        if not isinstance(saved, dict):
+            raise CheckpointError(f"{cfg_path} is not a mapping")
+    return ckpt, saved

@@ -1,0 +1,233 @@
+"""scripts/evaluate.py and papl/eval/tracking.py: the paper's command-tracking protocol (Sec. V-B)."""
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import yaml
+
+from papl.config import load_config
+from papl.envs.skate_env import CARVING, PUSHING, TRANSITION
+from papl.eval.tracking import (Protocol, TrialAccumulator, area, check_commands, command_records, grid_commands,
+                                parse_commands, protocol_config, run_trials)
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SMALL_NETS = {"runner": {"actor": {"hidden_dims": [32, 32]}, "critic": {"hidden_dims": [32, 32]}}}
+
+
+@pytest.fixture(scope="module")
+def policy_dir(tmp_path_factory):
+    """An untrained papl policy saved like a run folder: model_0.pt and config.yaml (with its task)."""
+    from papl.envs.skate_env import SkateEnv
+    from papl.runners.papl_runner import PaplRunner
+    from papl.tasks import get_task_config, train_cfg
+    d = tmp_path_factory.mktemp("run")
+    cfg = get_task_config("papl", {**SMALL_NETS, "env": {"num_envs": 1}})
+    env = SkateEnv(cfg)
+    PaplRunner(env, train_cfg(cfg), log_dir=None).save(str(d / "model_0.pt"))
+    env.close()
+    with open(d / "config.yaml", "w") as fh:
+        yaml.safe_dump({"task": "papl", **cfg.to_dict()}, fh)
+    return d
+
+
+def evaluate_cli(*args, check=True):
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "evaluate.py"), *args], capture_output=True,
+                       text=True, cwd=ROOT, timeout=300)
+    if check and r.returncode != 0:
+        raise AssertionError(r.stdout[-2000:] + r.stderr[-3000:])
+    return r
+
+
+# ------------------------------------------------------------------ the error formula, by hand
+def test_error_is_the_time_average_over_pushing_and_carving_steps():
+    cmds = np.array([[1.0, 0.3], [0.5, -0.2]])
+    acc = TrialAccumulator(cmds, dt=0.02)
+    modes = [TRANSITION, PUSHING, PUSHING, CARVING, CARVING, CARVING]
+    vx = [[9.0, 9.0], [0.8, 0.5], [0.6, 0.0], [5.0, 5.0], [5.0, 5.0], [5.0, 5.0]]
+    wz = [[9.0, 9.0], [7.0, 7.0], [7.0, 7.0], [0.3, 0.0], [0.1, -0.2], [0.5, 0.4]]
+    no_feet = np.zeros((2, 4), bool)
+    for m, v, w in zip(modes, vx, wz):
+        acc.update(np.full(2, m), np.array(v), np.array(w), no_feet, no_feet, np.zeros((2, 2)))
+    rec = acc.trial_records()
+    # trial 0: |1-0.8|, |1-0.6| in PUSHING; |0.3-0.3|, |0.3-0.1|, |0.3-0.5| in CARVING
+    e0 = (0.2 + 0.4 + 0.0 + 0.2 + 0.2) / 5
+    # trial 1: |0.5-0.5|, |0.5-0| ; |-0.2-0|, 0, |-0.2-0.4|
+    e1 = (0.0 + 0.5 + 0.2 + 0.0 + 0.6) / 5
+    np.testing.assert_allclose(rec["error"], [e0, e1])
+    np.testing.assert_allclose(rec["error_v"], [0.3, 0.25])
+    np.testing.assert_allclose(rec["error_w"], [0.4 / 3, 0.8 / 3])
+    np.testing.assert_allclose(rec["pushing_s"], [0.04, 0.04])
+
+
+def test_cycles_count_pushing_then_carving_segments_and_stop_at_a_violation():
+    acc = TrialAccumulator(np.zeros((2, 2)), dt=0.02)
+    feet_deck = np.ones((2, 4), bool)
+    left_ground = np.zeros((2, 4), bool); left_ground[:, [1, 3]] = True       # FL, RL (robot.LEGS order)
+    seq = [TRANSITION, PUSHING, PUSHING, TRANSITION, CARVING, CARVING, TRANSITION] * 3
+    for t, m in enumerate(seq):
+        if t == 9:
+            acc.violate(np.array([False, True]))
+        acc.update(np.full(2, m), np.zeros(2), np.zeros(2), feet_deck if m == CARVING else feet_deck & False,
+                   left_ground if m == PUSHING else left_ground & False, np.zeros((2, 2)))
+    rec = acc.trial_records()
+    assert rec["cycles"].tolist() == [3.0, 1.0]
+    assert rec["cycles_ridden"].tolist() == [3.0, 1.0]
+    assert rec["violated"].tolist() == [False, True]
+
+
+def test_area_counts_commands_without_violation_below_the_threshold():
+    recs = [{"error": 0.1, "violations": 0}, {"error": 0.25, "violations": 1}, {"error": 0.4, "violations": 0},
+            {"error": float("nan"), "violations": 10}]
+    assert area(recs, 0.3) == 0.25 and area(recs, 0.5) == 0.5
+
+
+def test_commands_parse_grids_and_range_errors():
+    cfg = load_config("papl")
+    np.testing.assert_allclose(parse_commands("0.5,0.3; 1.0,-0.3"), [[0.5, 0.3], [1.0, -0.3]])
+    for bad in ("0.5", "0.5,x", ";", "1,2,3"):
+        with pytest.raises(ValueError):
+            parse_commands(bad)
+    c, vs, ws = grid_commands("coarse", cfg)
+    assert (len(vs), len(ws), len(c)) == (7, 11, 77)
+    c, vs, ws = grid_commands("full", cfg)
+    assert (len(vs), len(ws), len(c)) == (31, 21, 651)
+    with pytest.raises(ValueError, match="outside the task's ranges"):
+        check_commands(np.array([[2.0, 0.0]]), cfg)
+    with pytest.raises(ValueError, match="--grid"):
+        grid_commands("fine", cfg)
+
+
+# ------------------------------------------------------------------ trials in the simulator
+def _small_protocol(**kw):
+    base = dict(trials=2, duration_s=1.0, seed=3)
+    base.update(kw)
+    return Protocol(**base)
+
+
+def _run(policy_dir, protocol, commands, hook=None):
+    task, cfg = protocol_config(yaml.safe_load(open(policy_dir / "config.yaml")), None, protocol)
+    return run_trials(cfg.to_dict(), str(policy_dir / "model_0.pt"), np.array(commands), 0, protocol.trials,
+                      protocol.hold_phase, len(commands) * protocol.trials, protocol.duration_s, hook=hook)
+
+
+def test_error_of_a_simulated_trial_equals_the_hand_computation(policy_dir):
+    """Deck velocities recorded from the simulator, the error recomputed by hand, step by step."""
+    seen = []
+
+    def hook(env, t):
+        seen.append((env.mode.copy(), env.frames["deck_vel_S"][:, 0].copy(), env.frames["deck_angvel_S"][:, 2].copy(),
+                     env.terminated.copy()))
+
+    # start in PUSHING (phi0 = 1.3 pi) with the board rolling, so both modes are seen in 4 s at T = 4 s
+    p = _small_protocol(duration_s=4.0, phase_period=4.0, phase0=1.3 * math.pi, board_speed=0.8, perturb_every_s=0)
+    cmd = np.array([[0.6, 0.2]])
+    rec = _run(policy_dir, p, cmd, hook)
+    for j in range(p.trials):
+        errs, alive = [], True
+        for mode, vx, wz, term in seen:
+            if term[j]:
+                alive = False
+            if not alive:
+                break
+            if mode[j] == PUSHING:
+                errs.append(abs(0.6 - vx[j]))
+            elif mode[j] == CARVING:
+                errs.append(abs(0.2 - wz[j]))
+        expect = np.mean(errs) if errs else float("nan")
+        if np.isfinite(expect):
+            assert rec["error"][j] == pytest.approx(expect, rel=1e-9)
+        else:
+            assert not np.isfinite(rec["error"][j])
+
+
+def test_a_forced_overturn_is_a_violation_left_out_of_error_and_area(policy_dir):
+    from papl.utils.rotations import euler_to_quat
+
+    def hook(env, t):
+        if t == 5:                              # turn trial 0 of command 0 upside down
+            pos = env.state["body_pos"][0] + [0.0, 0.0, 0.1]
+            env.world.reset_robot(0, pos, euler_to_quat([math.pi, 0.0, 0.0]), [0.0, 0.0, 0.0], env.q0)
+
+    p = _small_protocol(trials=2, duration_s=1.0, perturb_every_s=0)
+    cmds = np.array([[0.5, 0.0], [1.0, 0.1]])
+    tr = _run(policy_dir, p, cmds, hook)
+    assert tr["violated"][0] and tr["violation_cause"][0] == "overturn"
+    assert tr["violation_time_s"][0] == pytest.approx(0.14, abs=0.021)
+    recs = command_records(cmds, tr, p.trials)
+    assert recs[0]["violations"] >= 1
+    ok = ~tr["violated"][:2]
+    expect = np.mean(tr["error"][:2][ok]) if ok.any() else float("nan")
+    assert (recs[0]["error"] == pytest.approx(expect)) if ok.any() else not np.isfinite(recs[0]["error"])
+    recs[0]["error"] = 0.0                       # even a perfect error does not count with a violation
+    assert area(recs[:1], 0.3) == 0.0
+
+
+def test_hold_phase_keeps_the_mode_for_the_whole_trial(policy_dir):
+    modes = []
+    p = _small_protocol(duration_s=1.0, hold_phase=0.5 * math.pi, board_speed=1.0, perturb_every_s=0)
+    tr = _run(policy_dir, p, [[1.0, 0.3]], hook=lambda env, t: modes.append(env.mode[~env.terminated].copy()))
+    assert all((m == CARVING).all() for m in modes)
+    assert np.all(tr["pushing_s"] == 0.0)
+    alive = ~tr["violated"]
+    assert np.allclose(tr["carving_s"][alive], 1.0)
+
+
+def test_protocol_restores_the_papers_task():
+    saved = {"task": "papl", "domain_rand": {"bushing_kp_scale": 3.0}, "env": {"init_phase": [0.0, 6.2832]}}
+    task, cfg = protocol_config(saved, None, Protocol())
+    assert task == "papl"
+    assert cfg.domain_rand.bushing_kp_scale == 1.0 and cfg.domain_rand.mode == "test"
+    assert cfg.env.init_phase == [math.pi, math.pi] and cfg.phase.period_range == [10.0, 10.0]
+    assert cfg.domain_rand.push_interval_s == 4.0 and not cfg.commands.curriculum.enabled
+    with pytest.raises(Exception, match="no_such"):
+        protocol_config(saved, None, Protocol(overrides=["env.no_such=1"]))
+
+
+# ------------------------------------------------------------------ the script
+def test_script_writes_parsable_outputs_and_is_reproducible(policy_dir, tmp_path):
+    args = ["--checkpoint", str(policy_dir), "--grid", "0.75", "--trials", "2", "--duration_s", "0.5",
+            "--seed", "4"]
+    r1 = evaluate_cli(*args, "--out", str(tmp_path / "a"))
+    evaluate_cli(*args, "--out", str(tmp_path / "b"))
+    evaluate_cli(*args, "--out", str(tmp_path / "c"), "--num_workers", "2")
+    s1 = json.loads(r1.stdout.strip().splitlines()[-1])
+    assert s1["num_commands"] == 6 and s1["trials"] == 12 and "area_0.3" in s1
+    full = [json.load(open(tmp_path / d / "summary.json")) for d in ("a", "b", "c")]
+    assert full[0]["commands"] == full[1]["commands"]              # same seed, same summary
+    # batched differently across processes: the same trials; PyBullet worlds holding other bodies
+    # differ in the last bits (distance_m ~1e-9), nothing else
+    for x, y in zip(full[0]["commands"], full[2]["commands"]):
+        for k in x:
+            if isinstance(x[k], float):
+                assert y[k] == pytest.approx(x[k], rel=1e-6, abs=1e-9), k
+            else:
+                assert y[k] == x[k], k
+    for d in ("a", "c"):
+        for f in ("heatmap.png", "command_area.png"):
+            assert (tmp_path / d / f).stat().st_size > 1000
+        rows = list(csv.DictReader(open(tmp_path / d / "commands.csv")))
+        assert len(rows) == 6 and {"c_v", "error", "violations", "cycles"} <= set(rows[0])
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--checkpoint", "/nonexistent/run"], "checkpoint not found"),
+    (["--commands", "0.5;1"], "--commands"),
+    (["--commands", "3.0,0.0"], "outside the task's ranges"),
+    (["--task", "papl_no_film", "--commands", "0.5,0.0"], "does not match the network"),
+    (["--device", "cuda", "--commands", "0.5,0.0"], "CUDA"),
+])
+def test_bad_input_is_a_one_line_error(policy_dir, args, message):
+    if "--checkpoint" not in args:
+        args = ["--checkpoint", str(policy_dir), *args]
+    r = evaluate_cli(*args, "--trials", "1", "--duration_s", "0.1", check=False)
+    if "CUDA" == message:
+        import torch
+        if torch.cuda.is_available():
+            pytest.skip("this machine has CUDA")
+    assert r.returncode != 0
+    assert message in r.stderr and "Traceback" not in r.stderr, r.stderr[-2000:]
