@@ -22,17 +22,7 @@ SMALL_NETS = {"runner": {"actor": {"hidden_dims": [32, 32]}, "critic": {"hidden_
 @pytest.fixture(scope="module")
 def policy_dir(tmp_path_factory):
     """An untrained papl policy saved like a run folder: model_0.pt and config.yaml (with its task)."""
-    from papl.envs.skate_env import SkateEnv
-    from papl.runners.papl_runner import PaplRunner
-    from papl.tasks import get_task_config, train_cfg
-    d = tmp_path_factory.mktemp("run")
-    cfg = get_task_config("papl", {**SMALL_NETS, "env": {"num_envs": 1}})
-    env = SkateEnv(cfg)
-    PaplRunner(env, train_cfg(cfg), log_dir=None).save(str(d / "model_0.pt"))
-    env.close()
-    with open(d / "config.yaml", "w") as fh:
-        yaml.safe_dump({"task": "papl", **cfg.to_dict()}, fh)
-    return d
+    return _untrained("papl", tmp_path_factory.mktemp("run"))
 
 
 def evaluate_cli(*args, check=True):
@@ -231,3 +221,48 @@ def test_bad_input_is_a_one_line_error(policy_dir, args, message):
             pytest.skip("this machine has CUDA")
     assert r.returncode != 0
     assert message in r.stderr and "Traceback" not in r.stderr, r.stderr[-2000:]
+
+
+def _untrained(task, d):
+    d.mkdir(parents=True, exist_ok=True)
+    from papl.envs.skate_env import SkateEnv
+    from papl.runners.papl_runner import PaplRunner
+    from papl.tasks import get_task_config, train_cfg
+    cfg = get_task_config(task, {**SMALL_NETS, "env": {"num_envs": 1}})
+    env = SkateEnv(cfg)
+    PaplRunner(env, train_cfg(cfg), log_dir=None).save(str(d / "model_0.pt"))
+    env.close()
+    with open(d / "config.yaml", "w") as fh:
+        yaml.safe_dump({"task": task, **cfg.to_dict()}, fh)
+    return d
+
+
+def test_ablate_writes_one_table_and_an_overlay(policy_dir, tmp_path):
+    other = _untrained("papl_no_film", tmp_path / "nofilm")
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "ablate.py"), "--runs", f"papl={policy_dir}",
+                        f"papl_no_film={other}", "--commands", "0.5,0.0;1.0,0.3", "--trials", "1", "--duration_s",
+                        "0.3", "--out", str(tmp_path / "abl")], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    table = json.loads(r.stdout.strip().splitlines()[-1])
+    assert [row["task"] for row in table["rows"]] == ["papl", "papl_no_film"]
+    assert json.load(open(tmp_path / "abl" / "table.json")) == table
+    md = open(tmp_path / "abl" / "table.md").read()
+    assert "papl_no_film" in md and "area_0.3" in md
+    assert (tmp_path / "abl" / "command_area.png").stat().st_size > 1000
+    assert (tmp_path / "abl" / "papl_no_film" / "summary.json").is_file()
+    bad = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "ablate.py"), "--runs", f"papl_x={other}"],
+                         capture_output=True, text=True, cwd=ROOT, timeout=60)
+    assert bad.returncode != 0 and "unknown task 'papl_x'" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_analyze_modes_writes_the_figure_and_the_arrays(policy_dir, tmp_path):
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "analyze_modes.py"), "--checkpoint",
+                        str(policy_dir), "--duration_s", "2", "--num_envs", "2", "--max_points", "60", "--out",
+                        str(tmp_path / "m")], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    s = json.loads(r.stdout.strip().splitlines()[-1])
+    assert s["steps_recorded"] == 200 and s["points_embedded"] == 60
+    z = np.load(tmp_path / "m" / "modes.npz")
+    assert z["actions"].shape == (200, 12) and z["o_prop"].shape == (200, 29) and z["tsne_actions"].shape == (60, 2)
+    assert set(np.unique(z["modes"])) <= {CARVING, PUSHING, TRANSITION}
+    assert (tmp_path / "m" / "tsne.png").stat().st_size > 1000

@@ -1,0 +1,124 @@
+"""One evaluation, from the command line's arguments to its files: shared by evaluate.py and ablate.py."""
+from __future__ import annotations
+
+import csv
+import json
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from papl.eval import plots
+from papl.eval.tracking import (Protocol, check_commands, command_records, evaluate, grid_commands, jsonable,
+                                parse_commands, protocol_config, protocol_dict, summarize)
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+CSV_FIELDS = ("c_v", "c_omega", "trials", "violations", "error", "error_v", "error_w", "distance_m",
+              "mean_speed_pushing", "mean_yaw_rate_carving", "feet_on_deck_carving", "right_feet_on_deck_pushing",
+              "left_feet_ground_pushing", "cycles", "cycles_ridden", "pushing_s", "carving_s",
+              "mean_violation_time_s")
+
+
+def add_protocol_args(p) -> None:
+    """The protocol's flags (defaults: the paper's Sec. V-B)."""
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--commands", help='"c_v,c_omega;c_v,c_omega;..."')
+    g.add_argument("--grid", help="full (0.05 steps, 651 commands), coarse (0.25 x 0.1, 77; the default) or a step")
+    p.add_argument("--trials", type=int, default=10, help="trials per command, each its own x_int draw")
+    p.add_argument("--duration_s", type=float, default=40.0)
+    p.add_argument("--phase_period", type=float, default=10.0, help="T_phi, s")
+    p.add_argument("--perturb_every_s", type=float, default=4.0, help="s between body perturbations (0: none)")
+    p.add_argument("--domain", choices=("test", "train", "nominal"), default="test", help="Table I column")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--num_workers", type=int, default=0, help="processes riding batches of commands (0: this one)")
+    p.add_argument("--phase0", type=float, default=3.14159265, help="phase at t = 0, rad")
+    p.add_argument("--hold_phase", type=float, help="hold the clock at this phase for the whole trial")
+    p.add_argument("--board_speed", type=float, default=0.0, help="m/s, board speed at t = 0")
+    p.add_argument("--device", default="cpu")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override, applied last")
+
+
+def protocol_from_args(a) -> Protocol:
+    if a.num_workers < 0:
+        raise ValueError("--num_workers must be >= 0")
+    return Protocol(trials=a.trials, duration_s=a.duration_s, phase_period=a.phase_period,
+                    perturb_every_s=a.perturb_every_s, domain=a.domain, seed=a.seed, phase0=a.phase0,
+                    hold_phase=a.hold_phase, board_speed=a.board_speed, overrides=list(a.set))
+
+
+def git_commit() -> str:
+    try:
+        return subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
+    except OSError:
+        return "unknown"
+
+
+class Evaluation:
+    """A checkpoint set to a protocol, checked (config, commands, networks) before any trial runs."""
+
+    def __init__(self, ckpt: str, saved: dict, task: str | None, protocol: Protocol, commands: str | None,
+                 grid: str | None):
+        self.ckpt, self.protocol = ckpt, protocol
+        self.task, self.cfg = protocol_config(saved, task, protocol)
+        self.v_values = self.w_values = None
+        if commands:
+            c = parse_commands(commands)
+            self.grid = None
+        else:
+            self.grid = grid or "coarse"
+            c, self.v_values, self.w_values = grid_commands(self.grid, self.cfg)
+        self.commands = check_commands(c, self.cfg)
+        check_loadable(self.cfg, ckpt)
+
+    def run(self, out: str, num_workers: int = 0, device: str = "cpu", label: str | None = None) -> tuple[dict, list]:
+        from tqdm import tqdm
+        os.makedirs(out, exist_ok=True)
+        p = self.protocol
+        steps_per_trial = int(round(p.duration_s / (self.cfg.sim.dt * self.cfg.sim.substeps)))
+        bar = tqdm(total=len(self.commands), unit="cmd", desc=label or "evaluate", file=sys.stderr)
+        t0 = time.monotonic()
+        trials = evaluate(self.cfg, self.ckpt, self.commands, p, num_workers=num_workers, device=device,
+                          progress=bar.update)
+        bar.close()
+        wall = time.monotonic() - t0
+        records = command_records(self.commands, trials, p.trials)
+        total_steps = len(self.commands) * p.trials * steps_per_trial
+        summary = {**summarize(records), "checkpoint": os.path.abspath(self.ckpt), "task": self.task,
+                   "git_commit": git_commit(), "protocol": protocol_dict(p), "grid": self.grid,
+                   "num_workers": num_workers, "wall_time_s": round(wall, 1), "env_steps": total_steps,
+                   "env_steps_per_s": round(total_steps / max(wall, 1e-9), 1), "out": os.path.abspath(out)}
+        write_outputs(out, summary, records, self.v_values, self.w_values, label or self.task)
+        return summary, records
+
+
+def write_outputs(out: str, summary: dict, records: list, v_values, w_values, label: str) -> None:
+    with open(os.path.join(out, "summary.json"), "w") as fh:
+        json.dump(jsonable({**summary, "commands": records}), fh, indent=1)
+    with open(os.path.join(out, "commands.csv"), "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(CSV_FIELDS + ("violation_causes",))
+        for r in records:
+            w.writerow([("" if (isinstance(r[k], float) and not np.isfinite(r[k])) else r[k]) for k in CSV_FIELDS]
+                       + [";".join(f"{c}:{n}" for c, n in r["violation_causes"].items())])
+    plots.heatmap(records, os.path.join(out, "heatmap.png"), f"{label}: tracking error, red = violation",
+                  v_values, w_values)
+    plots.command_area_plot({label: records}, os.path.join(out, "command_area.png"), label)
+
+
+def check_loadable(cfg, ckpt: str) -> None:
+    """Build a one-environment SkateEnv and load the checkpoint into the task's networks
+    (a ``CheckpointError`` naming the mismatch, before hundreds of trials start)."""
+    import copy
+    from papl.config import _wrap, set_by_path
+    from papl.envs.skate_env import SkateEnv
+    from papl.runners.papl_runner import PaplRunner
+    from papl.tasks import train_cfg
+    c = _wrap(copy.deepcopy(cfg.to_dict()))
+    set_by_path(c, "env.num_envs", 1)
+    env = SkateEnv(c)
+    try:
+        PaplRunner(env, train_cfg(c), log_dir=None, device="cpu").load(ckpt)
+    finally:
+        env.close()
