@@ -73,8 +73,23 @@ def main(argv=None):
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--num_workers", type=int, default=0)
     p.add_argument("--scaling", action="store_true", help="measure K = 0, 1, 2 workers (or --ks)")
+    p.add_argument("--masks", action="store_true",
+                   help="belly-camera deck masks: fast path against PyBullet's renderer (rates and mean IoU)")
+    p.add_argument("--poses", type=int, default=100, help="with --masks: random robot-board poses for the IoU")
     p.add_argument("--ks", default="0,1,2", help="with --scaling: the worker counts to compare, e.g. 0,1,2,4")
     a = p.parse_args(argv)
+    if a.masks:
+        from papl.sensors.belly_camera import fast_rate, mask_agreement
+        agree = mask_agreement(a.poses, a.seed)
+        n = a.num_envs or 32
+        rate = float(np.median([fast_rate(n, repeats=20, seed=a.seed + r) for r in range(a.repeats)]))
+        ref_rate = 1.0 / agree["ref_s_per_mask"]
+        print(json.dumps({"masks_per_s_fast": round(rate, 1), "masks_per_s_reference": round(ref_rate, 1),
+                          "fast_over_reference": round(rate / ref_rate, 1), "mean_iou": round(float(np.mean(agree["ious"])), 4),
+                          "min_iou": round(float(np.min(agree["ious"])), 4), "poses": a.poses,
+                          "poses_deck_out_of_view": agree["poses_deck_out_of_view"], "fast_batch_envs": n,
+                          "repeats": a.repeats}))
+        return
     if a.num_envs is None:
         a.num_envs = 64 if a.scaling else 16
     if a.num_envs < 1 or a.steps < 1 or a.repeats < 1:
