@@ -9,7 +9,10 @@ TASKS = {
     "papl_no_extero": "papl_no_extero.yaml",
     "papl_no_priv": "papl_no_priv.yaml",
     "papl_moe": "papl_moe.yaml",
+    "papl_distill": "papl_distill.yaml",      # second stage: DAgger estimators (needs --teacher)
 }
+DISTILL_TASKS = ("papl_distill",)
+STAGE2_SECTIONS = ("camera", "distill")       # what a distillation task takes from its own file
 
 
 def task_names() -> list[str]:
@@ -31,3 +34,14 @@ def train_cfg(cfg: Config) -> dict:
             e["rows"] = e["rows"] or len(cfg.scan.x_points)
             e["cols"] = e["cols"] or len(cfg.scan.y_points)
     return tc
+
+
+def distill_config(task: str, teacher_saved: dict) -> Config:
+    """A distillation task's config: the teacher's stored config (its networks, rewards, environment),
+    with ``camera`` and ``distill`` from the distillation task's own file."""
+    saved = {k: v for k, v in (teacher_saved or {}).items() if k not in ("task", "world_size") + STAGE2_SECTIONS}
+    own = get_task_config(task)
+    cfg = get_task_config(task, saved)
+    for k in STAGE2_SECTIONS:
+        cfg[k] = own[k]
+    return cfg

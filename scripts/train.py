@@ -39,6 +39,8 @@ def parse(argv=None):
     p.add_argument("--checkpoint", type=int, help="iteration to resume from (default: the last)")
     p.add_argument("--run_name", default="", help="suffix of the log directory")
     p.add_argument("--log_root", default=os.path.join(ROOT, "logs"), help="root of the log directories")
+    p.add_argument("--teacher", help="distillation tasks (papl_distill): the trained teacher, a run folder, a "
+                                     "model_N.pt or a shipped policy folder")
     p.add_argument("--dump_params", help=argparse.SUPPRESS)     # tests: write the final actor per rank ({rank})
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a config key (YAML value), e.g. --set runner.num_steps_per_env=12")
@@ -47,6 +49,11 @@ def parse(argv=None):
         p.error(f"unknown task {a.task!r}; valid tasks: {task_names()}")
     if (a.load_run or a.checkpoint is not None) and not a.resume:
         p.error("--load_run and --checkpoint need --resume")
+    from papl.tasks import DISTILL_TASKS
+    if a.task in DISTILL_TASKS and not a.teacher and not a.resume:
+        p.error(f"--task {a.task} needs --teacher PATH (or --resume)")
+    if a.teacher and a.task not in DISTILL_TASKS:
+        p.error(f"--teacher is for the distillation tasks {list(DISTILL_TASKS)}, not {a.task}")
     for n in ("num_envs", "max_iterations"):
         if getattr(a, n) is not None and getattr(a, n) < 1:
             p.error(f"--{n} must be >= 1")
@@ -75,8 +82,8 @@ def resolve_workers(flag: str, num_envs: int, ranks_on_machine: int) -> int:
     return default_num_workers(num_envs, ranks_on_machine)
 
 
-def build(a):
-    cfg = get_task_config(a.task)
+def build(a, base=None):
+    cfg = base if base is not None else get_task_config(a.task)
     set_by_path(cfg, "env.device", a.device)
     if a.seed is not None:
         set_by_path(cfg, "env.seed", a.seed)
@@ -89,6 +96,9 @@ def build(a):
 def main(argv=None):
     a = parse(argv)
     from papl.utils.device import check_device
+    from papl.tasks import DISTILL_TASKS
+    if a.task in DISTILL_TASKS:
+        return main_distill(a)
     try:
         check_device(a.device)
         cfg = build(a)
@@ -137,6 +147,62 @@ def main(argv=None):
     env.close()
     if rank == 0:
         print(f"log directory: {log_dir}")
+
+
+def main_distill(a):
+    """Second stage (Sec. IV-B): DaggerRunner on an in-process SkateEnv (the belly camera needs the world)."""
+    import torch
+    from papl.envs.skate_env import SkateEnv
+    from papl.runners.dagger_runner import DaggerRunner, load_student_checkpoint
+    from papl.runners.papl_runner import CheckpointError, find_checkpoint, resolve_policy
+    from papl.tasks import distill_config
+    from papl.utils.device import check_device
+    if int(os.getenv("WORLD_SIZE", "1")) > 1:
+        sys.exit("error: distillation runs on one process (no torchrun)")
+    try:
+        check_device(a.device)
+        resume_path, stored = None, None
+        if a.resume:
+            resume_path = find_checkpoint(a.log_root, a.task, a.load_run, a.checkpoint)
+            stored = load_student_checkpoint(resume_path)
+            run_cfg = os.path.join(os.path.dirname(resume_path), "config.yaml")
+            with open(run_cfg) as fh:
+                saved = yaml.safe_load(fh) or {}
+            saved.pop("task", None); saved.pop("world_size", None)
+            cfg = build(a, get_task_config(a.task, saved))
+            teacher = None
+        else:
+            teacher, saved = resolve_policy(a.teacher)
+            cfg = build(a, distill_config(a.task, saved))
+    except (CheckpointError, ConfigError, ValueError, OSError) as e:
+        sys.exit(f"error: {e}")
+    if a.num_workers not in ("auto", "0"):
+        print("note: distillation simulates in-process (the belly camera needs the PyBullet world); "
+              "--num_workers ignored", file=sys.stderr)
+    set_by_path(cfg, "env.num_workers", 0)
+    torch.manual_seed(cfg.env.seed)
+    stamp = datetime.datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
+    log_dir = os.path.join(a.log_root, a.task, stamp + (f"_{a.run_name}" if a.run_name else ""))
+    env = SkateEnv(cfg)
+    try:
+        runner = DaggerRunner(env, cfg, teacher, log_dir=None, device=a.device,
+                              teacher_state=stored["teacher_actor_state_dict"] if stored else None)
+        if resume_path:
+            runner.load(resume_path)
+    except (CheckpointError, ValueError) as e:
+        env.close()
+        sys.exit(f"error: {e}")
+    os.makedirs(log_dir, exist_ok=True)
+    runner.log_dir = log_dir
+    with open(os.path.join(log_dir, "config.yaml"), "w") as fh:
+        yaml.safe_dump({"task": a.task, "world_size": 1, **cfg.to_dict()}, fh, sort_keys=False)
+    with open(os.path.join(log_dir, "git.txt"), "w") as fh:
+        fh.write(git_state() + (f"teacher {os.path.abspath(teacher)}\n" if teacher else f"resumed {resume_path}\n"))
+    if resume_path:
+        print(f"resumed from {resume_path} at iteration {runner.current_iteration}")
+    runner.learn(a.max_iterations or int(cfg.distill.max_iterations))
+    env.close()
+    print(f"log directory: {log_dir}")
 
 
 if __name__ == "__main__":

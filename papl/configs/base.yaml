@@ -181,3 +181,33 @@ runner:                        # rsl-rl-lib 5.5.1 train config (papl/runners/pap
     max_grad_norm: 1.0
     schedule: adaptive
     desired_kl: 0.01
+
+camera:                        # belly camera (paper Sec. IV-B, Fig. 1; papl/sensors/belly_camera.py)
+  height: 128                  # image rows (the trunk's y, left at the top)
+  width: 256                   # image columns (the trunk's x, forward to the right)
+  fov_x_deg: 120.0             # horizontal field of view, deg (square pixels: vertical ~82 deg)
+  offset_B: [0.0, 0.0, -0.06]  # m, camera centre in the trunk frame B (just under the 0.114 m trunk), axis -z_B
+  near: 0.02                   # m, near clipping plane
+  augment:                     # training augmentation of the masks (Fig. 2 right), per frame
+    p_noise: 0.2               # probability of salt-and-pepper noise
+    noise_density: 0.05        # share of pixels flipped in a noisy frame
+    p_blank: 0.05              # probability that the frame is blanked (all zero)
+
+distill:                       # second stage: DAgger estimators (Sec. IV-B, Eq. 3; papl/runners/dagger_runner.py)
+  obs_history: 10              # o^10: observations the e_ext and e_int windows hold
+  mask_history: 5              # o_cam^5: masks e_per sees
+  num_steps_per_env: 24        # policy steps per environment per iteration
+  max_iterations: 300          # default --max_iterations
+  save_interval: 25            # iterations between checkpoints
+  learning_rate: 1.0e-3        # Adam
+  num_updates: 8               # gradient steps per iteration, each on a mini-batch from the dataset
+  batch_size: 256              # samples per gradient step
+  buffer_size: 20000           # the aggregated dataset D keeps the newest this many samples (bounded)
+  beta_iterations: 50          # DAgger mixing: with probability beta = max(0, 1 - it / beta_iterations) an
+                               # environment's step is acted by the teacher (its own inputs), else by the student
+  teacher_envs: 0.25           # share of environments always acted by the teacher (its return and episode
+                               # length are logged beside the student's; their steps are not in D)
+  estimators:                  # Table II; each a CNN, then a GRU (hidden 32) over the window, then a head
+    hidden: 32                 # GRU hidden size
+    conv_channels: 32          # 1D CNN channels (e_ext, e_int)
+    image_channels: [8, 16, 32]   # 2D CNN channels (e_per)

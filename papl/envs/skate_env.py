@@ -194,6 +194,21 @@ class SkateEnv(RewardTerms, VecEnv):
     def close(self):
         self.world.close()
 
+    def deck_masks(self) -> np.ndarray:
+        """(N, H, W) uint8 belly-camera deck masks of the current state (papl/sensors/belly_camera.py,
+        the fast path; the ``camera`` config).  Built on first use."""
+        if getattr(self, "_masker", None) is None:
+            from papl.sensors.belly_camera import CameraSpec, FastDeckMasker, default_urdf, robot_link_names
+            c = self.cfg.camera
+            self.camera_spec = CameraSpec(height=int(c.height), width=int(c.width), fov_x_deg=float(c.fov_x_deg),
+                                          offset_B=tuple(float(v) for v in c.offset_B), near=float(c.near))
+            self._link_names = robot_link_names(self.world.client, self.world.robots[0])
+            self._masker = FastDeckMasker(self.camera_spec, default_urdf(), self._link_names)
+        from papl.sensors.belly_camera import link_frames
+        s = self.state
+        lp, lR = link_frames(self.world.client, self.world.robots, len(self._link_names))
+        return self._masker.masks(s["body_pos"], s["body_R"], s["deck_pos"], s["deck_R"], lp, lR)
+
     def refresh_observations(self) -> TensorDict:
         """Recompute the observation from the current state, after commands or the phase were set
         from outside (evaluation, a navigator); the simulation does not advance."""
