@@ -201,7 +201,7 @@ distill:                       # second stage: DAgger estimators (Sec. IV-B, Eq.
   save_interval: 25            # iterations between checkpoints
   learning_rate: 1.0e-3        # Adam
   num_updates: 8               # gradient steps per iteration, each on a mini-batch from the dataset
-  batch_size: 256              # samples per gradient step
+  batch_size: 128              # samples per gradient step
   buffer_size: 20000           # the aggregated dataset D keeps the newest this many samples (bounded)
   beta_iterations: 50          # DAgger mixing: with probability beta = max(0, 1 - it / beta_iterations) an
                                # environment's step is acted by the teacher (its own inputs), else by the student
@@ -211,3 +211,4 @@ distill:                       # second stage: DAgger estimators (Sec. IV-B, Eq.
     hidden: 32                 # GRU hidden size
     conv_channels: 32          # 1D CNN channels (e_ext, e_int)
     image_channels: [8, 16, 32]   # 2D CNN channels (e_per)
+    image_pool: 4              # e_per first averages pool x pool pixels (binary masks; 1: full resolution)

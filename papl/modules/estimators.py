@@ -21,14 +21,17 @@ class PerceptionEstimator(nn.Module):
     """e_per: a 2D CNN encodes every mask, a GRU runs over the frames, a linear head gives z_per_hat."""
 
     def __init__(self, height: int = 128, width: int = 256, frames: int = 5, channels=(8, 16, 32), hidden: int = 32,
-                 output_dim: int = 16):
+                 output_dim: int = 16, pool: int = 4):
         super().__init__()
         c1, c2, c3 = channels
         self.height, self.width, self.frames, self.output_dim = height, width, frames, output_dim
+        # A fixed pool x pool average first: the masks are binary shapes, and a full-resolution first
+        # convolution cost ~20x more on a CPU (docs/RESULTS.md, distillation) for no measured gain.
         self.cnn = nn.Sequential(
-            nn.Conv2d(1, c1, kernel_size=8, stride=4, padding=2), nn.ELU(),       # 128 x 256 -> 32 x 64
-            nn.Conv2d(c1, c2, kernel_size=4, stride=2, padding=1), nn.ELU(),      # -> 16 x 32
-            nn.Conv2d(c2, c3, kernel_size=4, stride=2, padding=1), nn.ELU(),      # -> 8 x 16
+            nn.AvgPool2d(pool) if pool > 1 else nn.Identity(),                   # 128 x 256 -> 32 x 64
+            nn.Conv2d(1, c1, kernel_size=5, stride=2, padding=2), nn.ELU(),       # -> 16 x 32
+            nn.Conv2d(c1, c2, kernel_size=3, stride=2, padding=1), nn.ELU(),      # -> 8 x 16
+            nn.Conv2d(c2, c3, kernel_size=3, stride=2, padding=1), nn.ELU(),      # -> 4 x 8
             nn.AdaptiveAvgPool2d((4, 8)), nn.Flatten(),
             nn.Linear(c3 * 32, 64), nn.ELU())
         self.gru = nn.GRU(64, hidden, batch_first=True)
@@ -104,7 +107,8 @@ class StudentPolicy(nn.Module):
         z_per_dim = teacher_actor.encoders["x_scan"].output_dim if self.has_per else 0
         self.z_per_dim = z_per_dim
         self.e_per = PerceptionEstimator(self.height, self.width, self.mask_steps, tuple(est["image_channels"]),
-                                         int(est["hidden"]), z_per_dim) if self.has_per else nn.Identity()
+                                         int(est["hidden"]), z_per_dim, int(est["image_pool"])) \
+            if self.has_per else nn.Identity()
         self.e_ext = HistoryEstimator(obs_dim, self.obs_steps, self.group_dims[groups.index("x_ext")], z_per_dim,
                                       int(est["conv_channels"]), int(est["hidden"])) if self.has_ext else nn.Identity()
         z_int_dim = teacher_actor.encoders["x_int"].output_dim if self.has_int else 0
