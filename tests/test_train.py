@@ -180,3 +180,25 @@ def test_cuda_without_cuda_is_a_one_line_error_and_leaves_no_run_folder(tmp_path
     r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "play.py"), "--log_root", str(tmp_path),
                         "--device", "cuda:0"], capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert r.returncode != 0 and "no CUDA" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_resume_with_a_fixed_schedule_takes_the_configured_learning_rate(trained):
+    """rsl-rl restores the checkpoint's (adapted) rate with the optimizer; a fixed schedule means
+    the rate of the config the run is resumed with."""
+    from papl.config import load_config
+    from papl.envs.skate_env import SkateEnv
+    from papl.runners.papl_runner import PaplRunner, find_checkpoint
+    from papl.tasks import train_cfg
+    root, run = trained
+    path = find_checkpoint(str(root), "papl", os.path.basename(run))
+    over = {"env": {"num_envs": 2}, "runner": {"actor": {"hidden_dims": [64, 32]}, "critic": {"hidden_dims": [64, 32]},
+                                                "algorithm": {"schedule": "fixed", "learning_rate": 3.0e-4}}}
+    cfg = load_config("papl", over)
+    env = SkateEnv(cfg)
+    r = PaplRunner(env, train_cfg(cfg), log_dir=None)
+    for g in r.alg.optimizer.param_groups:
+        g["lr"] = 1.0                                                     # anything: load must replace it
+    r.load(path)
+    assert r.alg.learning_rate == 3.0e-4
+    assert all(g["lr"] == 3.0e-4 for g in r.alg.optimizer.param_groups)
+    env.close()

@@ -179,7 +179,7 @@ runner:                        # rsl-rl-lib 5.5.1 train config (papl/runners/pap
     value_loss_coef: 1.0
     entropy_coef: 0.01
     max_grad_norm: 1.0
-    schedule: adaptive
+    schedule: adaptive         # adaptive: rsl-rl adapts the rate to desired_kl; fixed: learning_rate throughout
     desired_kl: 0.01
 
 camera:                        # belly camera (paper Sec. IV-B, Fig. 1; papl/sensors/belly_camera.py)

@@ -170,6 +170,13 @@ class PaplRunner(OnPolicyRunner):
                 raise CheckpointError(f"{path} has no {key}: not an rsl-rl PPO checkpoint")
             check_state_dict(model.state_dict(), loaded[key], f"{path} ({key[:-11]})")
         load_iteration = self.alg.load(loaded, load_cfg, strict)
+        if self.alg.schedule != "adaptive":
+            # rsl-rl restores the checkpoint's learning rate with the optimizer; a fixed schedule
+            # means the configured rate (a run resumed with a new rate gets it)
+            lr = float(self.cfg["algorithm"]["learning_rate"])
+            self.alg.learning_rate = lr
+            for group in self.alg.optimizer.param_groups:
+                group["lr"] = lr
         if load_iteration:
             # the checkpoint holds the state after iteration ``iter``: continue with the next one
             # (OnPolicyRunner would run iteration ``iter`` a second time)
