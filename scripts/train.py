@@ -37,6 +37,9 @@ def parse(argv=None):
     p.add_argument("--resume", action="store_true", help="continue from a checkpoint (optimizer and curriculum too)")
     p.add_argument("--load_run", help="run directory name under logs/<task>/ to resume (default: newest)")
     p.add_argument("--checkpoint", type=int, help="iteration to resume from (default: the last)")
+    p.add_argument("--resume_from", help="continue from this checkpoint: a run folder, a model_N.pt or a shipped "
+                                         "policy folder (resources/policies/<name>); the config comes from --task "
+                                         "and the flags, as with --resume")
     p.add_argument("--run_name", default="", help="suffix of the log directory")
     p.add_argument("--log_root", default=os.path.join(ROOT, "logs"), help="root of the log directories")
     p.add_argument("--teacher", help="distillation tasks (papl_distill): the trained teacher, a run folder, a "
@@ -49,6 +52,8 @@ def parse(argv=None):
         p.error(f"unknown task {a.task!r}; valid tasks: {task_names()}")
     if (a.load_run or a.checkpoint is not None) and not a.resume:
         p.error("--load_run and --checkpoint need --resume")
+    if a.resume_from and a.resume:
+        p.error("--resume_from and --resume exclude each other")
     from papl.tasks import DISTILL_TASKS
     if a.task in DISTILL_TASKS and not a.teacher and not a.resume:
         p.error(f"--task {a.task} needs --teacher PATH (or --resume)")
@@ -116,11 +121,16 @@ def main(argv=None):
     torch.set_num_threads(learner_threads(num_workers, local, bool(cfg.runner.overlap_collection)))
     torch.manual_seed(cfg.env.seed)
     resume_path = None
-    if a.resume:
-        try:
+    try:
+        if a.resume:
             resume_path = find_checkpoint(a.log_root, a.task, a.load_run, a.checkpoint)
-        except CheckpointError as e:
-            sys.exit(f"error: {e}")
+        elif a.resume_from:
+            from papl.runners.papl_runner import resolve_policy
+            resume_path, stored = resolve_policy(a.resume_from)
+            if stored.get("task") not in (None, a.task):
+                sys.exit(f"error: {a.resume_from} was trained as task {stored.get('task')!r}, not {a.task!r}")
+    except CheckpointError as e:
+        sys.exit(f"error: {e}")
     stamp = datetime.datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
     log_dir = os.path.join(a.log_root, a.task, stamp + (f"_{a.run_name}" if a.run_name else ""))
     if rank == 0:
@@ -140,7 +150,7 @@ def main(argv=None):
             sys.exit(f"error: {e}")
         print(f"resumed from {resume_path} at iteration {runner.current_learning_iteration}")
     iters = a.max_iterations or cfg.runner.max_iterations
-    runner.learn(num_learning_iterations=iters, init_at_random_ep_len=not a.resume)
+    runner.learn(num_learning_iterations=iters, init_at_random_ep_len=resume_path is None)
     if a.dump_params:                       # tests: every rank's final parameters
         torch.save({k: v.cpu() for k, v in runner.alg.get_policy().state_dict().items()},
                    a.dump_params.replace("{rank}", str(rank)))
