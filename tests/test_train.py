@@ -1,5 +1,6 @@
 """CI smoke-train: train.py for a few iterations on a few environments; checkpoints, resume, errors."""
 import glob
+import json
 import os
 import subprocess
 import sys
@@ -202,3 +203,23 @@ def test_resume_with_a_fixed_schedule_takes_the_configured_learning_rate(trained
     assert r.alg.learning_rate == 3.0e-4
     assert all(g["lr"] == 3.0e-4 for g in r.alg.optimizer.param_groups)
     env.close()
+
+
+def test_ship_policy_then_resume_from_it_and_play_it(trained, tmp_path):
+    root, run = trained
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "ship_policy.py"), "--checkpoint",
+                        os.path.join(run, "model_2.pt"), "--name", "p", "--dest", str(tmp_path), "--command", "train"],
+                       capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    shipped = tmp_path / "p"
+    assert sorted(os.listdir(shipped)) == ["config.yaml", "model.pt", "policy.pt", "training.json"]
+    info = json.load(open(shipped / "training.json"))
+    assert info["iteration"] == 2 and info["runs"][0]["num_iterations"] == 3
+    assert info["env_steps_total"] == 3 * 2 * 6 and info["commands"] == ["train"]
+    r = train(root, "--task", "papl", "--max_iterations", "1", "--resume_from", str(shipped), *SMALL)
+    assert "at iteration 3" in r.stdout
+    r = train(root, "--task", "papl_moe", "--max_iterations", "1", "--resume_from", str(shipped), *SMALL, check=False)
+    assert r.returncode != 0 and "was trained as task 'papl'" in r.stderr
+    p = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "play.py"), "--policy", str(shipped),
+                        "--steps", "5", "--num_envs", "1"], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert p.returncode == 0 and json.loads(p.stdout.strip().splitlines()[-1])["export_max_abs_diff"] <= 1e-5
