@@ -67,7 +67,15 @@ domain_rand:
     bushing_kp: {train: [30.0, 35.0], test: [25.0, 40.0]}      # N m/rad
     bushing_kd: {train: [1.8, 2.0], test: [1.5, 2.3]}          # N m s/rad
   bushing_kp_scale: 1.0        # training aid (issue 11): the simulated bushing K_P is the drawn Table I value
-                               # times this; x_int still carries the Table I draw. 1: the paper's bushing
+                               # times this; x_int still carries the Table I draw. 1: the paper's bushing.
+                               # Ignored while bushing_curriculum is enabled (it sets the scale)
+  bushing_curriculum:          # training aid (issue 11; papl/envs/curriculum.py: StiffnessCurriculum)
+    enabled: false
+    start: 3.0                 # first scale of the bushing K_P (stiff: the deck hard to tip)
+    end: 1.0                   # last scale (1: Table I, the paper's bushing)
+    step: 0.25                 # the scale falls by this at every advance
+    advance_survival_s: 12.0   # s: advance when the mean survival of the last `window` ended episodes reaches it
+    window: 256                # ended episodes averaged for the advance (emptied at every advance)
   push_interval_s: 3.0         # s between random impulses to the body and the deck (Sec. IV-D)
   push_body_speed: 0.3         # m/s, max horizontal velocity change of the body per impulse
   push_deck_speed: 0.2         # m/s, max horizontal velocity change of the deck per impulse

@@ -82,3 +82,52 @@ class GridCurriculum:
         if state["active"].shape != self.active.shape:
             raise ValueError(f"curriculum grid {state['active'].shape} does not match {self.active.shape}")
         self.active = state["active"].copy()
+
+
+class StiffnessCurriculum:
+    """Bushing stiffness curriculum (issue 11; a training aid, not in the paper): the simulated bushing
+    K_P is Table I's draw times ``scale``.  Training starts stiff (``start``, the deck hard to tip)
+    and relaxes by ``step`` down to ``end`` (1: the paper's bushing) each time the robot survives:
+    when the mean length of the last ``window`` episodes that ended reaches ``advance_survival_s``.
+    Survival counts policy steps since the environment's own reset, not rsl-rl's episode counter
+    (which starts at random lengths), and the window is emptied after every change."""
+
+    def __init__(self, start: float, end: float, step: float, advance_survival_s: float, window: int, dt: float):
+        if not start >= end > 0 or step <= 0 or window < 1:
+            raise ValueError("domain_rand.bushing_curriculum needs start >= end > 0, step > 0, window >= 1")
+        self.start, self.end, self.step = float(start), float(end), float(step)
+        self.threshold_steps = float(advance_survival_s) / dt
+        self.window = int(window)
+        self.scale = float(start)
+        self._recent: list = []
+        self.changes = 0
+
+    @classmethod
+    def from_config(cls, domain_cfg, dt: float) -> "StiffnessCurriculum | None":
+        c = domain_cfg.bushing_curriculum
+        if not c.enabled:
+            return None
+        return cls(c.start, c.end, c.step, c.advance_survival_s, c.window, dt)
+
+    def record(self, survived_steps) -> bool:
+        """The survival of episodes that just ended; True when the scale changed."""
+        if self.scale <= self.end:
+            return False
+        self._recent.extend(float(x) for x in np.asarray(survived_steps).ravel())
+        if len(self._recent) < self.window:
+            return False
+        self._recent = self._recent[-self.window:]
+        if np.mean(self._recent) < self.threshold_steps:
+            return False
+        self.scale = max(self.end, round(self.scale - self.step, 6))
+        self._recent = []
+        self.changes += 1
+        return True
+
+    def state_dict(self) -> dict:
+        return {"scale": self.scale, "recent": list(self._recent), "changes": self.changes}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.scale = float(state["scale"])
+        self._recent = list(state.get("recent", []))
+        self.changes = int(state.get("changes", 0))

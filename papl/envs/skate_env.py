@@ -28,7 +28,7 @@ except ImportError:  # pragma: no cover
 
 from papl.assets.build_urdf import BOARD
 from papl.config import Config
-from papl.envs.curriculum import GridCurriculum
+from papl.envs.curriculum import GridCurriculum, StiffnessCurriculum
 from papl.envs.domain_rand import DomainRandomizer
 from papl.envs.references import build_references
 from papl.envs.rewards import RewardTerms
@@ -101,6 +101,11 @@ class SkateEnv(RewardTerms, VecEnv):
         self._track = {k: np.zeros(n) for k in ("sum_v", "n_v", "sum_w", "n_w")}
         self.curriculum_events: list = []
         self.apply_curriculum_each_step = True   # False in a worker: the main process owns the grid
+        # bushing-stiffness training aid: a curriculum (owned like the grid) or a fixed scale
+        self.stiffness = StiffnessCurriculum.from_config(cfg.domain_rand, self.dt)
+        self.bushing_scale = self.stiffness.scale if self.stiffness is not None else float(cfg.domain_rand.bushing_kp_scale)
+        self._survival = np.zeros(n)                 # policy steps since each environment's own reset
+        self.ended_survival = np.zeros(0)            # the survival of the environments that ended this step
         self.domain = DomainRandomizer(cfg.domain_rand.params, cfg.domain_rand.mode)
         self.x_int = self.domain.sample(self.rngs)
         self._scan_grid = np.stack(np.meshgrid(np.asarray(cfg.scan.x_points, float),
@@ -176,14 +181,21 @@ class SkateEnv(RewardTerms, VecEnv):
         self._accumulate_tracking()
         done = self.terminated | self.time_outs
         env_ids = np.nonzero(done)[0]
+        self._survival += 1
+        self.ended_survival = self._survival[env_ids].copy()
+        self._survival[env_ids] = 0
         log = self._episode_log(env_ids)
         if len(env_ids):
             self._judge_commands(env_ids, self.terminated[env_ids])
             self.reset_idx(env_ids)
             self.state = self.world.read_full_state(env_ids, into=self.state)    # only the reset ones again
         self._resample_commands_and_push()
-        if self.curriculum is not None and self.apply_curriculum_each_step:
-            self.apply_curriculum()
+        if self.apply_curriculum_each_step:
+            if self.curriculum is not None:
+                self.apply_curriculum()
+            if self.stiffness is not None:
+                self.stiffness.record(self.ended_survival)
+                self.bushing_scale = self.stiffness.scale       # for the resets from the next step on
         # no environment was reset: the state the rewards saw is the state to observe
         self.obs = self._compute_observations(self.frames if len(env_ids) == 0 else None)
         self.extras = {"time_outs": torch.as_tensor(self.time_outs & ~self.terminated, device=self.device),
@@ -281,7 +293,7 @@ class SkateEnv(RewardTerms, VecEnv):
         bp = w.board_params
         for name in ("truck_kp", "truck_kd", "bushing_kp", "bushing_kd"):
             getattr(bp, name)[env_ids] = d.get(x[env_ids], name)
-        bp.bushing_kp[env_ids] *= self.cfg.domain_rand.bushing_kp_scale      # training aid (base.yaml)
+        bp.bushing_kp[env_ids] *= self.bushing_scale         # training aid (base.yaml: domain_rand.bushing_*)
         payload, fric, rest = d.get(x, "payload_mass"), d.get(x, "friction"), d.get(x, "restitution")
         deck = d.get(x, "deck_mass")
         for k in env_ids:
@@ -530,6 +542,7 @@ class SkateEnv(RewardTerms, VecEnv):
         log["Sim/blowups_total"] = float(self.blowups_total)
         if self.curriculum is not None:
             log["Curriculum/coverage"] = self.curriculum.coverage
+        log["Curriculum/bushing_scale"] = float(self.bushing_scale)
         log.update(self.log_constants)
         return log
 

@@ -32,7 +32,7 @@ try:
 except ImportError:  # pragma: no cover
     VecEnv = object
 
-from papl.envs.curriculum import GridCurriculum
+from papl.envs.curriculum import GridCurriculum, StiffnessCurriculum
 from papl.envs.skate_env import check_actions, episode_steps
 
 
@@ -113,6 +113,7 @@ def _worker_main(index: int, cfg_dict: dict, env_ids: list, conn, parent_pid: in
         def read_grid():
             if env.curriculum is not None:
                 env.curriculum.active[...] = arrays["grid"]
+            env.bushing_scale = float(arrays["bushing_scale"][0])     # the main process owns the curricula
 
         publish(env.obs)
         conn.send(("attached",))
@@ -128,7 +129,8 @@ def _worker_main(index: int, cfg_dict: dict, env_ids: list, conn, parent_pid: in
                 t = time.perf_counter()
                 obs, rew, done, extras = env.step(torch.from_numpy(arrays["actions"][lo:hi].copy()))
                 publish(obs, rew, done, extras["time_outs"], extras["log"])
-                conn.send(("stepped", env.curriculum_events or None, time.perf_counter() - t))
+                conn.send(("stepped", env.curriculum_events or None, time.perf_counter() - t,
+                           env.ended_survival.tolist() if len(env.ended_survival) else None))
                 env.curriculum_events = []
             elif cmd == "set_episode_length":
                 env.episode_length_buf[:] = torch.from_numpy(arrays["episode_length"][lo:hi].copy())
@@ -174,6 +176,8 @@ class WorkerVecEnv(VecEnv):
         self.slices = [s.tolist() for s in np.array_split(np.arange(n), k)]
         self.log_constants: dict = {}
         self.curriculum = GridCurriculum.from_config(cfg.commands)
+        self.stiffness = StiffnessCurriculum.from_config(cfg.domain_rand, cfg.sim.dt * cfg.sim.substeps)
+        self.bushing_scale = self.stiffness.scale if self.stiffness is not None else float(cfg.domain_rand.bushing_kp_scale)
         ctx = mp.get_context("spawn")
         self.procs, self.conns, self._shms = [], [], {}
         self._closed = False
@@ -199,7 +203,7 @@ class WorkerVecEnv(VecEnv):
             grid = (1, 1) if self.curriculum is None else self.curriculum.active.shape
             layout = {"actions": ((n, 12), np.float32), "rew": ((n,), np.float32), "done": ((n,), np.bool_),
                       "time_outs": ((n,), np.bool_), "episode_length": ((n,), np.int64),
-                      "obs": ((total,), np.float32), "grid": (grid, np.bool_),
+                      "obs": ((total,), np.float32), "grid": (grid, np.bool_), "bushing_scale": ((1,), np.float64),
                       "log": ((k, max(1, len(self.log_keys))), np.float64), "ended": ((k,), np.int64)}
             self.arrays, names = {}, {}
             for key, (shape, dtype) in layout.items():
@@ -209,6 +213,7 @@ class WorkerVecEnv(VecEnv):
                 names[key] = shm.name
                 self.arrays[key] = _shm_array(shm, shape, dtype)
                 self.arrays[key][...] = 0
+            self.arrays["bushing_scale"][0] = self.bushing_scale
             for c in self.conns:
                 c.send(("attach", names, layout, self.obs_offsets))
             for i in range(k):
@@ -274,6 +279,9 @@ class WorkerVecEnv(VecEnv):
     def _publish_grid(self) -> None:
         if self.curriculum is not None:
             self.arrays["grid"][...] = self.curriculum.active
+        if self.stiffness is not None:
+            self.bushing_scale = self.stiffness.scale
+        self.arrays["bushing_scale"][0] = self.bushing_scale
 
     # ------------------------------------------------------------------ VecEnv
     def get_observations(self) -> TensorDict:
@@ -298,6 +306,11 @@ class WorkerVecEnv(VecEnv):
                 for cmds in r[1] or ():
                     self.curriculum.update(cmds, np.ones(len(cmds), bool))
             log["Curriculum/coverage"] = self.curriculum.coverage
+        if self.stiffness is not None:
+            survived = [x for r in replies if r[3] for x in r[3]]
+            if survived:
+                self.stiffness.record(survived)
+        log["Curriculum/bushing_scale"] = float(self.bushing_scale)
         log.update(self.log_constants)
         self.obs = self._obs()
         t = lambda key, dt: torch.from_numpy(self.arrays[key].copy()).to(self.device, dt)

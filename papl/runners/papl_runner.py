@@ -152,6 +152,9 @@ class PaplRunner(OnPolicyRunner):
         cur = getattr(self.env, "curriculum", None)
         if cur is not None:
             infos["curriculum"] = cur.state_dict()
+        stiff = getattr(self.env, "stiffness", None)
+        if stiff is not None:
+            infos["stiffness"] = stiff.state_dict()
         saved["infos"] = infos
         tmp = f"{path}.tmp"
         torch.save(saved, tmp)
@@ -185,6 +188,10 @@ class PaplRunner(OnPolicyRunner):
         cur = getattr(self.env, "curriculum", None)
         if cur is not None and "curriculum" in infos:
             cur.load_state_dict(infos["curriculum"])
+        stiff = getattr(self.env, "stiffness", None)
+        if stiff is not None and "stiffness" in infos:
+            stiff.load_state_dict(infos["stiffness"])
+            self.env.bushing_scale = stiff.scale         # resets from now on (workers: published each step)
         return infos
 
 
