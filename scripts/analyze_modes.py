@@ -61,7 +61,7 @@ def main(argv=None):
     from papl.config import set_by_path
     from papl.envs.skate_env import SkateEnv
     from papl.eval.tracking import Protocol, protocol_config
-    from papl.runners.papl_runner import CheckpointError, PaplRunner, resolve_policy
+    from papl.runners.papl_runner import CheckpointError, quiet_runner, resolve_policy
     from papl.tasks import train_cfg
     try:
         ckpt, saved = resolve_policy(a.checkpoint)
@@ -71,7 +71,7 @@ def main(argv=None):
         set_by_path(cfg, "commands.resampling_time_s", float(a.resample_s))   # resampled, not held (Sec. V-A)
         set_by_path(cfg, "env.num_envs", a.num_envs)
         env = SkateEnv(cfg)
-        runner = PaplRunner(env, train_cfg(cfg), log_dir=None, device="cpu")
+        runner = quiet_runner(env, train_cfg(cfg))
         runner.load(ckpt)
     except (CheckpointError, ConfigError, ValueError) as e:
         sys.exit(f"error: {e}")

@@ -149,7 +149,7 @@ def main(argv=None):
     import numpy as np
     import torch
     from papl.envs.skate_env import CARVING, PUSHING, SkateEnv
-    from papl.runners.papl_runner import CheckpointError, PaplRunner, find_checkpoint, resolve_policy
+    from papl.runners.papl_runner import CheckpointError, find_checkpoint, quiet_runner, resolve_policy
     from papl.utils.device import check_device
     try:
         check_device(a.device)
@@ -190,7 +190,7 @@ def main(argv=None):
         def act(obs):
             return jit(torch.from_numpy(runner.obs_hist), torch.from_numpy(runner.mask_hist))[0]
     else:
-        runner = PaplRunner(env, train_cfg(cfg), log_dir=None, device=a.device)
+        runner = quiet_runner(env, train_cfg(cfg), a.device)
         try:
             runner.load(path)
         except CheckpointError as e:

@@ -13,7 +13,6 @@ the policy's history (oldest first) when it was resumed across runs; default: th
 A folder that exists is replaced.
 """
 import argparse
-import glob
 import json
 import os
 import platform

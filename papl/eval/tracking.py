@@ -295,7 +295,7 @@ def run_trials(cfg_dict: dict, checkpoint: str, commands: np.ndarray, first_comm
     import torch
     from papl.config import _wrap
     from papl.envs.skate_env import SkateEnv
-    from papl.runners.papl_runner import PaplRunner
+    from papl.runners.papl_runner import quiet_runner
     from papl.tasks import train_cfg
 
     torch.set_num_threads(1)
@@ -306,7 +306,7 @@ def run_trials(cfg_dict: dict, checkpoint: str, commands: np.ndarray, first_comm
     ids = first_command * num_trials + np.arange(n)
     env = SkateEnv(cfg, env_ids=ids, device=device)
     try:
-        runner = PaplRunner(env, train_cfg(cfg), log_dir=None, device=device)
+        runner = quiet_runner(env, train_cfg(cfg), device)
         runner.load(checkpoint)
         policy = runner.get_inference_policy(device)
         everyone = np.arange(n)

@@ -32,7 +32,7 @@ import numpy as np
 import torch
 
 from papl.modules.estimators import StudentPolicy
-from papl.runners.papl_runner import CheckpointError, PaplRunner, check_state_dict
+from papl.runners.papl_runner import CheckpointError, check_state_dict, quiet_runner
 from papl.sensors.belly_camera import augment
 
 
@@ -81,7 +81,7 @@ class DaggerRunner:
         self.env, self.cfg, self.device, self.log_dir = env, cfg, torch.device(device), log_dir
         d = cfg.distill
         self.d = d
-        self._teacher_runner = PaplRunner(env, train_cfg(cfg), log_dir=None, device=device)
+        self._teacher_runner = quiet_runner(env, train_cfg(cfg), device)
         if teacher_state is not None:
             check_state_dict(self._teacher_runner.alg._raw_actor.state_dict(), teacher_state, "teacher (stored)")
             self._teacher_runner.alg._raw_actor.load_state_dict(teacher_state)

@@ -243,6 +243,15 @@ def find_checkpoint(log_root: str, task: str, load_run: str | None = None, check
     return ckpts[checkpoint]
 
 
+def quiet_runner(env, train_cfg: dict, device: str = "cpu") -> "PaplRunner":
+    """A ``PaplRunner`` without a log directory, built without rsl-rl's printout of the networks
+    (for loading a policy to ride, evaluate or teach, where stdout carries a result)."""
+    import contextlib
+    import io
+    with contextlib.redirect_stdout(io.StringIO()):
+        return PaplRunner(env, train_cfg, log_dir=None, device=device)
+
+
 def resolve_policy(path: str) -> tuple[str, dict]:
     """A policy given on the command line: a run folder (its newest ``model_N.pt``), a ``model_N.pt``
     file, or a shipped policy folder (``resources/policies/<name>/`` with ``model.pt``).  Returns the
