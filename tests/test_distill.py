@@ -12,25 +12,15 @@ import yaml
 
 from papl.modules.estimators import HistoryEstimator, PerceptionEstimator
 from papl.runners.dagger_runner import DaggerDataset, eq3_loss
+from conftest import untrained_policy
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SMALL_NETS = {"runner": {"actor": {"hidden_dims": [32, 32]}, "critic": {"hidden_dims": [32, 32]}}}
 FAST = ["--num_envs", "2", "--set", "distill.num_steps_per_env=4", "--set", "distill.batch_size=16",
         "--set", "distill.num_updates=2", "--set", "distill.save_interval=1", "--set", "distill.buffer_size=64"]
 
 
-def _teacher(task, d, nets=SMALL_NETS):
-    from papl.envs.skate_env import SkateEnv
-    from papl.runners.papl_runner import PaplRunner
-    from papl.tasks import get_task_config, train_cfg
-    d.mkdir(parents=True, exist_ok=True)
-    cfg = get_task_config(task, {**nets, "env": {"num_envs": 1}})
-    env = SkateEnv(cfg)
-    PaplRunner(env, train_cfg(cfg), log_dir=None).save(str(d / "model_0.pt"))
-    env.close()
-    with open(d / "config.yaml", "w") as fh:
-        yaml.safe_dump({"task": task, **cfg.to_dict()}, fh)
-    return d
+def _teacher(task, d, nets=None):
+    return untrained_policy(task, d, nets)
 
 
 def run(script, *args, check=True, timeout=600):

@@ -12,11 +12,11 @@ import yaml
 
 from papl.config import load_config
 from papl.envs.skate_env import CARVING, PUSHING, TRANSITION
+from conftest import untrained_policy
 from papl.eval.tracking import (Protocol, TrialAccumulator, area, check_commands, command_records, grid_commands,
                                 parse_commands, protocol_config, run_trials)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SMALL_NETS = {"runner": {"actor": {"hidden_dims": [32, 32]}, "critic": {"hidden_dims": [32, 32]}}}
 
 
 @pytest.fixture(scope="module")
@@ -224,17 +224,7 @@ def test_bad_input_is_a_one_line_error(policy_dir, args, message):
 
 
 def _untrained(task, d):
-    d.mkdir(parents=True, exist_ok=True)
-    from papl.envs.skate_env import SkateEnv
-    from papl.runners.papl_runner import PaplRunner
-    from papl.tasks import get_task_config, train_cfg
-    cfg = get_task_config(task, {**SMALL_NETS, "env": {"num_envs": 1}})
-    env = SkateEnv(cfg)
-    PaplRunner(env, train_cfg(cfg), log_dir=None).save(str(d / "model_0.pt"))
-    env.close()
-    with open(d / "config.yaml", "w") as fh:
-        yaml.safe_dump({"task": task, **cfg.to_dict()}, fh)
-    return d
+    return untrained_policy(task, d)
 
 
 def test_ablate_writes_one_table_and_an_overlay(policy_dir, tmp_path):
