@@ -168,10 +168,12 @@ def test_hold_phase_keeps_the_mode_for_the_whole_trial(policy_dir):
 
 
 def test_protocol_restores_the_papers_task():
-    saved = {"task": "papl", "domain_rand": {"bushing_kp_scale": 3.0}, "env": {"init_phase": [0.0, 6.2832]}}
+    saved = {"task": "papl", "domain_rand": {"bushing_kp_scale": 3.0, "bushing_curriculum": {"enabled": True}},
+             "env": {"init_phase": [0.0, 6.2832]}}
     task, cfg = protocol_config(saved, None, Protocol())
     assert task == "papl"
     assert cfg.domain_rand.bushing_kp_scale == 1.0 and cfg.domain_rand.mode == "test"
+    assert not cfg.domain_rand.bushing_curriculum.enabled
     assert cfg.env.init_phase == [math.pi, math.pi] and cfg.phase.period_range == [10.0, 10.0]
     assert cfg.domain_rand.push_interval_s == 4.0 and not cfg.commands.curriculum.enabled
     with pytest.raises(Exception, match="no_such"):

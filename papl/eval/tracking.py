@@ -82,6 +82,7 @@ def protocol_config(saved: dict, task: str | None, protocol: Protocol) -> tuple[
         ("commands.resampling_time_s", float(p.duration_s) + 10.0),     # commands held fixed
         ("domain_rand.mode", p.domain),
         ("domain_rand.bushing_kp_scale", 1.0),                          # the paper's bushing
+        ("domain_rand.bushing_curriculum.enabled", False),
         ("domain_rand.push_interval_s", float(p.perturb_every_s) if p.perturb_every_s > 0 else 1e9),
         ("domain_rand.push_deck_speed", 0.0),                           # body perturbations only
         ("termination.trunk_contact", False),
