@@ -74,6 +74,35 @@ def rollout(cfg, stored, path, steps: int, use_student: bool):
     return ret, length, {k: np.array(v) for k, v in rec.items() if v}
 
 
+def training_curves(run_dir: str, png: str):
+    """The distillation run's Eq. (3) losses and the student's and teacher's returns, from its events."""
+    from papl.utils.tb_events import NoEventsError, load_scalars
+    try:
+        s = load_scalars(run_dir)
+    except NoEventsError:
+        return None
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(1, 3, figsize=(13, 3.4))
+    for k in ("Loss/z_per", "Loss/x_ext", "Loss/z_int"):
+        if k in s:
+            ax[0].semilogy([e[0] for e in s[k]], [e[1] for e in s[k]], label=k[5:])
+    ax[0].set_title("Eq. (3) terms", fontsize=9); ax[0].legend(fontsize=7); ax[0].set_xlabel("iteration")
+    for j, what in enumerate(("mean_return", "mean_episode_length")):
+        for who in ("Student", "Teacher"):
+            k = f"{who}/{what}"
+            if k in s:
+                ax[j + 1].plot([e[0] for e in s[k]], [e[1] for e in s[k]], ".", ms=3, label=who.lower())
+        ax[j + 1].set_title(what.replace("_", " ") + " (episodes ended in the iteration)", fontsize=9)
+        ax[j + 1].legend(fontsize=7); ax[j + 1].set_xlabel("iteration")
+    if "DAgger/beta" in s:
+        b = ax[1].twinx(); b.plot([e[0] for e in s["DAgger/beta"]], [e[1] for e in s["DAgger/beta"]], "k--", lw=0.8)
+        b.set_ylabel("beta", fontsize=8)
+    fig.tight_layout(); fig.savefig(png, dpi=110); plt.close(fig)
+    return png
+
+
 def main(argv=None):
     a = parse(argv)
     import numpy as np
@@ -136,6 +165,7 @@ def main(argv=None):
         fig.suptitle(f"x_ext estimator over one ride (iteration {stored['iter']})", fontsize=9)
         fig.tight_layout(); fig.savefig(os.path.join(dest, "fig7.png"), dpi=110); plt.close(fig)
         out["figure"] = os.path.join(dest, "fig7.png")
+    out["curves"] = training_curves(os.path.dirname(os.path.abspath(path)), os.path.join(dest, "curves.png"))
     with open(os.path.join(dest, "benchmark.json"), "w") as fh:
         json.dump(out, fh, indent=1)
     print(json.dumps(out))
