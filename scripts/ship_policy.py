@@ -53,6 +53,8 @@ def main(argv=None):
     p.add_argument("--checkpoint", required=True, help="a model_N.pt (its folder's config.yaml is shipped)")
     p.add_argument("--name", required=True, help="folder name under resources/policies/")
     p.add_argument("--runs", nargs="*", help="every run folder of the policy's history, oldest first")
+    p.add_argument("--history", help="the training.json of the policy this one continues (an earlier shipped "
+                                     "folder): its runs and commands come first")
     p.add_argument("--command", action="append", default=[], help="a command that trained it (repeat, in order)")
     p.add_argument("--notes", default="", help="what the policy does, in a sentence")
     p.add_argument("--no_optimizer", action="store_true", help="drop the optimizer state (a smaller file)")
@@ -87,9 +89,11 @@ def main(argv=None):
     exported = json.loads(r.stdout.strip().splitlines()[-1])
     shutil.move(exported["exported"], os.path.join(tmp, os.path.basename(exported["exported"])))
     shutil.rmtree(os.path.join(tmp, "exported"), ignore_errors=True)
+    earlier = json.load(open(a.history)) if a.history else {"runs": [], "commands": []}
     runs = [os.path.abspath(x) for x in (a.runs or [run_dir])]
     caps = [first_iteration(nxt) - 1 for nxt in runs[1:]] + [int(ck.get("iter", 10**9))]
-    budgets = [run_budget(x, cap) for x, cap in zip(runs, caps)]
+    budgets = earlier["runs"] + [run_budget(x, cap) for x, cap in zip(runs, caps)]
+    a.command = earlier["commands"] + a.command
     commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
     info = {"name": a.name, "task": cfg.get("task"), "iteration": int(ck.get("iter", -1)),
             "source_checkpoint": os.path.relpath(os.path.abspath(a.checkpoint), ROOT), "commands": a.command,

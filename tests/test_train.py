@@ -220,6 +220,15 @@ def test_ship_policy_then_resume_from_it_and_play_it(trained, tmp_path):
     assert "at iteration 3" in r.stdout
     r = train(root, "--task", "papl_moe", "--max_iterations", "1", "--resume_from", str(shipped), *SMALL, check=False)
     assert r.returncode != 0 and "was trained as task 'papl'" in r.stderr
+    resumed = sorted(glob.glob(os.path.join(root, "papl", "*")))[-1]          # the run that continued it
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "ship_policy.py"), "--checkpoint",
+                        os.path.join(resumed, "model_3.pt"), "--name", "p2", "--dest", str(tmp_path), "--history",
+                        str(shipped / "training.json"), "--command", "resume"], capture_output=True, text=True,
+                       cwd=ROOT, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    info2 = json.load(open(tmp_path / "p2" / "training.json"))
+    assert info2["commands"] == ["train", "resume"] and len(info2["runs"]) == 2
+    assert info2["env_steps_total"] == (3 + 1) * 2 * 6
     p = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "play.py"), "--policy", str(shipped),
                         "--steps", "5", "--num_envs", "1"], capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert p.returncode == 0 and json.loads(p.stdout.strip().splitlines()[-1])["export_max_abs_diff"] <= 1e-5

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# The riding recipe of docs/RESULTS.md (session 3, run 4d): continue the shipped work-in-progress
+# checkpoint with its training aids, then ship the newest checkpoint back in its place.
+#   nohup bash scripts/ride.sh [ITERATIONS] [NUM_ENVS] > logs/ride.out 2>&1 &
+#   bash scripts/ride.sh ship                    # after stopping it: ship the newest ride checkpoint
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=.venv/bin/python
+AIDS=(--set 'env.init_phase=[0.0, 6.2832]' --set 'env.board_start_speed=[0.0, 1.5]'
+      --set domain_rand.bushing_curriculum.enabled=true --set domain_rand.bushing_curriculum.start=3.0
+      --set domain_rand.bushing_curriculum.advance_survival_s=8.0
+      --set runner.actor.distribution_cfg.init_std=0.2 --set runner.algorithm.schedule=fixed
+      --set runner.algorithm.learning_rate=1.0e-4 --set runner.algorithm.entropy_coef=0.001)
+if [ "${1:-}" = "ship" ]; then
+  RUN=$(ls -d logs/papl/*_ride | tail -n 1)
+  CKPT=$(ls "$RUN"/model_*.pt | sort -t_ -k2 -n | tail -n 1)
+  cp resources/policies/papl_wip/training.json /tmp/papl_wip_history.json
+  $PY scripts/ship_policy.py --checkpoint "$CKPT" --name papl_wip --runs "$RUN" --history /tmp/papl_wip_history.json \
+      --command "bash scripts/ride.sh (resumes resources/policies/papl_wip)"
+  exit 0
+fi
+ITERS=${1:-2000}
+ENVS=${2:-64}
+$PY scripts/train.py --task papl --resume_from resources/policies/papl_wip --num_envs "$ENVS" \
+    --max_iterations "$ITERS" --seed 1 --run_name ride "${AIDS[@]}"
