@@ -46,8 +46,9 @@ def heatmap(records: list[dict], path: str, title: str = "", v_values=None, w_va
         im = ax.scatter(cw[~viol], cv[~viol], c=err[~viol], cmap="viridis", vmin=0.0, vmax=vmax, s=120,
                         marker="s")
         ax.scatter(cw[viol], cv[viol], c="red", s=120, marker="s", label="violation")
+        ax.margins(0.2)
         if viol.any():
-            ax.legend(loc="upper right", fontsize=8)
+            ax.legend(loc="best", fontsize=8, framealpha=0.6)
     fig.colorbar(im, ax=ax, label="tracking error")
     ax.set_xlabel("c_omega (rad/s)"); ax.set_ylabel("c_v (m/s)")
     ax.set_title(title or "tracking error (red: violation)", fontsize=9)
