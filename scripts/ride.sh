@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 PY=.venv/bin/python
 AIDS=(--set 'env.init_phase=[0.0, 6.2832]' --set 'env.board_start_speed=[0.0, 1.5]'
       --set domain_rand.bushing_curriculum.enabled=true --set domain_rand.bushing_curriculum.start=3.0
-      --set domain_rand.bushing_curriculum.advance_survival_s=8.0
+      --set domain_rand.bushing_curriculum.advance_survival_s=5.0
       --set runner.actor.distribution_cfg.init_std=0.2 --set runner.algorithm.schedule=fixed
       --set runner.algorithm.learning_rate=1.0e-4 --set runner.algorithm.entropy_coef=0.001)
 if [ "${1:-}" = "ship" ]; then

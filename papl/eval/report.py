@@ -85,10 +85,12 @@ class Evaluation:
         wall = time.monotonic() - t0
         records = command_records(self.commands, trials, p.trials)
         total_steps = len(self.commands) * p.trials * steps_per_trial
+        simulated = int(trials["steps_simulated"].sum())       # batches stop once all their trials violated
         summary = {**summarize(records), "checkpoint": os.path.abspath(self.ckpt), "task": self.task,
                    "git_commit": git_commit(), "protocol": protocol_dict(p), "grid": self.grid,
                    "num_workers": num_workers, "wall_time_s": round(wall, 1), "env_steps": total_steps,
-                   "env_steps_per_s": round(total_steps / max(wall, 1e-9), 1), "out": os.path.abspath(out)}
+                   "env_steps_simulated": simulated, "env_steps_per_s": round(simulated / max(wall, 1e-9), 1),
+                   "out": os.path.abspath(out)}
         write_outputs(out, summary, records, self.v_values, self.w_values, label or self.task)
         return summary, records
 

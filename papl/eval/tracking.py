@@ -335,7 +335,11 @@ def run_trials(cfg_dict: dict, checkpoint: str, commands: np.ndarray, first_comm
             acc.update(env.mode, f["deck_vel_S"][:, 0], f["deck_angvel_S"][:, 2], f["foot_on_deck"],
                        f["foot_on_ground"], env.state["board_pos"][:, :2], live=~ended)
             env.commands[:] = cmds                        # a reset environment drew a new one
-        return acc.trial_records()
+            if not acc.alive.any():                       # every trial of the batch is over
+                break
+        rec = acc.trial_records()
+        rec["steps_simulated"] = np.full(n, acc.steps)    # per trial: the batch's simulated steps
+        return rec
     finally:
         env.close()
 
