@@ -150,3 +150,18 @@ def test_student_export_matches_eager_and_loads_without_papl(distilled, tmp_path
                        text=True, cwd=str(tmp_path), timeout=120, env={**os.environ, "PYTHONPATH": ""})
     assert r.returncode == 0, r.stderr[-2000:]
     assert float(r.stdout.strip()) <= 1e-5
+
+
+def test_ablation_teachers_distil_where_they_have_privileged_inputs(tmp_path):
+    nofilm = _teacher("papl_no_film", tmp_path / "nofilm")
+    r = run("train.py", "--task", "papl_distill", "--teacher", str(nofilm), "--max_iterations", "1",
+            "--log_root", str(tmp_path / "logs"), *FAST)
+    assert "x_ext" in r.stdout and "z_per" in r.stdout
+    noext = _teacher("papl_no_extero", tmp_path / "noext")              # no scan: no e_per
+    r = run("train.py", "--task", "papl_distill", "--teacher", str(noext), "--max_iterations", "1",
+            "--log_root", str(tmp_path / "logs"), *FAST)
+    assert "z_per" not in r.stdout and "z_int" in r.stdout
+    nopriv = _teacher("papl_no_priv", tmp_path / "nopriv")
+    r = run("train.py", "--task", "papl_distill", "--teacher", str(nopriv), "--max_iterations", "1",
+            "--log_root", str(tmp_path / "logs"), *FAST, check=False)
+    assert r.returncode != 0 and "nothing to distil" in r.stderr and "Traceback" not in r.stderr
