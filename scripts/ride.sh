@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The riding recipe of docs/RESULTS.md (session 3, run 4d): continue the shipped work-in-progress
+# The riding recipe of docs/RESULTS.md (session 3, run 4f): continue the shipped work-in-progress
 # checkpoint with its training aids, then ship the newest checkpoint back in its place.
 #   nohup bash scripts/ride.sh [ITERATIONS] [NUM_ENVS] > logs/ride.out 2>&1 &
 #   bash scripts/ride.sh ship                    # after stopping it: ship the newest ride checkpoint
@@ -9,7 +9,8 @@ PY=.venv/bin/python
 AIDS=(--set 'env.init_phase=[0.0, 6.2832]' --set 'env.board_start_speed=[0.0, 1.5]'
       --set domain_rand.bushing_curriculum.enabled=true --set domain_rand.bushing_curriculum.start=3.0
       --set domain_rand.bushing_curriculum.advance_survival_s=5.0
-      --set runner.actor.distribution_cfg.init_std=0.2 --set runner.algorithm.schedule=fixed
+      --set runner.actor.distribution_cfg.init_std=0.2 --set 'runner.actor.distribution_cfg.std_range=[0.05, 0.2]'
+      --set runner.algorithm.schedule=fixed
       --set runner.algorithm.learning_rate=1.0e-4 --set runner.algorithm.entropy_coef=0.001)
 if [ "${1:-}" = "ship" ]; then
   RUN=$(ls -d logs/papl/*_ride | tail -n 1)

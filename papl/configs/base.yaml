@@ -165,7 +165,10 @@ runner:                        # rsl-rl-lib 5.5.1 train config (papl/runners/pap
     encoders:                  # groups passed through an encoder (trained with the actor by PPO)
       x_scan: {class_name: ScanEncoder, rows: null, cols: null, hidden: 32, output_dim: 16}   # rows/cols: from scan.*
       x_int: {class_name: IntrinsicEncoder, hidden_dims: [128, 64], output_dim: 16}
-    distribution_cfg: {class_name: GaussianDistribution, init_std: 1.0}   # learnable std (12)
+    distribution_cfg:          # rsl-rl's GaussianDistribution: learnable std (12)
+      class_name: GaussianDistribution
+      init_std: 1.0            # initial std of every action dimension
+      std_range: [1.0e-6, 1.0e6]   # the std used is clamped to this range (rsl-rl's default: no clamp)
   critic:                      # Table II f_critic = F(1024, 512, 256, 1) on [o, x_scan, x_full]
     class_name: papl.modules.papl_model:PaplModel
     hidden_dims: [1024, 512, 256]
