@@ -168,7 +168,7 @@ runner:                        # rsl-rl-lib 5.5.1 train config (papl/runners/pap
     distribution_cfg:          # rsl-rl's GaussianDistribution: learnable std (12)
       class_name: GaussianDistribution
       init_std: 1.0            # initial std of every action dimension
-      std_range: [1.0e-6, 1.0e6]   # the std used is clamped to this range (rsl-rl's default: no clamp)
+      std_range: [1.0e-6, 1.0e+6]  # the std used is clamped to this range (rsl-rl's default: no clamp)
   critic:                      # Table II f_critic = F(1024, 512, 256, 1) on [o, x_scan, x_full]
     class_name: papl.modules.papl_model:PaplModel
     hidden_dims: [1024, 512, 256]
