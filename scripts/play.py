@@ -10,9 +10,10 @@ Teacher (a PPO checkpoint): the exported policy lands in <run>/exported/policy.p
 module taking the actor's observation groups concatenated in the order printed
 (runner.obs_groups.actor) and returning the 12 joint-position offsets.  Student (--student, a
 distillation checkpoint): <run>/exported/student.pt takes the observation history (B, 10, 45),
-oldest first, and the last 5 belly-camera masks (B, 5, 128, 256) and returns (actions (B, 12),
-z_per_hat, x_ext_hat, z_int_hat); its estimators run over these explicit windows, so it carries
-no recurrent state between calls.  Either export is checked against the eager module on real
+oldest first, and the last 5 belly-camera masks (B, 5, 128, 256) and returns (joint_targets
+(B, 12: q0 + action_scale * actions, the PD targets), actions (B, 12), z_per_hat, x_ext_hat,
+z_int_hat); its estimators run over these explicit windows (Table II's inputs), so it carries no
+recurrent state between calls.  Either export is checked against the eager module on real
 inputs (max difference 1e-5) before the ride.  --video writes an MP4 from a chase camera
 (PyBullet's CPU renderer), with the student's mask inset.  --export is accepted (play always
 exports).
@@ -171,7 +172,7 @@ def main(argv=None):
         except (CheckpointError, ValueError) as e:
             sys.exit(f"error: {e}")
         student = runner.student.eval()
-        exp = ExportedStudent(student).eval()
+        exp = ExportedStudent(student, env.q0, cfg.robot.action_scale, cfg.robot.clip_actions).eval()
         oh, mh = torch.from_numpy(runner.obs_hist), torch.from_numpy(runner.mask_hist)
         os.makedirs(export_dir, exist_ok=True)
         with torch.no_grad():
@@ -181,14 +182,14 @@ def main(argv=None):
         if a.export_onnx:
             torch.onnx.export(exp, (oh, mh), os.path.join(export_dir, "student.onnx"),
                               input_names=["obs_history", "masks"],
-                              output_names=["actions", "z_per", "x_ext", "z_int"], dynamo=False)
+                              output_names=["joint_targets", "actions", "z_per", "x_ext", "z_int"], dynamo=False)
         jit = torch.jit.load(export_path)
         with torch.inference_mode():
             diff = max((x - y).abs().max().item() if x.numel() else 0.0 for x, y in zip(jit(oh, mh), exp(oh, mh)))
         groups, input_dim = ["obs_history", "masks"], [list(oh.shape[1:]), list(mh.shape[1:])]
 
         def act(obs):
-            return jit(torch.from_numpy(runner.obs_hist), torch.from_numpy(runner.mask_hist))[0]
+            return jit(torch.from_numpy(runner.obs_hist), torch.from_numpy(runner.mask_hist))[1]
     else:
         runner = quiet_runner(env, train_cfg(cfg), a.device)
         try:

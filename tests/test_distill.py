@@ -140,7 +140,8 @@ def test_student_export_matches_eager_and_loads_without_papl(distilled, tmp_path
     oh = torch.randn(3, 10, 45, generator=g)
     mh = (torch.rand(3, 5, 128, 256, generator=g) < 0.5).to(torch.uint8)
     with torch.no_grad():
-        eager = ExportedStudent(dr.student.eval())(oh, mh)
+        eager = ExportedStudent(dr.student.eval(), env.q0, cfg.robot.action_scale, cfg.robot.clip_actions)(oh, mh)
+    assert torch.allclose(eager[0], torch.as_tensor(env.q0, dtype=torch.float32) + 0.25 * eager[1])
     torch.save({"oh": oh, "mh": mh, "eager": [e.clone() for e in eager]}, tmp_path / "io.pt")
     exported = os.path.join(os.path.dirname(ck_path), "exported", "student.pt")
     code = ("import sys, torch; assert 'papl' not in sys.modules; d = torch.load(sys.argv[2]); "

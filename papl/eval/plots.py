@@ -38,7 +38,7 @@ def heatmap(records: list[dict], path: str, title: str = "", v_values=None, w_va
                        vmin=0.0, vmax=vmax)
         red = np.zeros(V.shape + (4,)); red[V] = (0.85, 0.1, 0.1, 0.85)
         ax.imshow(red, origin="lower", extent=extent, aspect="auto")
-        Ec = np.where(np.isfinite(E), E, vmax)
+        Ec = np.where(np.isfinite(E) & ~V, E, vmax)          # iso-error lines over commands without violation
         if np.nanmin(Ec) < np.nanmax(Ec):
             cs = ax.contour(w_values, v_values, Ec, levels=[0.1, 0.2, 0.3, 0.5], colors="white", linewidths=0.8)
             ax.clabel(cs, fontsize=7)

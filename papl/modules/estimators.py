@@ -158,12 +158,15 @@ class StudentPolicy(nn.Module):
 
 
 class ExportedStudent(nn.Module):
-    """What ``play.py --student --export`` scripts: (obs_hist, masks) -> (actions, z_per_hat, x_ext_hat,
-    z_int_hat); estimates a teacher does not use come back with zero columns."""
+    """What ``play.py --student`` exports: (obs_hist, masks) -> (joint_targets, actions, z_per_hat,
+    x_ext_hat, z_int_hat).  joint_targets = q0 + action_scale * clip(actions) are the 12 PD targets
+    (rad, FR FL RR RL x hip thigh calf); estimates a teacher does not use come back with zero columns."""
 
-    def __init__(self, student: StudentPolicy):
+    def __init__(self, student: StudentPolicy, q0=None, action_scale: float = 0.25, clip_actions: float = 10.0):
         super().__init__()
         self.student = copy.deepcopy(student).eval()
+        self.register_buffer("q0", torch.as_tensor(q0 if q0 is not None else torch.zeros(12), dtype=torch.float32))
+        self.action_scale, self.clip_actions = float(action_scale), float(clip_actions)
         self.has_per, self.has_ext, self.has_int = student.has_per, student.has_ext, student.has_int
         ext_dim = student.group_dims[student.groups.index("x_ext")] if student.has_ext else 0
         self.ext_dim, self.per_dim, self.int_dim = ext_dim, student.z_per_dim, student.z_int_dim
@@ -173,5 +176,6 @@ class ExportedStudent(nn.Module):
         b = obs_hist.shape[0]
         z = torch.zeros(b, 0, dtype=obs_hist.dtype, device=obs_hist.device)
         a = self.student.act_from(obs_hist[:, -1], est)
-        return (a, est["z_per"] if self.has_per else z, est["x_ext"] if self.has_ext else z,
+        q = self.q0 + self.action_scale * torch.clamp(a, -self.clip_actions, self.clip_actions)
+        return (q, a, est["z_per"] if self.has_per else z, est["x_ext"] if self.has_ext else z,
                 est["z_int"] if self.has_int else z)
