@@ -25,8 +25,8 @@ class PerceptionEstimator(nn.Module):
         super().__init__()
         c1, c2, c3 = channels
         self.height, self.width, self.frames, self.output_dim = height, width, frames, output_dim
-        # A fixed pool x pool average first: the masks are binary shapes, and a full-resolution first
-        # convolution cost ~20x more on a CPU (docs/RESULTS.md, distillation) for no measured gain.
+        # A fixed pool x pool average first: the masks are binary shapes, and the same CNN at full
+        # resolution costs ~13x more per Adam step on a CPU (scripts/benchmark_estimators.py).
         self.cnn = nn.Sequential(
             nn.AvgPool2d(pool) if pool > 1 else nn.Identity(),                   # 128 x 256 -> 32 x 64
             nn.Conv2d(1, c1, kernel_size=5, stride=2, padding=2), nn.ELU(),       # -> 16 x 32
