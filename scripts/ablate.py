@@ -24,7 +24,7 @@ sys.path.insert(0, ROOT)
 
 from papl.config import ConfigError  # noqa: E402
 from papl.eval.report import Evaluation, add_protocol_args, protocol_from_args  # noqa: E402
-from papl.eval.tracking import jsonable  # noqa: E402
+from papl.eval.tracking import jsonable, protocol_dict  # noqa: E402
 from papl.runners.papl_runner import CheckpointError, resolve_policy  # noqa: E402
 from papl.tasks import task_names  # noqa: E402
 from papl.utils.device import check_device  # noqa: E402
@@ -124,7 +124,7 @@ def main(argv=None):
                               "budget": budget, "wall_time_s": summary["wall_time_s"]}))
     from papl.eval import plots
     plots.command_area_plot(curves, os.path.join(out, "command_area.png"), "ablation: command area")
-    table = {"rows": rows, "protocol": jsonable(vars(protocol)), "grid": a.grid, "commands": a.commands}
+    table = {"rows": rows, "protocol": jsonable(protocol_dict(protocol)), "grid": a.grid, "commands": a.commands}
     with open(os.path.join(out, "table.json"), "w") as fh:
         json.dump(table, fh, indent=1)
     with open(os.path.join(out, "table.md"), "w") as fh:

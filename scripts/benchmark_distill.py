@@ -67,7 +67,7 @@ def rollout(cfg, stored, path, steps: int, use_student: bool):
             d = done.numpy()
             ret += rew.numpy() * alive; length += alive
             alive &= ~d                                   # the first episode of every environment
-            dr._push_histories(obs["o"].numpy(), dr._augment(env.deck_masks()), d)
+            dr.observe(obs["o"].numpy(), d)
             if not alive.any():
                 break
     env.close()

@@ -26,7 +26,6 @@ import sys
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
-import yaml  # noqa: E402
 
 from papl.config import ConfigError, apply_overrides, set_by_path  # noqa: E402
 from papl.tasks import get_task_config, task_names, train_cfg  # noqa: E402
@@ -118,13 +117,9 @@ def parse(argv=None):
     return a
 
 
-def load_config_for(a, path: str):
-    """The config the policy was trained with (config.yaml beside the checkpoint), then the flags."""
-    saved = {}
-    run_cfg = os.path.join(os.path.dirname(path), "config.yaml")
-    if os.path.isfile(run_cfg):
-        with open(run_cfg) as fh:
-            saved = yaml.safe_load(fh) or {}
+def load_config_for(a, saved: dict):
+    """The config the policy was trained with (``saved``: config.yaml beside the checkpoint), then the flags."""
+    saved = dict(saved)
     stored_task = saved.pop("task", None)
     saved.pop("world_size", None)
     task = a.task if (a.policy is None or stored_task is None) else stored_task
@@ -154,9 +149,8 @@ def main(argv=None):
     from papl.utils.device import check_device
     try:
         check_device(a.device)
-        path = resolve_policy(a.policy)[0] if a.policy else find_checkpoint(a.log_root, a.task, a.load_run,
-                                                                             a.checkpoint)
-        task, cfg = load_config_for(a, path)
+        path, saved = resolve_policy(a.policy or find_checkpoint(a.log_root, a.task, a.load_run, a.checkpoint))
+        task, cfg = load_config_for(a, saved)
     except (CheckpointError, ConfigError, ValueError) as e:
         sys.exit(f"error: {e}")
     env = SkateEnv(cfg)
@@ -216,7 +210,7 @@ def main(argv=None):
         env.commands[:] = a.command
         env.refresh_observations()
         if a.student:
-            runner._reset_histories(np.arange(env.num_envs))
+            runner.reset_histories(np.arange(env.num_envs))
     obs = env.get_observations()
     ep_len, lengths, rets, ret = np.zeros(env.num_envs), [], [], np.zeros(env.num_envs)
     stats = {k: [] for k in ("feet_on_deck", "feet_on_ground", "trunk_or_thigh_contact", "body_height_above_deck",
@@ -231,7 +225,7 @@ def main(argv=None):
             if a.command is not None:
                 env.commands[:] = a.command
             if a.student:
-                runner._push_histories(obs["o"].cpu().numpy(), runner._augment(env.deck_masks()), done.cpu().numpy())
+                runner.observe(obs["o"].cpu().numpy(), done.cpu().numpy())
             ep_len += 1; ret += rew.cpu().numpy()
             d = done.cpu().numpy()
             lengths += list(ep_len[d]); rets += list(ret[d]); ep_len[d] = 0; ret[d] = 0

@@ -94,7 +94,8 @@ def main(argv=None):
     caps = [first_iteration(nxt) - 1 for nxt in runs[1:]] + [int(ck.get("iter", 10**9))]
     budgets = earlier["runs"] + [run_budget(x, cap) for x, cap in zip(runs, caps)]
     a.command = earlier["commands"] + a.command
-    commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
+    from papl.utils.gitinfo import git_commit
+    commit = git_commit()
     info = {"name": a.name, "task": cfg.get("task"), "iteration": int(ck.get("iter", -1)),
             "source_checkpoint": os.path.relpath(os.path.abspath(a.checkpoint), ROOT), "commands": a.command,
             "runs": budgets, "env_steps_total": int(sum(b["env_steps"] for b in budgets)),

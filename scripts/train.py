@@ -11,7 +11,6 @@ Writes logs/<task>/<date_time>_<run_name>/: config.yaml (the resolved task confi
 import argparse
 import datetime
 import os
-import subprocess
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -65,13 +64,18 @@ def parse(argv=None):
     return a
 
 
-def git_state() -> str:
-    try:
-        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain"], cwd=ROOT, capture_output=True, text=True).stdout
-        return f"commit {commit or 'unknown'}\n" + (f"uncommitted changes:\n{dirty}" if dirty.strip() else "clean\n")
-    except OSError:
-        return "git not available\n"
+def new_run_dir(a, world: int, cfg, note: str = "") -> str:
+    """logs/<task>/<date_time>_<run_name>/ with config.yaml (the resolved config, with its task) and
+    git.txt (the commit it ran from, and ``note``)."""
+    from papl.utils.gitinfo import git_state
+    stamp = datetime.datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
+    log_dir = os.path.join(a.log_root, a.task, stamp + (f"_{a.run_name}" if a.run_name else ""))
+    os.makedirs(log_dir, exist_ok=True)
+    with open(os.path.join(log_dir, "config.yaml"), "w") as fh:
+        yaml.safe_dump({"task": a.task, "world_size": world, **cfg.to_dict()}, fh, sort_keys=False)
+    with open(os.path.join(log_dir, "git.txt"), "w") as fh:
+        fh.write(git_state() + note)
+    return log_dir
 
 
 def resolve_workers(flag: str, num_envs: int, ranks_on_machine: int) -> int:
@@ -131,16 +135,7 @@ def main(argv=None):
                 sys.exit(f"error: {a.resume_from} was trained as task {stored.get('task')!r}, not {a.task!r}")
     except CheckpointError as e:
         sys.exit(f"error: {e}")
-    stamp = datetime.datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
-    log_dir = os.path.join(a.log_root, a.task, stamp + (f"_{a.run_name}" if a.run_name else ""))
-    if rank == 0:
-        os.makedirs(log_dir, exist_ok=True)
-        with open(os.path.join(log_dir, "config.yaml"), "w") as fh:
-            yaml.safe_dump({"task": a.task, "world_size": world, **cfg.to_dict()}, fh, sort_keys=False)
-        with open(os.path.join(log_dir, "git.txt"), "w") as fh:
-            fh.write(git_state())
-    else:
-        log_dir = None
+    log_dir = new_run_dir(a, world, cfg) if rank == 0 else None
     env = make_env(cfg, num_workers)
     runner = PaplRunner(env, train_cfg(cfg), log_dir=log_dir, device=a.device)
     if resume_path:
@@ -191,8 +186,6 @@ def main_distill(a):
               "--num_workers ignored", file=sys.stderr)
     set_by_path(cfg, "env.num_workers", 0)
     torch.manual_seed(cfg.env.seed)
-    stamp = datetime.datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
-    log_dir = os.path.join(a.log_root, a.task, stamp + (f"_{a.run_name}" if a.run_name else ""))
     env = SkateEnv(cfg)
     try:
         runner = DaggerRunner(env, cfg, teacher, log_dir=None, device=a.device,
@@ -202,12 +195,8 @@ def main_distill(a):
     except (CheckpointError, ValueError) as e:
         env.close()
         sys.exit(f"error: {e}")
-    os.makedirs(log_dir, exist_ok=True)
+    log_dir = new_run_dir(a, 1, cfg, f"teacher {os.path.abspath(teacher)}\n" if teacher else f"resumed {resume_path}\n")
     runner.log_dir = log_dir
-    with open(os.path.join(log_dir, "config.yaml"), "w") as fh:
-        yaml.safe_dump({"task": a.task, "world_size": 1, **cfg.to_dict()}, fh, sort_keys=False)
-    with open(os.path.join(log_dir, "git.txt"), "w") as fh:
-        fh.write(git_state() + (f"teacher {os.path.abspath(teacher)}\n" if teacher else f"resumed {resume_path}\n"))
     if resume_path:
         print(f"resumed from {resume_path} at iteration {runner.current_iteration}")
     runner.learn(a.max_iterations or int(cfg.distill.max_iterations))

@@ -34,6 +34,7 @@ from papl.envs.references import build_references
 from papl.envs.rewards import RewardTerms
 from papl.envs.robot import crouch_posture
 from papl.envs.world import SkateWorld
+from papl.sensors.belly_camera import CameraSpec, FastDeckMasker, default_urdf, link_frames, robot_link_names
 from papl.utils.rotations import euler_to_quat, matrix_to_euler, to_frame, yaw_matrix
 
 TWO_PI = 2.0 * math.pi
@@ -210,13 +211,11 @@ class SkateEnv(RewardTerms, VecEnv):
         """(N, H, W) uint8 belly-camera deck masks of the current state (papl/sensors/belly_camera.py,
         the fast path; the ``camera`` config).  Built on first use."""
         if getattr(self, "_masker", None) is None:
-            from papl.sensors.belly_camera import CameraSpec, FastDeckMasker, default_urdf, robot_link_names
             c = self.cfg.camera
             self.camera_spec = CameraSpec(height=int(c.height), width=int(c.width), fov_x_deg=float(c.fov_x_deg),
                                           offset_B=tuple(float(v) for v in c.offset_B), near=float(c.near))
             self._link_names = robot_link_names(self.world.client, self.world.robots[0])
             self._masker = FastDeckMasker(self.camera_spec, default_urdf(), self._link_names)
-        from papl.sensors.belly_camera import link_frames
         s = self.state
         lp, lR = link_frames(self.world.client, self.world.robots, len(self._link_names))
         return self._masker.masks(s["body_pos"], s["body_R"], s["deck_pos"], s["deck_R"], lp, lR)

@@ -4,17 +4,16 @@ from __future__ import annotations
 import csv
 import json
 import os
-import subprocess
 import sys
 import time
 
 import numpy as np
 
 from papl.eval import plots
+from papl.utils.gitinfo import git_commit
 from papl.eval.tracking import (Protocol, check_commands, command_records, evaluate, grid_commands, jsonable,
                                 parse_commands, protocol_config, protocol_dict, summarize)
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CSV_FIELDS = ("c_v", "c_omega", "trials", "violations", "error", "error_v", "error_w", "distance_m",
               "mean_speed_pushing", "mean_yaw_rate_carving", "feet_on_deck_carving", "right_feet_on_deck_pushing",
               "left_feet_ground_pushing", "cycles", "cycles_ridden", "pushing_s", "carving_s",
@@ -46,13 +45,6 @@ def protocol_from_args(a) -> Protocol:
     return Protocol(trials=a.trials, duration_s=a.duration_s, phase_period=a.phase_period,
                     perturb_every_s=a.perturb_every_s, domain=a.domain, seed=a.seed, phase0=a.phase0,
                     hold_phase=a.hold_phase, board_speed=a.board_speed, overrides=list(a.set))
-
-
-def git_commit() -> str:
-    try:
-        return subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
-    except OSError:
-        return "unknown"
 
 
 class Evaluation:

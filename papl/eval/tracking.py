@@ -152,7 +152,8 @@ def grid_commands(spec: str, cfg: Config) -> tuple[np.ndarray, np.ndarray, np.nd
 class TrialAccumulator:
     """Per-trial sums over one batch of trials, fed one policy step at a time (vectorised)."""
 
-    def __init__(self, commands: np.ndarray, dt: float):
+    def __init__(self, commands: np.ndarray, dt: float, board_xy: np.ndarray | None = None):
+        """``board_xy``: the boards' (N, 2) start positions, the origin of the path length."""
         n = len(commands)
         self.commands, self.dt, self.n = np.asarray(commands, float), float(dt), n
         z = lambda: np.zeros(n)  # noqa: E731
@@ -169,7 +170,7 @@ class TrialAccumulator:
         self._prev_mode = np.full(n, -1)
         self._pushed, self._push_ok = np.zeros(n, bool), np.zeros(n, bool)
         self._seg_n, self._seg_left, self._seg_feet = z(), z(), z()
-        self._prev_xy = None
+        self._prev_xy = None if board_xy is None else np.array(board_xy, float)
 
     def update(self, mode, deck_vel_x, deck_yaw_rate, foot_on_deck, foot_on_ground, board_xy, live=None):
         """One step.  ``live``: trials whose state this step is still part of the trial (after the
@@ -316,13 +317,11 @@ def run_trials(cfg_dict: dict, checkpoint: str, commands: np.ndarray, first_comm
             env.set_phase(everyone, hold_phase)
             env.set_phase_rate(everyone, 0.0)
         obs = env.refresh_observations()
-        acc = TrialAccumulator(cmds, env.dt)
+        acc = TrialAccumulator(cmds, env.dt, env.state["board_pos"][:, :2])
         steps = int(round(duration_s / env.dt))
         if steps >= env.max_episode_length:
             raise ValueError(f"env.episode_length_s ({cfg.env.episode_length_s} s) must exceed the trial's "
                              f"{duration_s} s")
-        s0 = env.state["board_pos"][:, :2].copy()
-        acc._prev_xy = s0
         for t in range(steps):
             with torch.inference_mode():
                 actions = policy(obs)

@@ -115,7 +115,7 @@ class DaggerRunner:
         self.dataset = DaggerDataset(int(d.buffer_size), (int(d.obs_history), self.student.obs_dim),
                                      (int(d.mask_history), H, W), labels)
         self.current_iteration = 0
-        self._reset_histories(np.arange(n))
+        self.reset_histories(np.arange(n))
         self.writer = None
 
     # ------------------------------------------------------------------ histories
@@ -123,7 +123,7 @@ class DaggerRunner:
         a = self.cfg.camera.augment
         return augment(masks, self.rng, float(a.p_noise), float(a.noise_density), float(a.p_blank))
 
-    def _reset_histories(self, ids: np.ndarray) -> None:
+    def reset_histories(self, ids: np.ndarray) -> None:
         """After a reset the window holds the first observation and mask, repeated."""
         obs = self.env.get_observations()["o"].cpu().numpy()
         masks = self._augment(self.env.deck_masks())
@@ -134,6 +134,11 @@ class DaggerRunner:
             self.mask_hist = np.zeros((n, int(d.mask_history)) + masks.shape[1:], np.uint8)
         self.obs_hist[ids] = obs[ids, None]
         self.mask_hist[ids] = masks[ids, None]
+
+    def observe(self, obs_o: np.ndarray, done: np.ndarray) -> None:
+        """After an environment step: the new o and the new (augmented) belly-camera mask enter the
+        windows; environments that were reset start theirs over."""
+        self._push_histories(obs_o, self._augment(self.env.deck_masks()), done)
 
     def _push_histories(self, obs: np.ndarray, masks: np.ndarray, done: np.ndarray) -> None:
         self.obs_hist = np.roll(self.obs_hist, -1, axis=1); self.obs_hist[:, -1] = obs
@@ -191,7 +196,7 @@ class DaggerRunner:
                 for k in np.nonzero(done)[0]:
                     ended["teacher" if self.teacher_env[k] else "student"].append((ret[k], length[k]))
                 ret[done] = 0.0; length[done] = 0
-                self._push_histories(obs["o"].cpu().numpy(), self._augment(env.deck_masks()), done)
+                self.observe(obs["o"].cpu().numpy(), done)
             t1 = time.monotonic()
             losses = self.update()
             t2 = time.monotonic()

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from papl.assets.build_urdf import BOARD
+from papl.utils.rotations import euler_to_quat, quat_to_matrix
 
 DECK_HSV_LOW = (140, 80, 30)       # OpenCV hue is degrees / 2: magenta (300 deg) is 150
 DECK_HSV_HIGH = (160, 255, 255)
@@ -88,13 +89,6 @@ _BOX_CORNERS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz
 _BOX_EDGES = [(i, j) for i in range(8) for j in range(i + 1, 8) if bin(i ^ j).count("1") == 1]
 
 
-def _rpy_matrix(r, p, y) -> np.ndarray:
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
-
-
 def leg_parts(urdf_path: str, link_names: list[str]) -> list[tuple[int, str, np.ndarray, np.ndarray, np.ndarray]]:
     """The visual shapes of the legs from the URDF: (link index, kind, points in the link frame,
     origin, radius) with kind ``hull`` (a box's corners, a cylinder's two rim circles) or ``sphere``."""
@@ -109,7 +103,7 @@ def leg_parts(urdf_path: str, link_names: list[str]) -> list[tuple[int, str, np.
             org = vis.find("origin")
             xyz = np.array([float(v) for v in (org.get("xyz", "0 0 0") if org is not None else "0 0 0").split()])
             rpy = [float(v) for v in (org.get("rpy", "0 0 0") if org is not None else "0 0 0").split()]
-            R = _rpy_matrix(*rpy)
+            R = quat_to_matrix(euler_to_quat(np.array(rpy)))     # URDF rpy: PyBullet's convention
             g = vis.find("geometry")[0]
             if g.tag == "box":
                 size = np.array([float(v) for v in g.get("size").split()])
@@ -224,7 +218,6 @@ _SCALE = float(1 << _SHIFT)
 def link_frames(client: int, robots: list, num_links: int) -> tuple[np.ndarray, np.ndarray]:
     """URDF link frames of every robot's links: (N, L, 3) positions, (N, L, 3, 3) rotations."""
     import pybullet as pb
-    from papl.utils.rotations import quat_to_matrix
     ids = list(range(num_links))
     pos, quat = np.zeros((len(robots), num_links, 3)), np.zeros((len(robots), num_links, 4))
     for k, r in enumerate(robots):
