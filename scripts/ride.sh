@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# The riding recipe of docs/RESULTS.md (session 3, run 4f): continue the shipped work-in-progress
+# The riding recipe of docs/RESULTS.md (run 5, session 4): continue the shipped work-in-progress
 # checkpoint with its training aids, then ship the newest checkpoint back in its place.
 #   nohup bash scripts/ride.sh [ITERATIONS] [NUM_ENVS] > logs/ride.out 2>&1 &
+#   RESUME=logs/papl/<run>/model_N.pt bash scripts/ride.sh ...   # resume another checkpoint
 #   bash scripts/ride.sh ship                    # after stopping it: ship the newest ride checkpoint
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=.venv/bin/python
-AIDS=(--set 'env.init_phase=[0.0, 6.2832]' --set 'env.board_start_speed=[0.0, 1.5]'
+AIDS=(--set 'env.init_phase=[0.0, 6.2832]' --set 'env.board_start_speed=[0.0, 1.5]' --set env.pushing_start.enabled=true
       --set domain_rand.bushing_curriculum.enabled=true --set domain_rand.bushing_curriculum.start=3.0
       --set domain_rand.bushing_curriculum.advance_survival_s=5.0
       --set runner.actor.distribution_cfg.init_std=0.2 --set 'runner.actor.distribution_cfg.std_range=[0.05, 0.2]'
@@ -22,5 +23,5 @@ if [ "${1:-}" = "ship" ]; then
 fi
 ITERS=${1:-2000}
 ENVS=${2:-64}
-$PY scripts/train.py --task papl --resume_from resources/policies/papl_wip --num_envs "$ENVS" \
+$PY scripts/train.py --task papl --resume_from "${RESUME:-resources/policies/papl_wip}" --num_envs "$ENVS" \
     --max_iterations "$ITERS" --seed 1 --run_name ride "${AIDS[@]}"

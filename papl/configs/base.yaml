@@ -10,6 +10,13 @@ env:
                                # uniformly per reset (the paper starts at rest: [0, 0])
   init_phase: [0.0, 0.0]       # rad [low, high]: phase phi_0 at a reset, drawn uniformly (the paper gives no
                                # phi_0; [0, 6.2832] lets every episode start in any mode; issue 11)
+  pushing_start:               # training aid (issue 11): an episode whose phi_0 falls in `phase` starts in the
+                               # PUSHING reference pose of Table III (q^pushing, the body at p^pushing_B: right
+                               # feet on the deck, left feet on the ground beside it) with the board at rest;
+                               # the others start in rho_0 (the crouch q0 on the deck) at board_start_speed.
+                               # Off: rho_0 for every episode (the paper)
+    enabled: false
+    phase: [3.1416, 5.6549]    # rad [low, high]: the phi_0 window (pi to the end of PUSHING at 1.8 pi)
   seed: 0                      # seed of every random draw of the environment (numpy Generator)
   device: cpu                  # torch device of the tensors handed to the learner
   num_workers: 0               # simulator worker processes (papl/envs/workers.py); 0: in-process

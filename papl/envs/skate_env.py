@@ -127,10 +127,13 @@ class SkateEnv(RewardTerms, VecEnv):
             raise ValueError(f"sim.contact_force must be 'mean' or 'last', got {cfg.sim.contact_force!r}")
         # foot contact forces of the last policy step (sim.contact_force): on the deck, on the ground, in W
         self.foot_deck_force_W = np.zeros((n, 4, 3)); self.foot_ground_force_W = np.zeros((n, 4, 3))
-        for key in ("board_start_speed", "init_phase"):
-            r = cfg.env[key]
+        for key, r in (("board_start_speed", cfg.env.board_start_speed), ("init_phase", cfg.env.init_phase),
+                       ("pushing_start.phase", cfg.env.pushing_start.phase)):
             if len(r) != 2 or not r[0] <= r[1]:
                 raise ValueError(f"env.{key} must be [low, high] with low <= high, got {r}")
+        # the PUSHING reference pose as a start (env.pushing_start): trunk frame B in S, and the joints
+        self._pushing_start_height = BOARD["wheel_radius"] + self.refs.body_pushing[2]
+        self.started_pushing = np.zeros(n, bool)     # which environments' current episode began in that pose
         self.blowups_total = 0
         self.terminated = np.zeros(n, bool); self.time_outs = np.zeros(n, bool)
         self.term_causes = {k: np.zeros(n, bool) for k in ("overturn", "off_board", "board_flip", "trunk_contact",
@@ -258,23 +261,33 @@ class SkateEnv(RewardTerms, VecEnv):
         self.x_int[env_ids] = self.domain.sample(rngs)
         self._apply_domain(env_ids)
         noise = cfg.robot.init_noise
+        p_lo, p_hi = cfg.env.init_phase                                  # phi_0 (issue 11; the paper: none given)
+        phi0 = np.mod(self._draw(rngs, p_lo, p_hi, 1)[:, 0], TWO_PI) if p_hi > p_lo else np.full(len(env_ids), p_lo % TWO_PI)
+        ps = cfg.env.pushing_start
+        pushing = (np.zeros(len(env_ids), bool) if not ps.enabled
+                   else (phi0 >= ps.phase[0]) & (phi0 <= ps.phase[1]))
+        self.started_pushing[env_ids] = pushing
         v_lo, v_hi = cfg.env.board_start_speed
         v0 = self._draw(rngs, v_lo, v_hi, 1)[:, 0] if v_hi > v_lo else np.full(len(env_ids), float(v_lo))
+        v0[pushing] = 0.0                                                # a pushing start: the board at rest
         for i, k in enumerate(env_ids):
             origin = w.origins[k]
             w.reset_board(k, origin + [0.0, 0.0, BOARD["wheel_radius"]], [0.0, 0.0, 0.0, 1.0], [v0[i], 0.0, 0.0],
                           [0.0, 0.0, 0.0], wheel_omega=v0[i] / BOARD["wheel_radius"])
         dxy = self._draw(rngs, -noise.body_xy, noise.body_xy, 2)
         yaw = self._draw(rngs, -noise.body_yaw, noise.body_yaw, 1)[:, 0]
-        q = self.q0 + self._draw(rngs, -noise.joint_pos, noise.joint_pos, 12)
+        # rho_0: the crouch q0 at the deck's centre; a pushing start: q^pushing with the body at p^pushing_B
+        q = np.where(pushing[:, None], self.refs.q_pushing, self.q0) + self._draw(rngs, -noise.joint_pos,
+                                                                                   noise.joint_pos, 12)
+        body = np.where(pushing[:, None], [self.refs.body_pushing[0], self.refs.body_pushing[1], self._pushing_start_height],
+                        [0.0, 0.0, self._start_height])
         for i, k in enumerate(env_ids):
-            pos = w.origins[k] + [dxy[i, 0], dxy[i, 1], self._start_height]
+            pos = w.origins[k] + body[i] + [dxy[i, 0], dxy[i, 1], 0.0]
             w.reset_robot(k, pos, euler_to_quat([0.0, 0.0, yaw[i]]), [v0[i], 0.0, 0.0], q[i])
         self.actions[env_ids] = 0.0; self.last_actions[env_ids] = 0.0
         self.foot_deck_force_W[env_ids] = 0.0; self.foot_ground_force_W[env_ids] = 0.0
         self.episode_length_buf[torch.as_tensor(env_ids)] = 0
-        p_lo, p_hi = cfg.env.init_phase                                  # phi_0 (issue 11; the paper: none given)
-        self.phase[env_ids] = np.mod(self._draw(rngs, p_lo, p_hi, 1)[:, 0], TWO_PI) if p_hi > p_lo else p_lo % TWO_PI
+        self.phase[env_ids] = phi0
         self.phase_rate[env_ids] = 1.0
         lo, hi = cfg.phase.period_range
         self.phase_period[env_ids] = self._draw(rngs, lo, hi, 1)[:, 0]   # T_phi ~ U(4, 12) s per episode

@@ -77,6 +77,7 @@ def protocol_config(saved: dict, task: str | None, protocol: Protocol) -> tuple[
         ("env.episode_length_s", float(p.duration_s) + 1.0),           # no time-out inside a trial
         ("env.init_phase", [float(phi0), float(phi0)]),
         ("env.board_start_speed", [float(p.board_speed), float(p.board_speed)]),
+        ("env.pushing_start.enabled", False),                           # rho_0 of the paper
         ("phase.period_range", [float(p.phase_period), float(p.phase_period)]),
         ("commands.curriculum.enabled", False),
         ("commands.resampling_time_s", float(p.duration_s) + 10.0),     # commands held fixed

@@ -1,0 +1,72 @@
+"""The pushing start (env.pushing_start, a training aid of issue 11): an episode whose phi_0 lies in the
+window starts in Table III's PUSHING reference pose with the board at rest; the others start in rho_0."""
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from papl.config import load_config
+from papl.envs.skate_env import SkateEnv
+from papl.eval.tracking import Protocol, protocol_config
+
+LEFT, RIGHT = [1, 3], [0, 2]          # FR, FL, RR, RL
+
+
+def _env(phase, enabled=True, n=4, speed=(1.0, 1.0)):
+    cfg = load_config("papl", {"env": {"seed": 5, "init_phase": list(phase), "board_start_speed": list(speed),
+                                       "pushing_start": {"enabled": enabled}}})
+    return SkateEnv(cfg, num_envs=n)
+
+
+def _hold(env, posture):
+    """Actions that make the PD targets ``posture`` (a = (q - q0) / action_scale)."""
+    a = (posture - env.q0) / env.cfg.robot.action_scale
+    return torch.as_tensor(np.tile(a, (env.num_envs, 1)), dtype=torch.float32)
+
+
+def test_a_pushing_start_stands_in_the_reference_pose_with_the_board_at_rest():
+    env = _env((4.7, 4.7))
+    f = env._frames()
+    assert env.started_pushing.all()
+    assert np.all(np.abs(f["body_pos_S"][:, :2] - env.refs.body_pushing[:2]) < 0.03)
+    assert np.all(np.abs(f["body_pos_S"][:, 2] - env.refs.body_pushing[2]) < 0.01)
+    assert np.all(np.abs(f["foot_pos_S"][:, :, :2] - env.refs.feet_pushing) < 0.05)
+    assert np.all(np.abs(f["board_vel_S"][:, 0]) < 1e-6)               # board_start_speed 1.0 is overridden
+    hold = _hold(env, env.refs.q_pushing)
+    on_ground, on_deck = [], []
+    for _ in range(100):                                               # 2 s holding q^pushing
+        _, _, dones, _ = env.step(hold)
+        assert not dones.any()
+        g = env._frames()
+        on_ground.append(g["foot_on_ground"][:, LEFT].all(1)); on_deck.append(g["foot_on_deck"][:, RIGHT].all(1))
+    # r6's PUSHING pattern: both right feet on the deck, and the left ones on the ground (Table III)
+    assert np.mean(on_deck) > 0.95 and np.mean(on_ground) > 0.95
+
+
+def test_outside_the_window_and_when_disabled_the_start_is_rho_0():
+    for env in (_env((1.0, 1.0)), _env((4.7, 4.7), enabled=False)):
+        f = env._frames()
+        assert not env.started_pushing.any()
+        assert np.all(np.abs(f["body_pos_S"][:, :2]) < 0.03)
+        np.testing.assert_allclose(f["board_vel_S"][:, 0], 1.0, atol=1e-6)
+        assert np.all(np.abs(f["foot_pos_S"][:, :, 2] - 0.122) < 0.01)   # all four feet on the deck
+
+
+def test_the_window_splits_random_phases_and_resets_follow_it():
+    env = _env((0.0, 2 * math.pi), n=64, speed=(0.5, 1.5))
+    inside = (env.phase >= 3.1416) & (env.phase <= 5.6549)
+    assert 0 < inside.sum() < 64
+    np.testing.assert_array_equal(env.started_pushing, inside)
+    v = env._frames()["board_vel_S"][:, 0]
+    assert np.all(np.abs(v[inside]) < 1e-6) and np.all(v[~inside] >= 0.5 - 1e-6)
+    env.reset_idx(np.arange(64))
+    np.testing.assert_array_equal(env.started_pushing, (env.phase >= 3.1416) & (env.phase <= 5.6549))
+
+
+def test_the_evaluation_protocol_switches_it_off_and_a_bad_window_is_an_error():
+    _, cfg = protocol_config({"task": "papl", "env": {"pushing_start": {"enabled": True}}}, None, Protocol())
+    assert cfg.env.pushing_start.enabled is False
+    with pytest.raises(ValueError, match="pushing_start.phase"):
+        _env((4.7, 4.7)).__class__(load_config("papl", {"env": {"pushing_start": {"enabled": True, "phase": [5.0, 4.0]}}}),
+                                   num_envs=1)
