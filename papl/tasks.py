@@ -10,6 +10,7 @@ TASKS = {
     "papl_no_priv": "papl_no_priv.yaml",
     "papl_moe": "papl_moe.yaml",
     "papl_distill": "papl_distill.yaml",      # second stage: DAgger estimators (needs --teacher)
+    "go1_walk": "go1_walk.yaml",              # control: the plain Go1 walking on flat ground (legged_gym's recipe)
 }
 DISTILL_TASKS = ("papl_distill",)
 STAGE2_SECTIONS = ("camera", "distill")       # what a distillation task takes from its own file

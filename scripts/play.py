@@ -36,8 +36,10 @@ def chase_image(env, k: int = 0, width: int = 480, height: int = 360, distance: 
     import numpy as np
     import pybullet as pb
     w = env.world
-    target = env.state["deck_pos"][k]
-    yaw = float(np.degrees(np.arctan2(env.state["board_R"][k, 1, 0], env.state["board_R"][k, 0, 0])))
+    follow = "deck" if env.with_board else "body"          # go1_walk: follow the trunk
+    target = env.state[f"{follow}_pos"][k]
+    R = env.state["board_R" if env.with_board else "body_R"][k]
+    yaw = float(np.degrees(np.arctan2(R[1, 0], R[0, 0])))
     view = pb.computeViewMatrixFromYawPitchRoll(target.tolist(), distance, yaw - 45.0, -25.0, 0.0, 2,
                                                 physicsClientId=w.client)
     proj = pb.computeProjectionMatrixFOV(50.0, width / height, 0.05, 20.0, physicsClientId=w.client)
@@ -109,9 +111,9 @@ def parse(argv=None):
     if a.command is not None:
         try:
             a.command = [float(v) for v in a.command.split(",")]
-            assert len(a.command) == 2
+            assert len(a.command) in (2, 3)
         except (ValueError, AssertionError):
-            p.error(f"--command wants 'c_v,c_omega', got {a.command!r}")
+            p.error(f"--command wants 'c_v,c_omega' (go1_walk: 'v_x,v_y,omega_z'), got {a.command!r}")
     if a.video_every < 1 or a.num_envs < 1 or a.steps < 0:
         p.error("--video_every and --num_envs must be >= 1, --steps >= 0")
     return a
@@ -144,7 +146,8 @@ def main(argv=None):
     a = parse(argv)
     import numpy as np
     import torch
-    from papl.envs.skate_env import CARVING, PUSHING, SkateEnv
+    from papl.envs.registry import env_class
+    from papl.envs.skate_env import CARVING, PUSHING
     from papl.runners.papl_runner import CheckpointError, find_checkpoint, quiet_runner, resolve_policy
     from papl.utils.device import check_device
     try:
@@ -153,7 +156,9 @@ def main(argv=None):
         task, cfg = load_config_for(a, saved)
     except (CheckpointError, ConfigError, ValueError) as e:
         sys.exit(f"error: {e}")
-    env = SkateEnv(cfg)
+    env = env_class(cfg)(cfg)
+    if a.command is not None and len(a.command) != env.num_commands:
+        sys.exit(f"error: --command wants {env.num_commands} values for task {task}, got {len(a.command)}")
     export_dir = os.path.join(os.path.dirname(path), "exported")
     if a.student:
         from papl.modules.estimators import ExportedStudent
@@ -213,8 +218,11 @@ def main(argv=None):
             runner.reset_histories(np.arange(env.num_envs))
     obs = env.get_observations()
     ep_len, lengths, rets, ret = np.zeros(env.num_envs), [], [], np.zeros(env.num_envs)
-    stats = {k: [] for k in ("feet_on_deck", "feet_on_ground", "trunk_or_thigh_contact", "body_height_above_deck",
-                             "board_speed", "board_yaw_rate", "command_v", "command_w", "carving", "pushing")}
+    keys = (("feet_on_deck", "feet_on_ground", "trunk_or_thigh_contact", "body_height_above_deck", "board_speed",
+             "board_yaw_rate", "command_v", "command_w", "carving", "pushing") if env.with_board else
+            ("feet_on_ground", "trunk_or_thigh_contact", "body_height", "body_speed_x", "body_speed_y",
+             "body_yaw_rate", "command_vx", "command_vy", "command_wz"))
+    stats = {k: [] for k in keys}
     frames = []
     if a.frames:
         os.makedirs(a.frames, exist_ok=True)
@@ -230,9 +238,23 @@ def main(argv=None):
             d = done.cpu().numpy()
             lengths += list(ep_len[d]); rets += list(ret[d]); ep_len[d] = 0; ret[d] = 0
             f = env.frames
+            stats["trunk_or_thigh_contact"].append((env.world.body_collision | env.world.thigh_collision.any(1)).mean())
+            if not env.with_board:                                   # go1_walk
+                stats["feet_on_ground"].append(f["foot_contact"].sum(1).mean())
+                stats["body_height"].append(env.state["body_pos"][:, 2].mean())
+                for i, ax in enumerate("xy"):
+                    stats[f"body_speed_{ax}"].append(f["body_vel_B"][:, i].mean())
+                stats["body_yaw_rate"].append(f["body_angvel_B"][:, 2].mean())
+                for i, c in enumerate(("vx", "vy", "wz")):
+                    stats[f"command_{c}"].append(env.commands[:, i].mean())
+                if a.frames and t % a.frame_every == 0:
+                    frames.append(snapshot(env, os.path.join(a.frames, f"frame_{t:04d}.png")))
+                if video is not None and t % a.video_every == 0:
+                    video.add(chase_image(env), None, f"t {t * env.dt:5.1f} s  c=({env.commands[0, 0]:.2f}, "
+                              f"{env.commands[0, 1]:.2f}, {env.commands[0, 2]:+.2f})  v {f['body_vel_B'][0, 0]:+.2f} m/s")
+                continue
             stats["feet_on_deck"].append(f["foot_on_deck"].sum(1).mean())
             stats["feet_on_ground"].append(f["foot_on_ground"].sum(1).mean())
-            stats["trunk_or_thigh_contact"].append((env.world.body_collision | env.world.thigh_collision.any(1)).mean())
             stats["body_height_above_deck"].append((env.state["body_pos"][:, 2] - env.state["deck_pos"][:, 2]).mean())
             stats["board_speed"].append(f["board_vel_S"][:, 0].mean())
             stats["board_yaw_rate"].append(f["deck_angvel_S"][:, 2].mean())

@@ -23,12 +23,12 @@ SMALL_NETS = {"runner": {"actor": {"hidden_dims": [32, 32]}, "critic": {"hidden_
 def untrained_policy(task, d, nets=None):
     """An untrained policy of ``task`` saved like a run folder in ``d``: model_0.pt and config.yaml (with its task)."""
     import yaml
-    from papl.envs.skate_env import SkateEnv
+    from papl.envs.registry import env_class
     from papl.runners.papl_runner import quiet_runner
     from papl.tasks import get_task_config, train_cfg
     d.mkdir(parents=True, exist_ok=True)
     cfg = get_task_config(task, {**(nets or SMALL_NETS), "env": {"num_envs": 1}})
-    env = SkateEnv(cfg)
+    env = env_class(cfg)(cfg)
     quiet_runner(env, train_cfg(cfg)).save(str(d / "model_0.pt"))
     env.close()
     with open(d / "config.yaml", "w") as fh:

@@ -87,4 +87,4 @@ def test_missing_group_is_a_clear_error():
 
 
 def test_all_tasks_registered():
-    assert task_names() == sorted(["papl", "papl_no_film", "papl_no_extero", "papl_no_priv", "papl_moe", "papl_distill"])
+    assert task_names() == sorted(["papl", "papl_no_film", "papl_no_extero", "papl_no_priv", "papl_moe", "papl_distill", "go1_walk"])

@@ -3,6 +3,7 @@
 # a key that is not defined here is an error (papl/config.py).
 
 env:
+  class_name: papl.envs.skate_env:SkateEnv   # the environment class ("module:Class"); go1_walk: WalkEnv
   num_envs: 16                 # environments simulated together (one PyBullet world)
   episode_length_s: 20.0       # time-out of an episode, s (flagged as time_outs for rsl-rl)
   env_spacing: 6.0             # m between neighbouring environment origins on the grid
@@ -199,6 +200,19 @@ runner:                        # rsl-rl-lib 5.5.1 train config (papl/runners/pap
     max_grad_norm: 1.0
     schedule: adaptive         # adaptive: rsl-rl adapts the rate to desired_kl; fixed: learning_rate throughout
     desired_kl: 0.01
+
+walk:                          # the go1_walk control task only (papl/envs/walk_env.py; legged_gym's flat recipe)
+  default_hip: 0.1             # rad, legged_gym's default joint angles (q0 of the walk): hips out (left +, right -)
+  default_thigh: [0.8, 1.0]    # rad, front and rear thighs
+  default_calf: -1.5           # rad
+  start_height: 0.34           # m, trunk height at a reset (standing is ~0.33: a short drop)
+  lin_vel_y: [-1.0, 1.0]       # m/s, sideways command range (v_x and omega_z: commands.lin_vel_x, ang_vel_yaw)
+  min_command: 0.2             # m/s: a planar command shorter than this is set to 0 (stand still)
+  tracking_sigma: 0.25         # legged_gym: exp(-error^2 / sigma) of the tracking terms
+  base_height_target: 0.30     # m, for the base_height term
+  feet_air_time_target: 0.5    # s, legged_gym's feet_air_time reward pays air time beyond this
+  noise_level: 1.0             # legged_gym's observation noise: uniform +- noise_level x these x the obs scale
+  obs_noise: {lin_vel: 0.1, ang_vel: 0.2, gravity: 0.05, dof_pos: 0.01, dof_vel: 1.5}
 
 camera:                        # belly camera (paper Sec. IV-B, Fig. 1; papl/sensors/belly_camera.py)
   height: 128                  # image rows (the trunk's y, left at the top)

@@ -73,6 +73,8 @@ class SkateEnv(RewardTerms, VecEnv):
     """Vectorised skateboard environment; see the module docstring."""
 
     num_actions = 12
+    with_board = True         # a subclass on flat ground (walk_env.py: WalkEnv) sets False
+    num_commands = 2          # c = (c_v, c_omega)
 
     def __init__(self, cfg: Config, num_envs: int | None = None, device: str | None = None,
                  env_ids: Sequence[int] | None = None):
@@ -88,11 +90,12 @@ class SkateEnv(RewardTerms, VecEnv):
         self.device = torch.device(device or cfg.env.device)
         # one generator per environment, seeded by (seed, global index)
         self.rngs = [np.random.default_rng([int(cfg.env.seed), int(g)]) for g in self.global_ids]
-        self.world = SkateWorld(cfg, n, with_robot=True, global_ids=self.global_ids, grid_size=total)
+        self.world = SkateWorld(cfg, n, with_robot=True, global_ids=self.global_ids, grid_size=total,
+                                with_board=self.with_board)
         self.substeps = int(cfg.sim.substeps)
         self.dt = cfg.sim.dt * self.substeps                    # policy step, s
         self.max_episode_length = episode_steps(cfg)
-        self.q0 = crouch_posture(cfg.robot.crouch.hip_to_foot, cfg.robot.crouch.foot_inset)
+        self.q0 = self._nominal_posture()
         rp = cfg.rewards.pushing
         self.refs = build_references(cfg.robot.crouch.hip_to_foot, cfg.robot.crouch.foot_inset, rp.body_y,
                                      rp.body_height, rp.left_foot_out)
@@ -118,7 +121,7 @@ class SkateEnv(RewardTerms, VecEnv):
         # Per-environment state (numpy); torch only at the interface.
         self.episode_length_buf = torch.zeros(n, dtype=torch.long, device=self.device)
         self.actions = np.zeros((n, 12)); self.last_actions = np.zeros((n, 12))
-        self.commands = np.zeros((n, 2))
+        self.commands = np.zeros((n, self.num_commands))
         self.phase = np.zeros(n); self.phase_period = np.full(n, 8.0)
         self.phase_rate = np.ones(n)          # 1: the clock runs; 0: halted; any other rate: driven
         self.time_since_push = np.zeros(n); self.time_since_command = np.zeros(n)
@@ -145,6 +148,10 @@ class SkateEnv(RewardTerms, VecEnv):
         self.reset_idx(np.arange(n))
         self.state = self.world.read_full_state()
         self.obs = self._compute_observations()
+
+    def _nominal_posture(self) -> np.ndarray:
+        """q0, the posture the actions are offsets from: the crouch of rho_0 (Sec. IV-A)."""
+        return crouch_posture(self.cfg.robot.crouch.hip_to_foot, self.cfg.robot.crouch.foot_inset)
 
     # ------------------------------------------------------------------ rsl-rl interface
     def get_observations(self) -> TensorDict:

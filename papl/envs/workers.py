@@ -76,8 +76,9 @@ def _worker_main(index: int, cfg_dict: dict, env_ids: list, conn, parent_pid: in
     try:
         torch.set_num_threads(1)
         from papl.config import _wrap
-        from papl.envs.skate_env import SkateEnv
-        env = SkateEnv(_wrap(cfg_dict), env_ids=env_ids, device="cpu")
+        from papl.envs.registry import env_class
+        cfg = _wrap(cfg_dict)
+        env = env_class(cfg)(cfg, env_ids=env_ids, device="cpu")
         env.apply_curriculum_each_step = False
         log_keys = [k for k in env._episode_log(np.arange(env.num_envs)) if k.startswith(MERGED_LOG_PREFIXES)]
         conn.send(("ready", {k: int(v.shape[1]) for k, v in env.obs.items()}, log_keys))
@@ -375,9 +376,11 @@ class WorkerVecEnv(VecEnv):
 
 
 def make_env(cfg, num_workers: int | None = None, device: str | None = None):
-    """``SkateEnv`` in-process (K = 0) or split across K simulator workers (``env.num_workers``)."""
-    from papl.envs.skate_env import SkateEnv
+    """The task's environment (``env.class_name``, SkateEnv by default) in-process (K = 0) or split
+    across K simulator workers (``env.num_workers``)."""
+    from papl.envs.registry import env_class
+    cls = env_class(cfg)
     k = cfg.env.num_workers if num_workers is None else num_workers
     if k == 0:
-        return SkateEnv(cfg, device=device)
+        return cls(cfg, device=device)
     return WorkerVecEnv(cfg, k, device=device)

@@ -1,4 +1,5 @@
-"""The PyBullet side of the environment: N (Go1, skateboard) pairs in one DIRECT world.
+"""The PyBullet side of the environment: N (Go1, skateboard) pairs in one DIRECT world
+(or N Go1 alone on the ground, ``with_board=False``: the go1_walk control task, walk_env.py).
 
 ``SkateWorld`` owns the bodies and runs one physics step with the skateboard laws of the
 paper's Sec. III applied (``substep``).  It keeps every quantity as a numpy array batched
@@ -78,12 +79,16 @@ class BoardParams:
 
 
 class SkateWorld:
-    def __init__(self, cfg, num_envs: int, with_robot: bool = True, global_ids=None, grid_size: int | None = None):
+    def __init__(self, cfg, num_envs: int, with_robot: bool = True, global_ids=None, grid_size: int | None = None,
+                 with_board: bool = True):
         """``global_ids`` / ``grid_size``: these environments' places on the grid of all ``grid_size``
-        environments (a simulator worker holds a slice); by default 0..num_envs-1 of num_envs."""
+        environments (a simulator worker holds a slice); by default 0..num_envs-1 of num_envs.
+        ``with_board=False``: robots only (no skateboard, no Sec. III laws)."""
         if num_envs < 1:
             raise ValueError(f"num_envs must be >= 1, got {num_envs}")
-        self.cfg, self.n, self.with_robot = cfg, int(num_envs), with_robot
+        if not (with_robot or with_board):
+            raise ValueError("a world needs a robot or a board")
+        self.cfg, self.n, self.with_robot, self.with_board = cfg, int(num_envs), with_robot, with_board
         self.dt = float(cfg.sim.dt)
         self.client = pb.connect(pb.DIRECT)
         c = self.client
@@ -107,8 +112,12 @@ class SkateWorld:
         flags = pb.URDF_USE_INERTIA_FROM_FILE
         board_urdf = os.path.join(URDF_DIR, cfg.skateboard.urdf)
         self.boards = [pb.loadURDF(board_urdf, self.origins[k] + [0, 0, BOARD["wheel_radius"]], flags=flags,
-                                   physicsClientId=c) for k in range(self.n)]
-        self._board_index(self.boards[0])
+                                   physicsClientId=c) for k in range(self.n)] if with_board else []
+        if with_board:
+            self._board_index(self.boards[0])
+        else:                                        # nothing matches these in the contact sort
+            self.board_joints, self.wheel_links, self.deck_link, self.n_board_links = [], [], -2, 0
+            self.nominal_board_mass = self.nominal_deck_mass = 0.0
         if abs(BOARD["wheel_radius"] - cfg.skateboard.wheel_radius) > 1e-9:
             raise ValueError(f"skateboard.wheel_radius {cfg.skateboard.wheel_radius} does not match the URDF's "
                              f"{BOARD['wheel_radius']}")
@@ -258,11 +267,27 @@ class SkateWorld:
     def substep(self, q_target: np.ndarray | None) -> None:
         """One physics step: joint PD, steering PD, bushing, propulsion (Sec. III), then stepSimulation."""
         c, n = self.client, self.n
-        bp = self.board_params
         if self.with_robot:
             # Joint PD, Sec. IV-B: tau_q = Kp (q0 + dq - q) - Kd qdot, clipped at the motor limit.
             tau = self.joint_kp * (q_target - self.q) - self.joint_kd * self.qd
             self.tau = np.clip(tau, -self.cfg.robot.torque_limit, self.cfg.robot.torque_limit)
+        if self.with_board:
+            self._board_laws()
+        com = np.any(self.com_torque_W != 0, axis=1)
+        for k, r in enumerate(self.robots):
+            pb.setJointMotorControlArray(r, self.robot_joints, pb.TORQUE_CONTROL, forces=self.tau[k],
+                                         physicsClientId=c)
+            if com[k]:
+                pb.applyExternalTorque(r, -1, self.com_torque_W[k], pb.WORLD_FRAME, physicsClientId=c)
+        pb.stepSimulation(physicsClientId=c)
+        self.steps += 1
+        self._read_fast()
+        self._read_contacts()
+
+    def _board_laws(self) -> None:
+        """The skateboard's torques and forces of Sec. III for this physics step, applied."""
+        c, n = self.client, self.n
+        bp = self.board_params
         psi, psid = self.board_q[:, 0], self.board_qd[:, 0]
         # Steering, Eq. (1), tracked by the (implicit) truck-yaw PD.
         self.axle_target = sk.axle_yaw_targets(psi, self.gamma1, self.gamma2)
@@ -296,7 +321,6 @@ class SkateWorld:
             self.tau_wheel = np.zeros((n, 4))
         board_tau = np.concatenate([tau_deck[:, None], tau_axle, self.tau_wheel], 1)
         push = np.any(self.ext_deck_force_W != 0, axis=1)
-        com = np.any(self.com_torque_W != 0, axis=1)
         for k in range(n):
             b = self.boards[k]
             pb.setJointMotorControlArray(b, self.board_joints, pb.TORQUE_CONTROL, forces=board_tau[k],
@@ -309,16 +333,6 @@ class SkateWorld:
             if push[k]:
                 pb.applyExternalForce(b, self.deck_link, self.ext_deck_force_W[k], self.deck_com_W(k),
                                       pb.WORLD_FRAME, physicsClientId=c)
-            if self.with_robot:
-                r = self.robots[k]
-                pb.setJointMotorControlArray(r, self.robot_joints, pb.TORQUE_CONTROL, forces=self.tau[k],
-                                             physicsClientId=c)
-                if com[k]:
-                    pb.applyExternalTorque(r, -1, self.com_torque_W[k], pb.WORLD_FRAME, physicsClientId=c)
-        pb.stepSimulation(physicsClientId=c)
-        self.steps += 1
-        self._read_fast()
-        self._read_contacts()
 
     def deck_com_W(self, k: int):
         return pb.getLinkState(self.boards[k], self.deck_link, physicsClientId=self.client)[0]
@@ -328,13 +342,14 @@ class SkateWorld:
         """What the next physics step needs: joints of both bodies and the pose of S."""
         c, gjs, gbp = self.client, pb.getJointStates, pb.getBasePositionAndOrientation
         n = self.n
-        bj = self.board_joints
-        states = [s for b in self.boards for s in gjs(b, bj, physicsClientId=c)]
-        self.board_q = np.array([s[0] for s in states]).reshape(n, len(bj))
-        self.board_qd = np.array([s[1] for s in states]).reshape(n, len(bj))
-        poses = [gbp(b, physicsClientId=c) for b in self.boards]
-        self.board_pos = np.array([p[0] for p in poses])
-        self._board_quat = np.array([p[1] for p in poses])
+        if self.with_board:
+            bj = self.board_joints
+            states = [s for b in self.boards for s in gjs(b, bj, physicsClientId=c)]
+            self.board_q = np.array([s[0] for s in states]).reshape(n, len(bj))
+            self.board_qd = np.array([s[1] for s in states]).reshape(n, len(bj))
+            poses = [gbp(b, physicsClientId=c) for b in self.boards]
+            self.board_pos = np.array([p[0] for p in poses])
+            self._board_quat = np.array([p[1] for p in poses])
         if self.with_robot:
             rj = self.robot_joints
             states = [s for r in self.robots for s in gjs(r, rj, physicsClientId=c)]
@@ -406,13 +421,16 @@ class SkateWorld:
                                               ("deck_vel", (m, 3)), ("deck_angvel", (m, 3)),
                                               ("foot_pos", (m, 4, 3)), ("foot_vel", (m, 4, 3)),
                                               ("foot_quat", (m, 4, 4)))}
+        if not self.with_board:
+            out["deck_quat"][:, 3] = 1.0                   # no board: identity poses, zero velocities
         for i, k in enumerate(ids):
-            b = self.boards[k]
-            v, w = pb.getBaseVelocity(b, physicsClientId=c)
-            out["board_vel"][i], out["board_angvel"][i] = v, w
-            ls = pb.getLinkState(b, self.deck_link, computeLinkVelocity=1, physicsClientId=c)
-            out["deck_pos"][i], out["deck_quat"][i] = ls[0], ls[1]
-            out["deck_vel"][i], out["deck_angvel"][i] = ls[6], ls[7]
+            if self.with_board:
+                b = self.boards[k]
+                v, w = pb.getBaseVelocity(b, physicsClientId=c)
+                out["board_vel"][i], out["board_angvel"][i] = v, w
+                ls = pb.getLinkState(b, self.deck_link, computeLinkVelocity=1, physicsClientId=c)
+                out["deck_pos"][i], out["deck_quat"][i] = ls[0], ls[1]
+                out["deck_vel"][i], out["deck_angvel"][i] = ls[6], ls[7]
             if self.with_robot:
                 r = self.robots[k]
                 p, q = pb.getBasePositionAndOrientation(r, physicsClientId=c)

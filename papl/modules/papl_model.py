@@ -10,7 +10,8 @@ phase-conditioned backbone:
 
 (45 + 16 + 16 + 14 = 91 actor inputs, as the paper's Table II.)  The groups come from the
 runner's ``obs_groups``; the ablations (No-FiLM, No-Extero, No-Priv, MoE) are other
-``backbone`` or ``obs_groups`` values of the same class.
+``backbone`` or ``obs_groups`` values of the same class.  ``phase_group: null`` leaves Phi out
+(a plain MLP on the groups: the go1_walk control task, which has no phase clock).
 """
 from __future__ import annotations
 
@@ -43,9 +44,12 @@ class PaplModel(MLPModel):
         if missing:
             raise ValueError(f"{obs_set} observation groups {missing} are not produced by the environment "
                              f"(it gives {sorted(obs.keys())})")
-        if phase_group not in obs.keys():
+        if phase_group is None and backbone != "mlp":
+            raise ValueError(f"backbone {backbone!r} is conditioned on the phase: it needs a phase_group")
+        if phase_group is not None and phase_group not in obs.keys():
             raise ValueError(f"phase group {phase_group!r} is not an observation group")
         self.obs_groups, self.phase_group, self.phase_index = groups, phase_group, list(phase_index)
+        self.has_phase = phase_group is not None
         self.group_dims = [int(obs[g].shape[-1]) for g in groups]
         encoders = dict(encoders or {})
         self.encoders = nn.ModuleDict()
@@ -70,7 +74,7 @@ class PaplModel(MLPModel):
         else:
             self.distribution = None
             head_dim = output_dim
-        self.latent_dim = latent + 2                   # Phi in front
+        self.latent_dim = latent + 2 * self.has_phase  # Phi in front
         self.mlp = BACKBONES[backbone](self.latent_dim, head_dim, list(hidden_dims), activation,
                                        **dict(backbone_cfg or {}))
         self.backbone = backbone
@@ -90,8 +94,10 @@ class PaplModel(MLPModel):
         return torch.cat(out, dim=-1)
 
     def get_latent(self, obs: TensorDict, masks=None, hidden_state=None) -> torch.Tensor:
-        phase = obs[self.phase_group][..., self.phase_index]
-        return torch.cat([phase, self._latent([obs[g] for g in self.obs_groups])], dim=-1)
+        latent = self._latent([obs[g] for g in self.obs_groups])
+        if not self.has_phase:
+            return latent
+        return torch.cat([obs[self.phase_group][..., self.phase_index], latent], dim=-1)
 
     def update_normalization(self, obs: TensorDict) -> None:
         if self.obs_normalization:
@@ -131,22 +137,25 @@ class _JitPaplModel(nn.Module):
         self.mlp = copy.deepcopy(model.mlp)
         self.deterministic = model.distribution.as_deterministic_output_module() \
             if model.distribution is not None else nn.Identity()
-        offset = 0
-        for g, d in zip(model.obs_groups, model.group_dims):
-            if g == model.phase_group:
-                break
-            offset += d
-        else:
-            raise ValueError(f"phase group {model.phase_group!r} is not among the model's inputs {model.obs_groups}")
-        self.phase_cols = [offset + i for i in model.phase_index]
-        if self.phase_cols[1] != self.phase_cols[0] + 1:
-            raise ValueError("phase_index must name two adjacent columns (cos phi, sin phi)")
+        self.has_phase = bool(model.has_phase)
+        self.phase_cols = [0, 1]
+        if self.has_phase:
+            offset = 0
+            for g, d in zip(model.obs_groups, model.group_dims):
+                if g == model.phase_group:
+                    break
+                offset += d
+            else:
+                raise ValueError(f"phase group {model.phase_group!r} is not among the model's inputs {model.obs_groups}")
+            self.phase_cols = [offset + i for i in model.phase_index]
+            if self.phase_cols[1] != self.phase_cols[0] + 1:
+                raise ValueError("phase_index must name two adjacent columns (cos phi, sin phi)")
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         parts = torch.split(x, self.group_dims, dim=-1)
         raw = self.normalizer(torch.cat([parts[i] for i in self.raw_idx], dim=-1))
         raw_parts = torch.split(raw, self.raw_dims, dim=-1)
-        outs = [x[:, self.phase_cols[0]:self.phase_cols[1] + 1]]
+        outs = [x[:, self.phase_cols[0]:self.phase_cols[1] + 1]] if self.has_phase else []
         k = 0
         for i, enc in enumerate(self.encs):
             if self.is_encoded[i]:
