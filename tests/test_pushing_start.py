@@ -70,3 +70,22 @@ def test_the_evaluation_protocol_switches_it_off_and_a_bad_window_is_an_error():
     with pytest.raises(ValueError, match="pushing_start.phase"):
         _env((4.7, 4.7)).__class__(load_config("papl", {"env": {"pushing_start": {"enabled": True, "phase": [5.0, 4.0]}}}),
                                    num_envs=1)
+
+
+def test_skill_figures_of_an_episode_held_in_the_pushing_pose():
+    env = _env((4.7, 4.7))
+    env.phase_period[:] = 12.0                 # 1 s from 4.7 rad stays in PUSHING (ends at 1.8 pi = 5.65)
+    env.commands[:] = [0.8, 0.0]
+    hold = _hold(env, env.refs.q_pushing)
+    ground, err = [], []
+    for _ in range(50):
+        env.step(hold)
+        f = env.frames
+        ground.append(f["foot_on_ground"][:, LEFT].sum(1)); err.append(np.abs(0.8 - f["deck_vel_S"][:, 0]))
+        env.commands[:] = [0.8, 0.0]           # the command of the step (no resample within 1 s anyway)
+    assert np.all(env._skill["n_push"] == 50) and np.all(env._skill["n_carve"] == 0)
+    log = env._skill_log(np.arange(env.num_envs))
+    np.testing.assert_allclose(log["Episode_Skill/left_feet_ground_pushing"], np.mean(ground), rtol=1e-12)
+    np.testing.assert_allclose(log["Episode_Skill/speed_error_pushing"], np.mean(err), rtol=1e-12)
+    assert log["Episode_Skill/left_feet_ground_pushing"] > 1.9                # the pose keeps them down
+    assert "Episode_Skill/feet_on_deck_carving" not in log                    # no CARVING step was seen

@@ -75,6 +75,10 @@ class SkateEnv(RewardTerms, VecEnv):
     num_actions = 12
     with_board = True         # a subclass on flat ground (walk_env.py: WalkEnv) sets False
     num_commands = 2          # c = (c_v, c_omega)
+    # per-episode skill figures (tensorboard, Episode_Skill/...): the evaluation's criteria (Sec. V-B,
+    # issue 11) measured on the training episodes, each averaged over the episode's steps in its mode
+    skill_log_keys = ("Episode_Skill/left_feet_ground_pushing", "Episode_Skill/speed_error_pushing",
+                      "Episode_Skill/feet_on_deck_carving", "Episode_Skill/yaw_rate_error_carving")
 
     def __init__(self, cfg: Config, num_envs: int | None = None, device: str | None = None,
                  env_ids: Sequence[int] | None = None):
@@ -142,6 +146,7 @@ class SkateEnv(RewardTerms, VecEnv):
         self.term_causes = {k: np.zeros(n, bool) for k in ("overturn", "off_board", "board_flip", "trunk_contact",
                                                           "blowup")}
         self._init_rewards()
+        self._skill = {k: np.zeros(n) for k in ("n_push", "left_ground", "speed_err", "n_carve", "on_deck", "yaw_err")}
         self.extras: dict = {}
         self.log_constants: dict = {}          # scalars logged every step (the runner adds the rank layout)
         self._prev = None
@@ -190,6 +195,7 @@ class SkateEnv(RewardTerms, VecEnv):
         self._check_termination()
         rew = self._compute_rewards()
         self._accumulate_tracking()
+        self._accumulate_skills()
         done = self.terminated | self.time_outs
         env_ids = np.nonzero(done)[0]
         self._survival += 1
@@ -302,6 +308,8 @@ class SkateEnv(RewardTerms, VecEnv):
         self._sample_commands(env_ids)
         for key in self.episode_sums:
             self.episode_sums[key][env_ids] = 0.0
+        for v in self._skill.values():
+            v[env_ids] = 0.0
 
     def _apply_domain(self, env_ids: np.ndarray) -> None:
         """Write x_int into the simulator: Table I, one row per environment."""
@@ -340,6 +348,28 @@ class SkateEnv(RewardTerms, VecEnv):
         carving, pushing = self._mode_now == CARVING, self._mode_now == PUSHING
         self._track["sum_w"] += w * carving; self._track["n_w"] += carving
         self._track["sum_v"] += v * pushing; self._track["n_v"] += pushing
+
+    def _accumulate_skills(self) -> None:
+        """Per-episode sums behind ``skill_log_keys``: left feet on the ground and |c_v - v_D,x| in
+        PUSHING, feet on the deck and |c_omega - omega_D,z| in CARVING (the evaluation's terms)."""
+        f, k, c = self.frames, self._skill, self.commands
+        push, carve = self._mode_now == PUSHING, self._mode_now == CARVING
+        k["n_push"] += push; k["n_carve"] += carve
+        k["left_ground"] += push * f["foot_on_ground"][:, [1, 3]].sum(1)
+        k["speed_err"] += push * np.abs(c[:, 0] - f["deck_vel_S"][:, 0])
+        k["on_deck"] += carve * f["foot_on_deck"].sum(1)
+        k["yaw_err"] += carve * np.abs(c[:, 1] - f["deck_angvel_S"][:, 2])
+
+    def _skill_log(self, env_ids: np.ndarray) -> dict:
+        """Means over the ended episodes that had steps in the mode; a figure no such episode had is left out."""
+        k, out = self._skill, {}
+        for key, total, count in zip(self.skill_log_keys, ("left_ground", "speed_err", "on_deck", "yaw_err"),
+                                     ("n_push", "n_push", "n_carve", "n_carve")):
+            n = k[count][env_ids]
+            seen = n > 0
+            if seen.any():
+                out[key] = float(np.mean(k[total][env_ids][seen] / n[seen]))
+        return out
 
     def _judge_commands(self, env_ids: np.ndarray, fell: np.ndarray) -> None:
         """Grow the curriculum from the commands of these environments (ending or resampled)."""
@@ -555,6 +585,7 @@ class SkateEnv(RewardTerms, VecEnv):
         if len(env_ids):
             for k, v in self.episode_sums.items():
                 log[f"Episode_Reward/{k}"] = float(np.mean(v[env_ids]))
+            log.update(self._skill_log(env_ids))
         for k, v in self.term_causes.items():
             log[f"Episode_Termination/{k}"] = float(np.sum(v))
         log["Episode_Termination/time_out"] = float(np.sum(self.time_outs & ~self.terminated))

@@ -34,6 +34,10 @@ class WalkEnv(SkateEnv):
 
     with_board = False
     num_commands = 3          # c = (v_x, v_y, omega_z)
+    skill_log_keys = ()       # the skateboard's skill figures do not apply
+
+    def _accumulate_skills(self) -> None:
+        pass
 
     def __init__(self, cfg, num_envs=None, device=None, env_ids=None):
         wc = cfg.walk

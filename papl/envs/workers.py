@@ -36,7 +36,8 @@ from papl.envs.curriculum import GridCurriculum, StiffnessCurriculum
 from papl.envs.skate_env import check_actions, episode_steps
 
 
-MERGED_LOG_PREFIXES = ("Episode_Reward/", "Episode_Termination/", "Sim/")   # what workers report per step
+MERGED_LOG_PREFIXES = ("Episode_Reward/", "Episode_Skill/", "Episode_Termination/", "Sim/")   # what workers report
+MEAN_LOG_PREFIXES = ("Episode_Reward/", "Episode_Skill/")    # merged as episode means (the others: summed counts)
 
 
 class WorkerError(RuntimeError):
@@ -81,6 +82,7 @@ def _worker_main(index: int, cfg_dict: dict, env_ids: list, conn, parent_pid: in
         env = env_class(cfg)(cfg, env_ids=env_ids, device="cpu")
         env.apply_curriculum_each_step = False
         log_keys = [k for k in env._episode_log(np.arange(env.num_envs)) if k.startswith(MERGED_LOG_PREFIXES)]
+        log_keys += [k for k in env.skill_log_keys if k not in log_keys]     # reported only when an episode had the mode
         conn.send(("ready", {k: int(v.shape[1]) for k, v in env.obs.items()}, log_keys))
         _, names, layout, offsets = conn.recv()
         arrays = {}
@@ -223,7 +225,7 @@ class WorkerVecEnv(VecEnv):
             self.close()
             raise
         self._log_names = np.array(self.log_keys, dtype=object)
-        self._reward_keys = np.array([k.startswith("Episode_Reward/") for k in self.log_keys], bool)
+        self._reward_keys = np.array([k.startswith(MEAN_LOG_PREFIXES) for k in self.log_keys], bool)
         self.obs = self._obs()
         self.extras: dict = {}
 
