@@ -89,3 +89,24 @@ def test_skill_figures_of_an_episode_held_in_the_pushing_pose():
     np.testing.assert_allclose(log["Episode_Skill/speed_error_pushing"], np.mean(err), rtol=1e-12)
     assert log["Episode_Skill/left_feet_ground_pushing"] > 1.9                # the pose keeps them down
     assert "Episode_Skill/feet_on_deck_carving" not in log                    # no CARVING step was seen
+
+
+def test_left_feet_pushing_back_on_the_ground_propel_the_board_forward():
+    """PUSHING is physically possible: from the pushing pose, the left feet planted and drawn back
+    0.12 m relative to their hips (right feet on the deck) roll the board forward, the feet staying put."""
+    from papl.assets.build_urdf import LEGS
+    from papl.envs.references import FOOT_ON_DECK_Z, FOOT_ON_GROUND_Z
+    from papl.envs.robot import posture
+    env = _env((4.0, 4.0), n=2)
+    env.phase_rate[:] = 0.0
+    rp = env.cfg.rewards.pushing
+    deck0, foot0 = env.state["deck_pos"][:, 0].copy(), env.state["foot_pos"][:, LEFT, 0].copy()
+    for t in range(50):                                                   # 1 s
+        x = -0.12 * min(1.0, t / 40)
+        feet = {leg: ((0.0, 0.0, rp.body_height - FOOT_ON_DECK_Z) if leg[1] == "R"
+                      else (x, rp.left_foot_out, rp.body_height - FOOT_ON_GROUND_Z)) for leg in LEGS}
+        a = (posture(feet) - env.q0) / env.cfg.robot.action_scale
+        env.step(torch.as_tensor(np.tile(a, (2, 1)), dtype=torch.float32))
+    assert np.all(env.state["deck_pos"][:, 0] - deck0 > 0.1)              # the board rolled forward
+    assert np.all(np.abs(env.state["foot_pos"][:, LEFT, 0] - foot0) < 0.03)   # the planted feet did not slide
+    assert np.all(env.frames["foot_on_deck"][:, RIGHT].all(1))
