@@ -7,7 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=.venv/bin/python
-AIDS=(--set 'env.init_phase=[0.0, 6.2832]' --set 'env.board_start_speed=[0.0, 1.5]' --set env.pushing_start.enabled=true
+AIDS=(--set 'env.init_phase=[0.0, 6.2832]' --set 'env.board_start_speed=[0.0, 1.5]' --set env.pushing_start.enabled=true --set env.pushing_start.probability=0.5
       --set domain_rand.bushing_curriculum.enabled=true --set domain_rand.bushing_curriculum.start=3.0
       --set domain_rand.bushing_curriculum.advance_survival_s=5.0
       --set runner.actor.distribution_cfg.init_std=0.2 --set 'runner.actor.distribution_cfg.std_range=[0.05, 0.2]'

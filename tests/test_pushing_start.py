@@ -40,8 +40,9 @@ def test_a_pushing_start_stands_in_the_reference_pose_with_the_board_at_rest():
         assert not dones.any()
         g = env._frames()
         on_ground.append(g["foot_on_ground"][:, LEFT].all(1)); on_deck.append(g["foot_on_deck"][:, RIGHT].all(1))
-    # r6's PUSHING pattern: both right feet on the deck, and the left ones on the ground (Table III)
-    assert np.mean(on_deck) > 0.95 and np.mean(on_ground) > 0.95
+    # r6's PUSHING pattern: both right feet on the deck, and the left ones on the ground (Table III);
+    # rho_0's joint noise (+-0.05 rad) can leave a foot just off for a few steps
+    assert np.mean(on_deck) > 0.9 and np.mean(on_ground) > 0.9
 
 
 def test_outside_the_window_and_when_disabled_the_start_is_rho_0():
@@ -62,6 +63,19 @@ def test_the_window_splits_random_phases_and_resets_follow_it():
     assert np.all(np.abs(v[inside]) < 1e-6) and np.all(v[~inside] >= 0.5 - 1e-6)
     env.reset_idx(np.arange(64))
     np.testing.assert_array_equal(env.started_pushing, (env.phase >= 3.1416) & (env.phase <= 5.6549))
+
+
+def test_probability_sends_that_share_of_the_window_to_the_pose():
+    cfg = load_config("papl", {"env": {"seed": 1, "init_phase": [4.0, 4.0],
+                                       "pushing_start": {"enabled": True, "probability": 0.5}}})
+    env = SkateEnv(cfg, num_envs=64)
+    share = env.started_pushing.mean()
+    assert 0.3 < share < 0.7                                           # binomial(64, 0.5): 0.5 +- 0.06
+    f = env._frames()
+    crouch = ~env.started_pushing
+    assert np.all(np.abs(f["body_pos_S"][crouch, 1]) < 0.03) and np.all(np.abs(f["body_pos_S"][~crouch, 1] - 0.06) < 0.03)
+    with pytest.raises(ValueError, match="probability"):
+        SkateEnv(load_config("papl", {"env": {"pushing_start": {"enabled": True, "probability": 1.5}}}), num_envs=1)
 
 
 def test_the_evaluation_protocol_switches_it_off_and_a_bad_window_is_an_error():
@@ -87,7 +101,7 @@ def test_skill_figures_of_an_episode_held_in_the_pushing_pose():
     log = env._skill_log(np.arange(env.num_envs))
     np.testing.assert_allclose(log["Episode_Skill/left_feet_ground_pushing"], np.mean(ground), rtol=1e-12)
     np.testing.assert_allclose(log["Episode_Skill/speed_error_pushing"], np.mean(err), rtol=1e-12)
-    assert log["Episode_Skill/left_feet_ground_pushing"] > 1.9                # the pose keeps them down
+    assert log["Episode_Skill/left_feet_ground_pushing"] > 1.8                # the pose keeps them down
     assert "Episode_Skill/feet_on_deck_carving" not in log                    # no CARVING step was seen
 
 

@@ -18,6 +18,8 @@ env:
                                # Off: rho_0 for every episode (the paper)
     enabled: false
     phase: [3.1416, 5.6549]    # rad [low, high]: the phi_0 window (pi to the end of PUSHING at 1.8 pi)
+    probability: 1.0           # share of the episodes starting in the window that take the pose (the
+                               # others start in rho_0, as the evaluation does)
   seed: 0                      # seed of every random draw of the environment (numpy Generator)
   device: cpu                  # torch device of the tensors handed to the learner
   num_workers: 0               # simulator worker processes (papl/envs/workers.py); 0: in-process

@@ -138,6 +138,8 @@ class SkateEnv(RewardTerms, VecEnv):
                        ("pushing_start.phase", cfg.env.pushing_start.phase)):
             if len(r) != 2 or not r[0] <= r[1]:
                 raise ValueError(f"env.{key} must be [low, high] with low <= high, got {r}")
+        if not 0.0 <= cfg.env.pushing_start.probability <= 1.0:
+            raise ValueError(f"env.pushing_start.probability must be in [0, 1], got {cfg.env.pushing_start.probability}")
         # the PUSHING reference pose as a start (env.pushing_start): trunk frame B in S, and the joints
         self._pushing_start_height = BOARD["wheel_radius"] + self.refs.body_pushing[2]
         self.started_pushing = np.zeros(n, bool)     # which environments' current episode began in that pose
@@ -278,7 +280,8 @@ class SkateEnv(RewardTerms, VecEnv):
         phi0 = np.mod(self._draw(rngs, p_lo, p_hi, 1)[:, 0], TWO_PI) if p_hi > p_lo else np.full(len(env_ids), p_lo % TWO_PI)
         ps = cfg.env.pushing_start
         pushing = (np.zeros(len(env_ids), bool) if not ps.enabled
-                   else (phi0 >= ps.phase[0]) & (phi0 <= ps.phase[1]))
+                   else (phi0 >= ps.phase[0]) & (phi0 <= ps.phase[1])
+                   & (self._draw(rngs, 0.0, 1.0, 1)[:, 0] < ps.probability))
         self.started_pushing[env_ids] = pushing
         v_lo, v_hi = cfg.env.board_start_speed
         v0 = self._draw(rngs, v_lo, v_hi, 1)[:, 0] if v_hi > v_lo else np.full(len(env_ids), float(v_lo))
