@@ -242,3 +242,17 @@ def test_trunk_contact_ends_the_episode():
     off.step(torch.zeros(1, 12))
     assert not off.term_causes["trunk_contact"].any()
     off.close()
+
+
+def test_command_scale_of_the_observation_defaults_to_legged_gyms_and_can_be_set():
+    import pytest
+    from papl.config import load_config
+    from papl.envs.skate_env import SkateEnv
+    for scale, expect in ((None, [2.0, 0.25]), ([2.0, 1.0], [2.0, 1.0])):
+        env = SkateEnv(load_config("papl", {"env": {"seed": 1}, "normalization": {"command_scale": scale}}), num_envs=2)
+        env.commands[:] = [0.8, -0.3]
+        o = env.refresh_observations()["o"].numpy()
+        np.testing.assert_allclose(o[:, 5:7], np.tile(np.array([0.8, -0.3]) * expect, (2, 1)), rtol=1e-6)
+        env.close()
+    with pytest.raises(ValueError, match="command_scale must have 2 values"):
+        SkateEnv(load_config("papl", {"normalization": {"command_scale": [1.0]}}), num_envs=1)

@@ -118,13 +118,15 @@ termination:
   trunk_contact: true          # the trunk touching anything (deck or ground) is a fall (legged_gym's
                                # terminate_after_contacts_on base); without it PPO learned to lie on the deck
 
-normalization:                 # observation scales (legged_gym style)
-  ang_vel: 0.25
-  dof_vel: 0.05
-  lin_vel: 2.0
-  contact_force: 0.01
-  wheel_omega: 0.02
-  clip_observations: 100.0
+normalization:                 # observation scales (legged_gym style): an observation is the quantity times its scale
+  ang_vel: 0.25                # angular velocities (body, deck), rad/s
+  dof_vel: 0.05                # joint velocities, rad/s
+  lin_vel: 2.0                 # linear velocities, m/s
+  contact_force: 0.01          # foot contact forces, N (critic)
+  wheel_omega: 0.02            # wheel spin, rad/s (critic)
+  command_scale: null          # scales of the command in o: null is legged_gym's [lin_vel, ang_vel] (c_v, c_omega;
+                               # go1_walk: [lin_vel, lin_vel, ang_vel]); a list gives one per command
+  clip_observations: 100.0     # every observation is clipped to +- this
 
 rewards:
   scales: {}                   # reward term name -> scale (papl/envs/rewards.py: _reward_<name>); 0 or absent: not computed

@@ -147,6 +147,10 @@ class SkateEnv(RewardTerms, VecEnv):
         self.terminated = np.zeros(n, bool); self.time_outs = np.zeros(n, bool)
         self.term_causes = {k: np.zeros(n, bool) for k in ("overturn", "off_board", "board_flip", "trunk_contact",
                                                           "blowup")}
+        cs = cfg.normalization.command_scale
+        self.command_scale = np.asarray(self._default_command_scale() if cs is None else cs, float)
+        if self.command_scale.shape != (self.num_commands,):
+            raise ValueError(f"normalization.command_scale must have {self.num_commands} values, got {cs}")
         self._init_rewards()
         self._skill = {k: np.zeros(n) for k in ("n_push", "left_ground", "speed_err", "n_carve", "on_deck", "yaw_err")}
         self.extras: dict = {}
@@ -155,6 +159,10 @@ class SkateEnv(RewardTerms, VecEnv):
         self.reset_idx(np.arange(n))
         self.state = self.world.read_full_state()
         self.obs = self._compute_observations()
+
+    def _default_command_scale(self) -> list:
+        ns = self.cfg.normalization
+        return [ns.lin_vel, ns.ang_vel]
 
     def _nominal_posture(self) -> np.ndarray:
         """q0, the posture the actions are offsets from: the crouch of rho_0 (Sec. IV-A)."""
@@ -492,7 +500,7 @@ class SkateEnv(RewardTerms, VecEnv):
         o = np.concatenate([
             f["body_angvel_B"] * ns.ang_vel,                              # 3
             f["body_rpy_W"][:, :2],                                       # 2 roll, pitch
-            self.commands * [ns.lin_vel, ns.ang_vel],                     # 2 c_v, c_omega
+            self.commands * self.command_scale,                           # 2 c_v, c_omega
             np.cos(self.phase)[:, None], np.sin(self.phase)[:, None],     # 2 phase embedding Phi
             w.q - self.q0,                                                # 12
             w.qd * ns.dof_vel,                                            # 12

@@ -56,6 +56,10 @@ class WalkEnv(SkateEnv):
         self._obs_rng = np.random.default_rng([int(cfg.env.seed), 7, int(self.global_ids[0])])
         self.obs = self._compute_observations()
 
+    def _default_command_scale(self) -> list:
+        ns = self.cfg.normalization
+        return [ns.lin_vel, ns.lin_vel, ns.ang_vel]
+
     def _nominal_posture(self) -> np.ndarray:
         """legged_gym's default joint angles: hips out, thighs (front, rear), calves (walk.default_*)."""
         wc = self.cfg.walk
@@ -135,7 +139,7 @@ class WalkEnv(SkateEnv):
             f["body_vel_B"] * ns.lin_vel,                                 # 3 base linear velocity
             f["body_angvel_B"] * ns.ang_vel,                              # 3 base angular velocity
             f["gravity_B"],                                               # 3 projected gravity
-            self.commands * [ns.lin_vel, ns.lin_vel, ns.ang_vel],         # 3 commands
+            self.commands * self.command_scale,                           # 3 commands
             w.q - self.q0,                                                # 12 joint offsets
             w.qd * ns.dof_vel,                                            # 12 joint velocities
             self.actions,                                                 # 12 last action
