@@ -119,3 +119,11 @@ def test_train_with_a_worker_then_play_exports_and_reports_walking_figures(tmp_p
     r = subprocess.run([sys.executable, "scripts/play.py", "--policy", os.path.join(run, "model_1.pt"), "--steps", "1",
                         "--command", "1.0,0.0"], capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert r.returncode != 0 and "wants 3 values" in r.stderr
+
+
+def test_evaluate_refuses_a_walking_policy_with_one_line(tmp_path):
+    from tests.conftest import untrained_policy
+    d = untrained_policy("go1_walk", tmp_path / "walk")
+    r = subprocess.run([sys.executable, "scripts/evaluate.py", "--checkpoint", str(d / "model_0.pt"),
+                        "--commands", "1.0,0.0", "--trials", "1"], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert r.returncode != 0 and "has no skateboard" in r.stderr and "Traceback" not in r.stderr

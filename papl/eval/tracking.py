@@ -69,6 +69,10 @@ def protocol_config(saved: dict, task: str | None, protocol: Protocol) -> tuple[
     saved.pop("world_size", None)
     task = task or stored or "papl"
     cfg = get_task_config(task, saved if task == stored else None)
+    from papl.envs.registry import env_class
+    if not env_class(cfg).with_board:
+        raise ValueError(f"task {task} has no skateboard: the riding protocol does not apply "
+                         f"(for go1_walk: scripts/play.py --command v_x,v_y,omega_z)")
     p = protocol
     phi0 = p.hold_phase if p.hold_phase is not None else p.phase0
     for key, value in [
