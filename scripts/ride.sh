@@ -3,6 +3,7 @@
 # checkpoint with its training aids, then ship the newest checkpoint back in its place.
 #   nohup bash scripts/ride.sh [ITERATIONS] [NUM_ENVS] > logs/ride.out 2>&1 &
 #   RESUME=logs/papl/<run>/model_N.pt bash scripts/ride.sh ...   # resume another checkpoint
+#   bash scripts/ride.sh ITERATIONS NUM_ENVS --set KEY=VALUE ...   # more train.py flags after the first two
 #   bash scripts/ride.sh ship                    # after stopping it: ship the newest ride checkpoint
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -24,4 +25,4 @@ fi
 ITERS=${1:-2000}
 ENVS=${2:-64}
 $PY scripts/train.py --task papl --resume_from "${RESUME:-resources/policies/papl_wip}" --num_envs "$ENVS" \
-    --max_iterations "$ITERS" --seed 1 --run_name ride "${AIDS[@]}"
+    --max_iterations "$ITERS" --seed 1 --run_name ride "${AIDS[@]}" "${@:3}"
