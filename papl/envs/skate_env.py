@@ -279,10 +279,23 @@ class SkateEnv(RewardTerms, VecEnv):
         env_ids = np.asarray(env_ids, dtype=int)
         if len(env_ids) == 0:
             return
-        cfg, w = self.cfg, self.world
         rngs = [self.rngs[k] for k in env_ids]
         self.x_int[env_ids] = self.domain.sample(rngs)
         self._apply_domain(env_ids)
+        self._place(env_ids, rngs)
+        self.actions[env_ids] = 0.0; self.last_actions[env_ids] = 0.0
+        self.foot_deck_force_W[env_ids] = 0.0; self.foot_ground_force_W[env_ids] = 0.0
+        self.episode_length_buf[torch.as_tensor(env_ids)] = 0
+        self.time_since_push[env_ids] = 0.0
+        self._sample_commands(env_ids)
+        for key in self.episode_sums:
+            self.episode_sums[key][env_ids] = 0.0
+        for v in self._skill.values():
+            v[env_ids] = 0.0
+
+    def _place(self, env_ids: np.ndarray, rngs: list) -> None:
+        """rho_0 (Sec. IV-A): the board, the robot on it, and the phase clock of a new episode."""
+        cfg, w = self.cfg, self.world
         noise = cfg.robot.init_noise
         p_lo, p_hi = cfg.env.init_phase                                  # phi_0 (issue 11; the paper: none given)
         phi0 = np.mod(self._draw(rngs, p_lo, p_hi, 1)[:, 0], TWO_PI) if p_hi > p_lo else np.full(len(env_ids), p_lo % TWO_PI)
@@ -308,19 +321,10 @@ class SkateEnv(RewardTerms, VecEnv):
         for i, k in enumerate(env_ids):
             pos = w.origins[k] + body[i] + [dxy[i, 0], dxy[i, 1], 0.0]
             w.reset_robot(k, pos, euler_to_quat([0.0, 0.0, yaw[i]]), [v0[i], 0.0, 0.0], q[i])
-        self.actions[env_ids] = 0.0; self.last_actions[env_ids] = 0.0
-        self.foot_deck_force_W[env_ids] = 0.0; self.foot_ground_force_W[env_ids] = 0.0
-        self.episode_length_buf[torch.as_tensor(env_ids)] = 0
         self.phase[env_ids] = phi0
         self.phase_rate[env_ids] = 1.0
         lo, hi = cfg.phase.period_range
         self.phase_period[env_ids] = self._draw(rngs, lo, hi, 1)[:, 0]   # T_phi ~ U(4, 12) s per episode
-        self.time_since_push[env_ids] = 0.0
-        self._sample_commands(env_ids)
-        for key in self.episode_sums:
-            self.episode_sums[key][env_ids] = 0.0
-        for v in self._skill.values():
-            v[env_ids] = 0.0
 
     def _apply_domain(self, env_ids: np.ndarray) -> None:
         """Write x_int into the simulator: Table I, one row per environment."""

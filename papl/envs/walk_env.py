@@ -71,14 +71,9 @@ class WalkEnv(SkateEnv):
         return np.array(q, float)
 
     # ------------------------------------------------------------------ resets
-    def reset_idx(self, env_ids: np.ndarray) -> None:
-        env_ids = np.asarray(env_ids, dtype=int)
-        if len(env_ids) == 0:
-            return
+    def _place(self, env_ids: np.ndarray, rngs: list) -> None:
+        """The robot standing in q0 near its origin, facing anywhere (legged_gym's flat start)."""
         cfg, w = self.cfg, self.world
-        rngs = [self.rngs[k] for k in env_ids]
-        self.x_int[env_ids] = self.domain.sample(rngs)
-        self._apply_domain(env_ids)
         noise = cfg.robot.init_noise
         dxy = self._draw(rngs, -noise.body_xy, noise.body_xy, 2)
         yaw = self._draw(rngs, -math.pi, math.pi, 1)[:, 0]
@@ -86,16 +81,9 @@ class WalkEnv(SkateEnv):
         for i, k in enumerate(env_ids):
             pos = w.origins[k] + [dxy[i, 0], dxy[i, 1], cfg.walk.start_height]
             w.reset_robot(k, pos, euler_to_quat([0.0, 0.0, yaw[i]]), [0.0, 0.0, 0.0], q[i])
-        self.actions[env_ids] = 0.0; self.last_actions[env_ids] = 0.0
-        self.foot_deck_force_W[env_ids] = 0.0; self.foot_ground_force_W[env_ids] = 0.0
-        self.episode_length_buf[torch.as_tensor(env_ids)] = 0
         self.phase[env_ids] = 0.0
-        self.time_since_push[env_ids] = 0.0
         if self._air_time is not None:
             self._air_time[env_ids] = 0.0; self._last_contact[env_ids] = False; self._last_qd[env_ids] = 0.0
-        self._sample_commands(env_ids)
-        for key in self.episode_sums:
-            self.episode_sums[key][env_ids] = 0.0
 
     def _apply_domain(self, env_ids: np.ndarray) -> None:
         """Table I's robot rows (PD gains, CoM shift, payload, friction, restitution); no board."""
