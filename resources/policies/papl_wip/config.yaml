@@ -1,6 +1,7 @@
 task: papl
 world_size: 1
 env:
+  class_name: papl.envs.skate_env:SkateEnv
   num_envs: 64
   episode_length_s: 20.0
   env_spacing: 6.0
@@ -10,6 +11,12 @@ env:
   init_phase:
   - 0.0
   - 6.2832
+  pushing_start:
+    enabled: true
+    phase:
+    - 3.1416
+    - 5.6549
+    probability: 0.5
   seed: 1
   device: cpu
   num_workers: 0
@@ -201,6 +208,7 @@ normalization:
   lin_vel: 2.0
   contact_force: 0.01
   wheel_omega: 0.02
+  command_scale: null
   clip_observations: 100.0
 rewards:
   scales:
@@ -329,6 +337,27 @@ runner:
     max_grad_norm: 1.0
     schedule: fixed
     desired_kl: 0.01
+walk:
+  default_hip: 0.1
+  default_thigh:
+  - 0.8
+  - 1.0
+  default_calf: -1.5
+  start_height: 0.34
+  lin_vel_y:
+  - -1.0
+  - 1.0
+  min_command: 0.2
+  tracking_sigma: 0.25
+  base_height_target: 0.3
+  feet_air_time_target: 0.5
+  noise_level: 1.0
+  obs_noise:
+    lin_vel: 0.1
+    ang_vel: 0.2
+    gravity: 0.05
+    dof_pos: 0.01
+    dof_vel: 1.5
 camera:
   height: 128
   width: 256
