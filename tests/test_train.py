@@ -232,3 +232,12 @@ def test_ship_policy_then_resume_from_it_and_play_it(trained, tmp_path):
     p = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "play.py"), "--policy", str(shipped),
                         "--steps", "5", "--num_envs", "1"], capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert p.returncode == 0 and json.loads(p.stdout.strip().splitlines()[-1])["export_max_abs_diff"] <= 1e-5
+
+
+def test_window_means_reads_a_run(trained):
+    _, run = trained
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "window_means.py"), run, "--tags",
+                        "Loss/value,No/such_tag", "--window", "2"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.strip().splitlines()
+    assert lines[0].startswith("value 0:") and " 2:" in lines[0] and lines[1] == "No/such_tag (no events)"
