@@ -127,3 +127,14 @@ def test_evaluate_refuses_a_walking_policy_with_one_line(tmp_path):
     r = subprocess.run([sys.executable, "scripts/evaluate.py", "--checkpoint", str(d / "model_0.pt"),
                         "--commands", "1.0,0.0", "--trials", "1"], capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert r.returncode != 0 and "has no skateboard" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_observation_noise_does_not_depend_on_how_the_environments_are_split():
+    cfg = get_task_config("go1_walk", {"env": {"seed": 4, "num_envs": 4}})
+    whole = WalkEnv(cfg)
+    parts = [WalkEnv(get_task_config("go1_walk", {"env": {"seed": 4, "num_envs": 4}}), env_ids=ids) for ids in ([0, 1], [2, 3])]
+    for _ in range(3):
+        o = whole.step(torch.zeros(4, 12))[0]["o"]
+        op = torch.cat([p.step(torch.zeros(2, 12))[0]["o"] for p in parts])
+        torch.testing.assert_close(o, op, atol=1e-5, rtol=0)
+    assert whole._noise.any()                                  # the noise is on

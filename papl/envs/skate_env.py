@@ -32,7 +32,7 @@ from papl.envs.curriculum import GridCurriculum, StiffnessCurriculum
 from papl.envs.domain_rand import DomainRandomizer
 from papl.envs.references import build_references
 from papl.envs.rewards import RewardTerms
-from papl.envs.robot import crouch_posture
+from papl.envs.robot import LEFT_FEET, crouch_posture
 from papl.envs.world import SkateWorld
 from papl.sensors.belly_camera import CameraSpec, FastDeckMasker, default_urdf, link_frames, robot_link_names
 from papl.utils.rotations import euler_to_quat, matrix_to_euler, to_frame, yaw_matrix
@@ -370,7 +370,7 @@ class SkateEnv(RewardTerms, VecEnv):
         f, k, c = self.frames, self._skill, self.commands
         push, carve = self._mode_now == PUSHING, self._mode_now == CARVING
         k["n_push"] += push; k["n_carve"] += carve
-        k["left_ground"] += push * f["foot_on_ground"][:, [1, 3]].sum(1)
+        k["left_ground"] += push * f["foot_on_ground"][:, LEFT_FEET].sum(1)
         k["speed_err"] += push * np.abs(c[:, 0] - f["deck_vel_S"][:, 0])
         k["on_deck"] += carve * f["foot_on_deck"].sum(1)
         k["yaw_err"] += carve * np.abs(c[:, 1] - f["deck_angvel_S"][:, 2])

@@ -53,7 +53,10 @@ class WalkEnv(SkateEnv):
         self._noise = np.concatenate([np.full(3, nz.lin_vel * o.lin_vel), np.full(3, nz.ang_vel * o.ang_vel),
                                       np.full(3, nz.gravity), np.zeros(3), np.full(12, nz.dof_pos),
                                       np.full(12, nz.dof_vel * o.dof_vel), np.zeros(12)]) * float(wc.noise_level)
-        self._obs_rng = np.random.default_rng([int(cfg.env.seed), 7, int(self.global_ids[0])])
+        # the noise of step t comes from a generator of (seed, t) drawn for all the environments of the
+        # run, of which these take their rows: the same however the environments are split over workers
+        self._noise_step = 0
+        self._total_envs = int(cfg.env.num_envs)
         self.obs = self._compute_observations()
 
     def _default_command_scale(self) -> list:
@@ -133,7 +136,10 @@ class WalkEnv(SkateEnv):
             self.actions,                                                 # 12 last action
         ], 1)
         if getattr(self, "_noise", None) is not None:
-            o = o + self._noise * self._obs_rng.uniform(-1.0, 1.0, o.shape)
+            self._noise_step += 1
+            u = np.random.default_rng([int(self.cfg.env.seed), 7, self._noise_step]).uniform(
+                -1.0, 1.0, (self._total_envs, o.shape[1]))[self.global_ids]
+            o = o + self._noise * u
         if self._air_time is not None:
             self._last_qd = w.qd.copy()
         if not np.all(np.isfinite(o)):
