@@ -247,26 +247,25 @@ def main(argv=None):
                 stats["body_yaw_rate"].append(f["body_angvel_B"][:, 2].mean())
                 for i, c in enumerate(("vx", "vy", "wz")):
                     stats[f"command_{c}"].append(env.commands[:, i].mean())
-                if a.frames and t % a.frame_every == 0:
-                    frames.append(snapshot(env, os.path.join(a.frames, f"frame_{t:04d}.png")))
-                if video is not None and t % a.video_every == 0:
-                    video.add(chase_image(env), None, f"t {t * env.dt:5.1f} s  c=({env.commands[0, 0]:.2f}, "
-                              f"{env.commands[0, 1]:.2f}, {env.commands[0, 2]:+.2f})  v {f['body_vel_B'][0, 0]:+.2f} m/s")
-                continue
-            stats["feet_on_deck"].append(f["foot_on_deck"].sum(1).mean())
-            stats["feet_on_ground"].append(f["foot_on_ground"].sum(1).mean())
-            stats["body_height_above_deck"].append((env.state["body_pos"][:, 2] - env.state["deck_pos"][:, 2]).mean())
-            stats["board_speed"].append(f["board_vel_S"][:, 0].mean())
-            stats["board_yaw_rate"].append(f["deck_angvel_S"][:, 2].mean())
-            stats["command_v"].append(env.commands[:, 0].mean()); stats["command_w"].append(env.commands[:, 1].mean())
-            stats["carving"].append((env.mode == CARVING).mean())
-            stats["pushing"].append((env.mode == PUSHING).mean())
+            else:
+                stats["feet_on_deck"].append(f["foot_on_deck"].sum(1).mean())
+                stats["feet_on_ground"].append(f["foot_on_ground"].sum(1).mean())
+                stats["body_height_above_deck"].append((env.state["body_pos"][:, 2] - env.state["deck_pos"][:, 2]).mean())
+                stats["board_speed"].append(f["board_vel_S"][:, 0].mean())
+                stats["board_yaw_rate"].append(f["deck_angvel_S"][:, 2].mean())
+                stats["command_v"].append(env.commands[:, 0].mean()); stats["command_w"].append(env.commands[:, 1].mean())
+                stats["carving"].append((env.mode == CARVING).mean())
+                stats["pushing"].append((env.mode == PUSHING).mean())
             if a.frames and t % a.frame_every == 0:
                 frames.append(snapshot(env, os.path.join(a.frames, f"frame_{t:04d}.png")))
             if video is not None and t % a.video_every == 0:
-                mode = {0: "CARVING", 1: "PUSHING", 2: "TRANSITION"}[int(env.mode[0])]
-                text = (f"t {t * env.dt:5.1f} s  {mode:10s} c=({env.commands[0, 0]:.2f}, {env.commands[0, 1]:+.2f})  "
-                        f"v {f['deck_vel_S'][0, 0]:+.2f} m/s  w {f['deck_angvel_S'][0, 2]:+.2f} rad/s")
+                if env.with_board:
+                    mode = {0: "CARVING", 1: "PUSHING", 2: "TRANSITION"}[int(env.mode[0])]
+                    text = (f"t {t * env.dt:5.1f} s  {mode:10s} c=({env.commands[0, 0]:.2f}, {env.commands[0, 1]:+.2f})  "
+                            f"v {f['deck_vel_S'][0, 0]:+.2f} m/s  w {f['deck_angvel_S'][0, 2]:+.2f} rad/s")
+                else:
+                    text = (f"t {t * env.dt:5.1f} s  c=({env.commands[0, 0]:.2f}, {env.commands[0, 1]:.2f}, "
+                            f"{env.commands[0, 2]:+.2f})  v {f['body_vel_B'][0, 0]:+.2f} m/s")
                 video.add(chase_image(env), runner.mask_hist[0, -1] if a.student else None, text)
     if video is not None:
         video.close()

@@ -158,6 +158,12 @@ class RewardTerms:
         return _norm(self.frames["deck_angacc_S"])
 
     # ---------------------------------------------------------------- r11 safety (events)
+    def soft_joint_limits(self) -> tuple:
+        """(low, high) of each joint: ``rewards.soft_joint_limit`` of its half-range about its middle."""
+        w, k = self.world, self.cfg.rewards.soft_joint_limit
+        mid, half = 0.5 * (w.joint_upper + w.joint_lower), 0.5 * (w.joint_upper - w.joint_lower)
+        return mid - k * half, mid + k * half
+
     def safety_events(self) -> dict:
         """The five events of r11, each (N,) or (N, 4), defined here once (cached for the step)."""
         if getattr(self, "_safety_cache", None) is not None:
@@ -168,8 +174,8 @@ class RewardTerms:
         on_edge = f["foot_on_deck"] & ((np.abs(p[..., 0]) > half[0] - rc.edge_margin)
                                        | (np.abs(p[..., 1]) > half[1] - rc.edge_margin))
         force = _norm(f["foot_force_W"])
-        mid, half_range = 0.5 * (w.joint_upper + w.joint_lower), 0.5 * (w.joint_upper - w.joint_lower)
-        beyond = np.abs(w.q - mid) > rc.soft_joint_limit * half_range
+        lo, hi = self.soft_joint_limits()
+        beyond = (w.q < lo) | (w.q > hi)
         self._safety_cache = {"foot_on_edge": on_edge,                                       # foot on the deck's rim
                 "foot_force_excess": np.maximum(force - rc.contact_force_limit, 0.0),   # N above 80
                 "collision": w.body_collision | w.thigh_collision.any(1),     # trunk or a thigh touches

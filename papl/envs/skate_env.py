@@ -552,7 +552,7 @@ class SkateEnv(RewardTerms, VecEnv):
         s_safe = {k: np.where(np.isfinite(v), v, 0.0) for k, v in s.items()}
         overturn = s_safe["body_R"][:, 2, 2] < math.cos(tc.max_body_tilt)
         dist = np.linalg.norm(s_safe["body_pos"][:, :2] - s_safe["deck_pos"][:, :2], axis=1)
-        off_board = dist > tc.max_body_board_distance
+        off_board = (dist > tc.max_body_board_distance) if self.with_board else np.zeros(self.num_envs, bool)
         board_flip = (s_safe["board_R"][:, 2, 2] < math.cos(tc.max_board_tilt)) | w.deck_ground
         trunk = w.body_collision if tc.trunk_contact else np.zeros(self.num_envs, bool)
         self.term_causes = {"overturn": overturn & ~blowup, "off_board": off_board & ~blowup,

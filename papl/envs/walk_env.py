@@ -40,14 +40,13 @@ class WalkEnv(SkateEnv):
         pass
 
     def __init__(self, cfg, num_envs=None, device=None, env_ids=None):
-        wc = cfg.walk
-        self._air_time = None
-        super().__init__(cfg, num_envs=num_envs, device=device, env_ids=env_ids)
-        n = self.num_envs
+        # the walk's own buffers exist before SkateEnv.__init__ resets and observes
+        wc, o = cfg.walk, cfg.normalization
+        self._total_envs = int(num_envs if num_envs is not None else cfg.env.num_envs)
+        n = self._total_envs if env_ids is None else len(env_ids)
         self._air_time = np.zeros((n, 4))
         self._last_contact = np.zeros((n, 4), bool)
         self._last_qd = np.zeros((n, 12))
-        o = self.cfg.normalization
         # legged_gym's noise vector: noise_scales x noise_level x obs scale, uniform in +- that
         nz = wc.obs_noise
         self._noise = np.concatenate([np.full(3, nz.lin_vel * o.lin_vel), np.full(3, nz.ang_vel * o.ang_vel),
@@ -56,8 +55,7 @@ class WalkEnv(SkateEnv):
         # the noise of step t comes from a generator of (seed, t) drawn for all the environments of the
         # run, of which these take their rows: the same however the environments are split over workers
         self._noise_step = 0
-        self._total_envs = int(cfg.env.num_envs)
-        self.obs = self._compute_observations()
+        super().__init__(cfg, num_envs=num_envs, device=device, env_ids=env_ids)
 
     def _default_command_scale(self) -> list:
         ns = self.cfg.normalization
@@ -85,8 +83,7 @@ class WalkEnv(SkateEnv):
             pos = w.origins[k] + [dxy[i, 0], dxy[i, 1], cfg.walk.start_height]
             w.reset_robot(k, pos, euler_to_quat([0.0, 0.0, yaw[i]]), [0.0, 0.0, 0.0], q[i])
         self.phase[env_ids] = 0.0
-        if self._air_time is not None:
-            self._air_time[env_ids] = 0.0; self._last_contact[env_ids] = False; self._last_qd[env_ids] = 0.0
+        self._air_time[env_ids] = 0.0; self._last_contact[env_ids] = False; self._last_qd[env_ids] = 0.0
 
     def _apply_domain(self, env_ids: np.ndarray) -> None:
         """Table I's robot rows (PD gains, CoM shift, payload, friction, restitution); no board."""
@@ -120,7 +117,7 @@ class WalkEnv(SkateEnv):
              "gravity_B": to_frame(R_B, np.broadcast_to([0.0, 0.0, -1.0], (self.num_envs, 3)))}
         f["foot_force_W"] = self.foot_ground_force_W + self.foot_deck_force_W
         f["foot_contact"] = np.linalg.norm(f["foot_force_W"], axis=-1) > 1.0
-        f["qdd"] = (w.qd - self._last_qd) / self.dt if self._air_time is not None else np.zeros_like(w.qd)
+        f["qdd"] = (w.qd - self._last_qd) / self.dt
         return f
 
     def _compute_observations(self, frames: dict | None = None) -> TensorDict:
@@ -135,41 +132,16 @@ class WalkEnv(SkateEnv):
             w.qd * ns.dof_vel,                                            # 12 joint velocities
             self.actions,                                                 # 12 last action
         ], 1)
-        if getattr(self, "_noise", None) is not None:
-            self._noise_step += 1
-            u = np.random.default_rng([int(self.cfg.env.seed), 7, self._noise_step]).uniform(
-                -1.0, 1.0, (self._total_envs, o.shape[1]))[self.global_ids]
-            o = o + self._noise * u
-        if self._air_time is not None:
-            self._last_qd = w.qd.copy()
+        self._noise_step += 1
+        u = np.random.default_rng([int(self.cfg.env.seed), 7, self._noise_step]).uniform(
+            -1.0, 1.0, (self._total_envs, o.shape[1]))[self.global_ids]
+        o = o + self._noise * u
+        self._last_qd = w.qd.copy()
         if not np.all(np.isfinite(o)):
             raise FloatingPointError("observation group o is not finite after resets")
         clip = ns.clip_observations
         return TensorDict({"o": torch.as_tensor(np.clip(o, -clip, clip), dtype=torch.float32, device=self.device)},
                           batch_size=[n], device=self.device)
-
-    # ------------------------------------------------------------------ terminations
-    def _check_termination(self) -> None:
-        s, tc, w = self.state, self.cfg.termination, self.world
-        finite = np.ones(self.num_envs, bool)
-        for key in ("body_pos", "body_vel", "body_angvel"):
-            finite &= np.isfinite(s[key]).reshape(self.num_envs, -1).all(1)
-        finite &= np.isfinite(w.q).all(1) & np.isfinite(w.qd).all(1)
-        with np.errstate(invalid="ignore"):
-            fast = (np.linalg.norm(s["body_vel"], axis=1) > self.cfg.sim.blowup_speed) \
-                | (s["body_pos"][:, 2] > self.cfg.sim.blowup_height)
-        blowup = ~finite | fast
-        s_safe = {k: np.where(np.isfinite(v), v, 0.0) for k, v in s.items()}
-        overturn = s_safe["body_R"][:, 2, 2] < math.cos(tc.max_body_tilt)
-        trunk = w.body_collision if tc.trunk_contact else np.zeros(self.num_envs, bool)
-        no = np.zeros(self.num_envs, bool)
-        self.term_causes = {"overturn": overturn & ~blowup, "off_board": no, "board_flip": no,
-                            "trunk_contact": trunk & ~blowup, "blowup": blowup}
-        self.terminated = overturn | trunk | blowup
-        self.time_outs = (self.episode_length_buf.cpu().numpy() >= self.max_episode_length)
-        if blowup.any():
-            self.blowups_total += int(blowup.sum())
-            self.state = s_safe
 
     # ------------------------------------------------------------------ rewards (legged_gym's terms)
     def _compute_rewards(self) -> np.ndarray:
@@ -215,10 +187,9 @@ class WalkEnv(SkateEnv):
         return w.thigh_collision.sum(1) + w.body_collision.astype(float)
 
     def _reward_dof_pos_limits(self):
-        w, k = self.world, self.cfg.rewards.soft_joint_limit
-        mid, half = 0.5 * (w.joint_upper + w.joint_lower), 0.5 * (w.joint_upper - w.joint_lower)
-        lo, hi = mid - k * half, mid + k * half
-        return np.sum(np.clip(lo - w.q, 0.0, None) + np.clip(w.q - hi, 0.0, None), axis=1)
+        lo, hi = self.soft_joint_limits()
+        q = self.world.q
+        return np.sum(np.clip(lo - q, 0.0, None) + np.clip(q - hi, 0.0, None), axis=1)
 
     def _reward_feet_air_time(self):
         """legged_gym: at each touchdown, (air time - target); only while a walk is commanded."""
