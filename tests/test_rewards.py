@@ -190,3 +190,36 @@ def test_only_positive_rewards_clips_all_but_termination():
                 assert np.all(r <= 0.0)
         if not clip:
             assert min(r.min() for r, _, _ in rews) < -1e-3
+
+
+def test_exp_negative_multiplies_the_positive_part_by_the_exponential_of_the_penalties():
+    """walk-these-ways' combination: r = r_pos exp(r_neg / sigma), termination added after; each
+    step's per-term contributions are read from the episode sums' increments."""
+    scales = {"alignment_body_tilt": 2.0, "stabilization_body_vz": -100.0, "smoothness_action_rate": -1.0,
+              "termination": -6.0}
+    sigma = 0.02
+    e = SkateEnv(load_config("base", {"rewards": {"scales": scales, "only_positive_rewards": False,
+                                                  "exp_negative": {"enabled": True, "sigma": sigma}}}),
+                 num_envs=3)
+    gen = torch.Generator().manual_seed(0)
+    shrunk = False
+    for _ in range(40):
+        before = {k: v.copy() for k, v in e.episode_sums.items()}
+        _, rew, done, _ = e.step(0.5 * torch.randn(3, 12, generator=gen))
+        if done.any():                     # the sums of the reset environments start again: skip the step
+            continue
+        d = {k: e.episode_sums[k] - before[k] for k in scales}
+        pos = d["alignment_body_tilt"]
+        neg = d["stabilization_body_vz"] + d["smoothness_action_rate"]
+        assert np.all(pos >= 0) and np.all(neg <= 0)
+        np.testing.assert_allclose(rew.numpy(), pos * np.exp(neg / sigma) + d["termination"], rtol=1e-5, atol=1e-7)
+        assert np.all(rew.numpy() <= pos + 1e-7)
+        shrunk |= bool(np.any(np.exp(neg / sigma) < 0.9))
+    e.close()
+    assert shrunk                          # the penalties were large enough to matter
+
+
+def test_exp_negative_and_clipping_cannot_both_be_on():
+    cfg = load_config("base", {"rewards": {"exp_negative": {"enabled": True}}})
+    with pytest.raises(ValueError, match="only_positive_rewards=false"):
+        SkateEnv(cfg, num_envs=1)

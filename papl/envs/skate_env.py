@@ -570,6 +570,12 @@ class SkateEnv(RewardTerms, VecEnv):
         if unknown:
             valid = sorted(m[len("_reward_"):] for m in dir(self) if m.startswith("_reward_"))
             raise ValueError(f"rewards.scales names unknown terms {unknown}; valid terms: {valid}")
+        rc = self.cfg.rewards
+        if rc.exp_negative.enabled and rc.only_positive_rewards:
+            raise ValueError("rewards.exp_negative.enabled and rewards.only_positive_rewards are two ways to combine "
+                             "the terms: set rewards.only_positive_rewards=false to use exp_negative")
+        if rc.exp_negative.enabled and not float(rc.exp_negative.sigma) > 0.0:
+            raise ValueError(f"rewards.exp_negative.sigma must be > 0, got {rc.exp_negative.sigma}")
         factor = self.dt if self.cfg.rewards.scale_by_dt else 1.0
         self.reward_scales = {k: float(v) * factor for k, v in scales.items() if v != 0}
         self.reward_functions = {k: getattr(self, f"_reward_{k}") for k in self.reward_scales}
@@ -582,16 +588,23 @@ class SkateEnv(RewardTerms, VecEnv):
         self._safety_cache = None                      # the five r11 events: computed once per step
         blow = self.term_causes["blowup"]
         term = np.zeros(self.num_envs)
+        neg = np.zeros(self.num_envs)
         for name, fn in self.reward_functions.items():
             r = self.reward_scales[name] * fn()
             r = np.where(blow, 0.0, r)
             self.episode_sums[name] += r
             if name == "termination":
                 term = r
-            else:
-                rew += r
-        if self.cfg.rewards.only_positive_rewards:
-            rew = np.maximum(rew, 0.0)
+            else:                                      # the positive and the negative part of each term
+                rew += np.maximum(r, 0.0)
+                neg += np.minimum(r, 0.0)
+        rc = self.cfg.rewards
+        if rc.exp_negative.enabled:                    # walk-these-ways: r_pos * exp(r_neg / sigma)
+            rew = rew * np.exp(neg / float(rc.exp_negative.sigma))
+        else:
+            rew = rew + neg
+            if rc.only_positive_rewards:               # legged_gym: clipped at 0
+                rew = np.maximum(rew, 0.0)
         self._safety_cache = None
         return rew + term
 
