@@ -103,6 +103,9 @@ def parse(argv=None):
     p.add_argument("--video_every", type=int, default=2, help="policy steps between video frames (2: 25 fps)")
     p.add_argument("--command", help="hold this command 'c_v,c_omega' in every environment")
     p.add_argument("--phase_period", type=float, help="T_phi for every environment, s")
+    p.add_argument("--stochastic", action="store_true",
+                   help="act as in training: the policy's mean plus its Gaussian exploration noise (seeded by "
+                        "--seed; not for --student); default: the mean action of the exported policy")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     a = p.parse_args(argv)
     a.task = a.task or ("papl_distill" if a.student else "papl")
@@ -114,6 +117,8 @@ def parse(argv=None):
             assert len(a.command) in (2, 3)
         except (ValueError, AssertionError):
             p.error(f"--command wants 'c_v,c_omega' (go1_walk: 'v_x,v_y,omega_z'), got {a.command!r}")
+    if a.stochastic and a.student:
+        p.error("--stochastic plays a PPO policy's exploration noise: a student has none")
     if a.video_every < 1 or a.num_envs < 1 or a.steps < 0:
         p.error("--video_every and --num_envs must be >= 1, --steps >= 0")
     return a
@@ -207,7 +212,12 @@ def main(argv=None):
             diff = (jit(torch.cat([obs[g] for g in groups], -1)) - policy(obs)).abs().max().item()
         input_dim = int(sum(obs[g].shape[1] for g in groups))
 
+        actor = runner.alg.get_policy()
+        torch.manual_seed(a.seed)                  # rsl-rl's distribution samples from torch's generator
+
         def act(obs):
+            if a.stochastic:                       # the training-time policy: its mean plus its noise
+                return actor(obs, stochastic_output=True)
             return jit(torch.cat([obs[g] for g in groups], -1))
     if diff > 1e-5:
         sys.exit(f"error: exported policy differs from the checkpoint's by {diff}")
@@ -269,7 +279,7 @@ def main(argv=None):
                 video.add(chase_image(env), runner.mask_hist[0, -1] if a.student else None, text)
     if video is not None:
         video.close()
-    print(json.dumps({"checkpoint": path, "task": task, "student": bool(a.student), "exported": export_path,
+    print(json.dumps({"checkpoint": path, "task": task, "student": bool(a.student), "stochastic": bool(a.stochastic), "exported": export_path,
                       "input_groups": groups, "input_dim": input_dim,
                       "export_max_abs_diff": diff, "steps": a.steps, "episodes_ended": len(lengths),
                       "mean_episode_length_s": float(np.mean(lengths)) * env.dt if lengths else None,

@@ -116,6 +116,17 @@ def test_train_with_a_worker_then_play_exports_and_reports_walking_figures(tmp_p
     out = json.loads(r.stdout.strip().splitlines()[-1])
     assert out["task"] == "go1_walk" and out["input_dim"] == 48 and out["export_max_abs_diff"] < 1e-5
     assert out["means"]["command_vx"] == 1.0 and math.isfinite(out["means"]["body_speed_x"])
+    assert out["stochastic"] is False
+    # --stochastic: the training-time policy (mean plus its std-1 noise) moves otherwise than the mean
+    r = subprocess.run([sys.executable, "scripts/play.py", "--policy", os.path.join(run, "model_1.pt"), "--steps", "20",
+                        "--num_envs", "2", "--command", "1.0,0.0,0.0", "--stochastic"], capture_output=True, text=True,
+                       cwd=ROOT, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    noisy = json.loads(r.stdout.strip().splitlines()[-1])
+    assert noisy["stochastic"] is True and noisy["means"]["body_speed_x"] != out["means"]["body_speed_x"]
+    r = subprocess.run([sys.executable, "scripts/play.py", "--student", "--stochastic", "--steps", "1"],
+                       capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert r.returncode != 0 and "a student has none" in r.stderr
     r = subprocess.run([sys.executable, "scripts/play.py", "--policy", os.path.join(run, "model_1.pt"), "--steps", "1",
                         "--command", "1.0,0.0"], capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert r.returncode != 0 and "wants 3 values" in r.stderr
