@@ -102,6 +102,24 @@ def build(a, base=None):
     return cfg
 
 
+def check_observation_scales(resume_path: str, cfg, overrides) -> None:
+    """A resumed network reads its inputs at the scales it was trained with: a ``normalization`` key
+    that differs from the checkpoint's config.yaml is refused unless this run sets it with --set
+    (a change on purpose), never changed silently by a task file or a default."""
+    from papl.runners.papl_runner import CheckpointError, resolve_policy
+    _, stored = resolve_policy(resume_path)
+    old = stored.get("normalization")
+    if not isinstance(old, dict):
+        return                               # no config beside the checkpoint: nothing to compare
+    new = cfg.normalization.to_dict()
+    asked = {item.split("=", 1)[0].strip() for item in overrides}
+    diff = [f"normalization.{k}: checkpoint {old.get(k)!r}, this run {v!r}" for k, v in new.items()
+            if old.get(k, v) != v and f"normalization.{k}" not in asked]
+    if diff:
+        raise CheckpointError(f"{resume_path} was trained with other observation scales ({'; '.join(diff)}); "
+                              f"pass them with --set to resume with the checkpoint's (or to change them on purpose)")
+
+
 def main(argv=None):
     a = parse(argv)
     from papl.utils.device import check_device
@@ -133,6 +151,8 @@ def main(argv=None):
             resume_path, stored = resolve_policy(a.resume_from)
             if stored.get("task") not in (None, a.task):
                 sys.exit(f"error: {a.resume_from} was trained as task {stored.get('task')!r}, not {a.task!r}")
+        if resume_path:
+            check_observation_scales(resume_path, cfg, a.set)
     except CheckpointError as e:
         sys.exit(f"error: {e}")
     log_dir = new_run_dir(a, world, cfg) if rank == 0 else None

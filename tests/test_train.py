@@ -241,3 +241,22 @@ def test_window_means_reads_a_run(trained):
     assert r.returncode == 0, r.stderr
     lines = r.stdout.strip().splitlines()
     assert lines[0].startswith("value 0:") and " 2:" in lines[0] and lines[1] == "No/such_tag (no events)"
+
+
+def test_resuming_with_other_observation_scales_is_refused_unless_asked(trained, tmp_path):
+    import shutil
+    import yaml
+    root, run = trained
+    ck = tmp_path / "ck"
+    ck.mkdir()
+    shutil.copy(os.path.join(run, "model_2.pt"), ck / "model_2.pt")
+    cfg = yaml.safe_load(open(os.path.join(run, "config.yaml")))
+    cfg["normalization"]["command_scale"] = [2.0, 1.0]          # as if it had been trained with this input scale
+    yaml.safe_dump(cfg, open(ck / "config.yaml", "w"))
+    r = train(tmp_path, "--task", "papl", "--max_iterations", "1", "--resume_from", str(ck / "model_2.pt"), *SMALL,
+              check=False)
+    assert r.returncode != 0 and "normalization.command_scale: checkpoint [2.0, 1.0], this run None" in r.stderr
+    assert "Traceback" not in r.stderr and not os.path.isdir(tmp_path / "papl")     # refused before a run folder
+    r = train(tmp_path, "--task", "papl", "--max_iterations", "1", "--resume_from", str(ck / "model_2.pt"), *SMALL,
+              "--set", "normalization.command_scale=[2.0, 1.0]")
+    assert "at iteration 3" in r.stdout
