@@ -279,7 +279,8 @@ def main(argv=None):
                 video.add(chase_image(env), runner.mask_hist[0, -1] if a.student else None, text)
     if video is not None:
         video.close()
-    print(json.dumps({"checkpoint": path, "task": task, "student": bool(a.student), "stochastic": bool(a.stochastic), "exported": export_path,
+    print(json.dumps({"checkpoint": path, "task": task, "student": bool(a.student), "stochastic": bool(a.stochastic),
+                      "exported": export_path,
                       "input_groups": groups, "input_dim": input_dim,
                       "export_max_abs_diff": diff, "steps": a.steps, "episodes_ended": len(lengths),
                       "mean_episode_length_s": float(np.mean(lengths)) * env.dt if lengths else None,

@@ -135,8 +135,8 @@ rewards:
   only_positive_rewards: true  # legged_gym's guard against learning to fall early: the per-step total of all
                                # terms but `termination` is clipped at 0, then `termination` is added
   exp_negative:                # walk-these-ways' combination (Margolis & Agrawal 2022, "ji22 style"; issue 11):
-                               # r = r_pos * exp(r_neg / sigma), r_pos the sum of the terms with a positive
-                               # scale, r_neg (<= 0) of those with a negative one (`termination` added after).
+                               # r = r_pos * exp(r_neg / sigma), r_pos the sum of the terms' positive parts,
+                               # r_neg (<= 0) of their negative parts (`termination` added after).
                                # Penalties shrink the reward instead of zeroing it. Needs only_positive_rewards: false
     enabled: false
     sigma: 0.02                # walk-these-ways' sigma_rew_neg, in the units of the (dt-scaled) per-step reward
