@@ -13,7 +13,8 @@ AIDS=(--set 'env.init_phase=[0.0, 6.2832]' --set 'env.board_start_speed=[0.0, 1.
       --set domain_rand.bushing_curriculum.advance_survival_s=5.0
       --set runner.actor.distribution_cfg.init_std=0.2 --set 'runner.actor.distribution_cfg.std_range=[0.05, 0.2]'
       --set runner.algorithm.schedule=fixed
-      --set runner.algorithm.learning_rate=1.0e-4 --set runner.algorithm.entropy_coef=0.001)
+      --set runner.algorithm.learning_rate=1.0e-4 --set runner.algorithm.entropy_coef=0.001
+      --set 'normalization.command_scale=[2.0, 1.0]')   # since run 6c (session 5): the c_omega input 4x larger
 if [ "${1:-}" = "ship" ]; then
   RUN=$(ls -d logs/papl/*_ride | tail -n 1)
   CKPT=$(ls "$RUN"/model_*.pt | sort -t_ -k2 -n | tail -n 1)

@@ -208,7 +208,9 @@ normalization:
   lin_vel: 2.0
   contact_force: 0.01
   wheel_omega: 0.02
-  command_scale: null
+  command_scale:
+  - 2.0
+  - 1.0
   clip_observations: 100.0
 rewards:
   scales:
@@ -241,6 +243,9 @@ rewards:
     safety_joint_limit: -2.0
   scale_by_dt: true
   only_positive_rewards: true
+  exp_negative:
+    enabled: false
+    sigma: 0.02
   temperatures:
     command: 0.3
     body_position: 0.2
