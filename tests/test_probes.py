@@ -1,0 +1,29 @@
+"""The diagnostic probes of docs/RESULTS.md (session 5) run and report what they claim."""
+import json
+import os
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def run(*args):
+    r = subprocess.run([sys.executable, *args], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def test_probe_kl_reports_a_positive_kl_per_tensor_and_in_all():
+    out = run("scripts/probe_kl.py", "--num_envs", "2", "--steps", "4")
+    assert out["samples"] == 8 and out["kl"]["all"] > 0.0
+    assert set(out["kl"]) >= {"distribution.std_param", "all"} and len(out["obs_std"]["o"]) == 48
+    # a sign step on every tensor moves the policy at least as far as the largest single tensor, roughly
+    assert out["kl"]["all"] >= 0.5 * max(v for k, v in out["kl"].items() if k != "all")
+
+
+def test_probe_deck_yaw_reports_one_rate_per_environment():
+    out = run("scripts/probe_deck_yaw.py", "--num_envs", "2", "--steps", "25", "--bushing_scale", "3.0")
+    assert len(out["yaw_rate_per_env"]) == 2 and out["yaw_rate_min"] <= out["yaw_rate_max"]
+    r = subprocess.run([sys.executable, "scripts/probe_deck_yaw.py", "--steps", "5"], capture_output=True, text=True,
+                       cwd=ROOT, timeout=120)
+    assert r.returncode != 0 and "--steps must be > 20" in r.stderr
