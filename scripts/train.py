@@ -102,12 +102,11 @@ def build(a, base=None):
     return cfg
 
 
-def check_observation_scales(resume_path: str, cfg, overrides) -> None:
+def check_observation_scales(resume_path: str, stored: dict, cfg, overrides) -> None:
     """A resumed network reads its inputs at the scales it was trained with: a ``normalization`` key
-    that differs from the checkpoint's config.yaml is refused unless this run sets it with --set
-    (a change on purpose), never changed silently by a task file or a default."""
-    from papl.runners.papl_runner import CheckpointError, resolve_policy
-    _, stored = resolve_policy(resume_path)
+    that differs from the checkpoint's config.yaml (``stored``) is refused unless this run sets it with
+    --set (a change on purpose), never changed silently by a task file or a default."""
+    from papl.runners.papl_runner import CheckpointError
     old = stored.get("normalization")
     if not isinstance(old, dict):
         return                               # no config beside the checkpoint: nothing to compare
@@ -144,15 +143,15 @@ def main(argv=None):
     torch.manual_seed(cfg.env.seed)
     resume_path = None
     try:
+        from papl.runners.papl_runner import resolve_policy
         if a.resume:
-            resume_path = find_checkpoint(a.log_root, a.task, a.load_run, a.checkpoint)
+            resume_path, stored = resolve_policy(find_checkpoint(a.log_root, a.task, a.load_run, a.checkpoint))
         elif a.resume_from:
-            from papl.runners.papl_runner import resolve_policy
             resume_path, stored = resolve_policy(a.resume_from)
             if stored.get("task") not in (None, a.task):
                 sys.exit(f"error: {a.resume_from} was trained as task {stored.get('task')!r}, not {a.task!r}")
         if resume_path:
-            check_observation_scales(resume_path, cfg, a.set)
+            check_observation_scales(resume_path, stored, cfg, a.set)
     except CheckpointError as e:
         sys.exit(f"error: {e}")
     log_dir = new_run_dir(a, world, cfg) if rank == 0 else None
