@@ -158,6 +158,23 @@ rewards:
     body_y: 0.06               # m, body to the left of the board centre (S)
     body_height: 0.322         # m, body height in S
     left_foot_out: 0.03        # m, left feet this far outside their thigh offset, on the ground
+  pushing_stroke:              # training aid (issue 11; papl/envs/references.py: stroke_targets): r3's PUSHING
+                               # reference of the left feet moves through a push stroke, on a clock read from phi
+                               # (`strokes` over PUSHING's window).  Stance: the foot on the ground and no further
+                               # forward than a point sweeping back from center + amplitude to center - amplitude
+                               # (one-sided: a foot that a fast board carries further back is not penalised);
+                               # swing: lifted, coming forward.  Off: Table III's fixed places (x weighed 0.2)
+    enabled: false
+    strokes: 2.0               # strokes per PUSHING window (0.3 T_phi: 1.2-3.6 s)
+    duty: 0.5                  # share of a stroke in stance
+    amplitude: 0.05            # m, half the sweep of a left foot
+    center: -0.05              # m, middle of the sweep ahead of the foot's place under the hip: behind it (< 0),
+                               # where a stance leg drives the body forward; in the PUSHING pose a left leg is
+                               # near full reach, its knee at its limit ~0.15 m behind (scripts/probe_push.py)
+    lift: 0.08                 # m, swing height of a foot above the ground (r7 wants >= clearance_height 0.1
+                               # for the foot's centre, 0.02 m above its lowest point)
+    offset: 0.5                # stroke phase between FL and RL (0.5 with duty 0.5: one left foot always down)
+    weights: [1.0, 0.8, 1.0]   # weights of a left foot's x, y and z errors in r3 (Table III: 0.2, 0.8, none)
 
 runner:                        # rsl-rl-lib 5.5.1 train config (papl/runners/papl_runner.py: PaplRunner)
   num_steps_per_env: 24        # policy steps per environment per iteration (rollout length)

@@ -63,3 +63,24 @@ def build_references(hip_to_foot: float, foot_inset: float, body_y: float, body_
     if np.any(feet_p[LEFT, 1] < half_width + FOOT_RADIUS):
         raise ValueError("pushing reference: a left foot would touch the deck instead of the ground")
     return References(body_c, body_p, feet_c, feet_p, q_c, q_p)
+
+
+def stroke_targets(s: np.ndarray, amplitude: float, duty: float, lift: float, center: float = 0.0) -> tuple:
+    """A left foot's push stroke at stroke phase ``s`` (any real; taken mod 1): (forward offset from
+    its PUSHING place, height above the ground, stance).  Stance (s < duty): down, sweeping back
+    from center + amplitude to center - amplitude; swing: lifted by up to ``lift`` (a half sine),
+    coming forward.  A foot ahead of its hip brakes the body (its leg force points back), one behind
+    it drives the body: a push sweeps behind the hip (center < 0)."""
+    s = np.mod(s, 1.0)
+    stance = s < duty
+    u = np.where(stance, s / duty, (s - duty) / (1.0 - duty))
+    forward = center + np.where(stance, amplitude * (1.0 - 2.0 * u), amplitude * (2.0 * u - 1.0))
+    height = np.where(stance, 0.0, lift * np.sin(np.pi * u))
+    return forward, height, stance
+
+
+def stroke_phase(phase: np.ndarray, strokes: float) -> np.ndarray:
+    """The stroke clock of the pushing-stroke aid: ``strokes`` strokes over PUSHING's window
+    [1.2 pi, 1.8 pi] of phi (Sec. IV-A), starting at its beginning; read from phi, so the policy
+    sees it through Phi = (cos phi, sin phi)."""
+    return strokes * (np.asarray(phase) - 1.2 * np.pi) / (0.6 * np.pi)

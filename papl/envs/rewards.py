@@ -20,7 +20,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from papl.assets.build_urdf import LEGS
+from papl.envs.references import FOOT_ON_GROUND_Z, stroke_phase, stroke_targets
 from papl.envs.robot import LEFT_FEET, LEFT_JOINTS, RIGHT_FEET, RIGHT_JOINTS
+
+
+_LEFT_REAR = np.array([leg[0] == "R" for leg, left in zip(LEGS, LEFT_FEET) if left])   # of (FL, RL)
 
 
 def _norm(x):
@@ -61,14 +66,33 @@ class RewardTerms:
         return self._by_mode(np.exp(-e_c / t), np.exp(-e_p / t))
 
     def _reward_foot_position(self):
-        """r3 = exp(-eps3 / 0.3): feet at their references in S (left feet in PUSHING: x weighed 0.2)."""
+        """r3 = exp(-eps3 / 0.3): feet at their references in S (left feet in PUSHING: x weighed 0.2;
+        with ``rewards.pushing_stroke`` the left feet's reference is a stroke, ``_left_stroke_error``)."""
         p, r = self.frames["foot_pos_S"][..., :2], self.refs
         e_c = _norm(p - r.feet_carving).sum(1)
         d = p - r.feet_pushing
-        e_p = _norm(d[:, RIGHT_FEET]).sum(1) + (0.2 * np.abs(d[:, LEFT_FEET, 0])
-                                                 + 0.8 * np.abs(d[:, LEFT_FEET, 1])).sum(1)
+        if self.cfg.rewards.pushing_stroke.enabled:
+            e_left = self._left_stroke_error()
+        else:
+            e_left = (0.2 * np.abs(d[:, LEFT_FEET, 0]) + 0.8 * np.abs(d[:, LEFT_FEET, 1])).sum(1)
+        e_p = _norm(d[:, RIGHT_FEET]).sum(1) + e_left
         t = self._temp("foot_position")
         return self._by_mode(np.exp(-e_c / t), np.exp(-e_p / t))
+
+    def _left_stroke_error(self):
+        """The pushing-stroke aid's error of the left feet (base.yaml: rewards.pushing_stroke), summed
+        over FL and RL.  x: in stance only the part of the foot ahead of the sweeping point counts, in
+        swing both sides; y: from Table III's place; z: from the ground in stance, from the lift in swing."""
+        c = self.cfg.rewards.pushing_stroke
+        wx, wy, wz = c.weights
+        s = stroke_phase(self.phase, c.strokes)[:, None] + np.where(_LEFT_REAR, c.offset, 0.0)   # RL c.offset behind FL
+        forward, height, stance = stroke_targets(s, c.amplitude, c.duty, c.lift, c.center)
+        p = self.frames["foot_pos_S"][:, LEFT_FEET]
+        ref = self.refs.feet_pushing[LEFT_FEET]
+        dx = p[..., 0] - (ref[:, 0] + forward)
+        ex = np.where(stance, np.maximum(dx, 0.0), np.abs(dx))
+        ez = np.abs(p[..., 2] - (FOOT_ON_GROUND_Z + height))
+        return (wx * ex + wy * np.abs(p[..., 1] - ref[:, 1]) + wz * ez).sum(1)
 
     def _reward_riding_posture(self):
         """r4 = exp(-eps4 / 0.4): joints at q^carving (L1) / at q^pushing (right legs 0.7, left 0.3)."""

@@ -23,6 +23,7 @@ import torch
 
 from papl.assets.build_urdf import BOARD, LEGS
 from papl.envs import skateboard as sk
+from papl.envs.references import stroke_targets
 from papl.envs.robot import posture
 
 
@@ -50,5 +51,44 @@ class ScriptedCarver:
         for k in range(e.num_envs):
             # body u to the left of its feet: left feet come u closer, right feet go u further out
             feet = {leg: (0.0, -self.inset + (-u[k] if leg[1] == "L" else u[k]), self.h) for leg in LEGS}
+            actions[k] = (posture(feet) - e.q0) / e.cfg.robot.action_scale
+        return torch.as_tensor(actions, dtype=torch.float32)
+
+
+class ScriptedPusher:
+    """A scripted push-off (no learning): the PUSHING pose of Table III (references.py) with the
+    left legs stroking on the ground, right feet holding the deck.  Each left foot sweeps back in
+    stance and swings forward in the air (references.py: ``stroke_targets``; in stance its target is
+    ``press`` below the ground, so that it bears load); the two left legs are ``offset`` of a
+    stroke apart; FL is at stroke phase ``start`` at a reset.  Open loop in the joints: it checks that the simulator lets a Go1 in this pose
+    push the board (scripts/probe_push.py), and what stroke speed does it."""
+
+    def __init__(self, env, frequency: float = 1.5, amplitude: float = 0.08, duty: float = 0.6,
+                 lift: float = 0.06, press: float = 0.01, offset: float = 0.5, start: float = 0.0,
+                 center: float = 0.0):
+        self.env, self.frequency, self.amplitude = env, frequency, amplitude
+        self.duty, self.lift, self.press, self.offset, self.start = duty, lift, press, offset, start
+        self.center = center
+        rp = env.cfg.rewards.pushing
+        self.out = rp.left_foot_out
+        from papl.envs.references import FOOT_ON_DECK_Z, FOOT_ON_GROUND_Z
+        self.down_right = rp.body_height - FOOT_ON_DECK_Z
+        self.down_left = rp.body_height - FOOT_ON_GROUND_Z
+        self.t = np.zeros(env.num_envs)
+
+    def act(self) -> torch.Tensor:
+        e = self.env
+        self.t += e.dt
+        self.t[e.episode_length_buf.numpy() == 0] = 0.0                     # a reset restarts the stroke
+        actions = np.zeros((e.num_envs, 12))
+        for k in range(e.num_envs):
+            feet = {}
+            for leg in LEGS:
+                if leg[1] == "L":
+                    s = self.start + self.frequency * self.t[k] + (self.offset if leg[0] == "R" else 0.0)
+                    fwd, up, stance = stroke_targets(np.array(s), self.amplitude, self.duty, self.lift, self.center)
+                    feet[leg] = (float(fwd), self.out, self.down_left + (self.press if stance else -float(up)))
+                else:
+                    feet[leg] = (0.0, 0.0, self.down_right)
             actions[k] = (posture(feet) - e.q0) / e.cfg.robot.action_scale
         return torch.as_tensor(actions, dtype=torch.float32)

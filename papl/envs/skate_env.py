@@ -138,6 +138,10 @@ class SkateEnv(RewardTerms, VecEnv):
                        ("pushing_start.phase", cfg.env.pushing_start.phase)):
             if len(r) != 2 or not r[0] <= r[1]:
                 raise ValueError(f"env.{key} must be [low, high] with low <= high, got {r}")
+        st = cfg.rewards.pushing_stroke
+        if not (st.strokes > 0 and 0.0 < st.duty < 1.0 and st.amplitude >= 0 and st.lift >= 0 and len(st.weights) == 3):
+            raise ValueError("rewards.pushing_stroke needs strokes > 0, 0 < duty < 1, amplitude >= 0, lift >= 0 and "
+                             f"three weights (x, y, z), got {st.to_dict()}")
         if not 0.0 <= cfg.env.pushing_start.probability <= 1.0:
             raise ValueError(f"env.pushing_start.probability must be in [0, 1], got {cfg.env.pushing_start.probability}")
         # the PUSHING reference pose as a start (env.pushing_start): trunk frame B in S, and the joints

@@ -1,0 +1,69 @@
+"""Can a Go1 in Table III's PUSHING pose push the board here?  A scripted stroke (no learning,
+papl/envs/scripted.py: ScriptedPusher) from the pushing pose with the board at rest, the clock held
+in PUSHING, no impulses; the board's forward speed and the episodes that end.
+
+  python scripts/probe_push.py                                  # the default stroke
+  python scripts/probe_push.py --frequency 2.0 --amplitude 0.1  # faster, longer
+  python scripts/probe_push.py --amplitude 0                    # no stroke: the pose alone
+
+Prints one JSON line: ends, the board speed (mean over the last half, per environment), and the
+share of the steps with each left foot on the ground.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--num_envs", type=int, default=8)
+    p.add_argument("--steps", type=int, default=250, help="policy steps (0.02 s each)")
+    p.add_argument("--frequency", type=float, default=1.5, help="strokes per second")
+    p.add_argument("--amplitude", type=float, default=0.08, help="m, half the sweep of a left foot")
+    p.add_argument("--duty", type=float, default=0.6, help="share of a stroke in stance")
+    p.add_argument("--lift", type=float, default=0.06, help="m, swing height")
+    p.add_argument("--press", type=float, default=0.01, help="m, stance target below the ground")
+    p.add_argument("--center", type=float, default=0.0, help="m, middle of the sweep ahead of the hip")
+    p.add_argument("--offset", type=float, default=0.5, help="stroke phase between FL and RL")
+    p.add_argument("--domain", default="nominal", choices=["nominal", "train", "test"])
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--joint_kp", type=float, help="N m/rad: every leg joint (default: Table I)")
+    a = p.parse_args(argv)
+    import numpy as np
+    from papl.envs.robot import LEFT_FEET
+    from papl.envs.scripted import ScriptedPusher
+    from papl.envs.skate_env import SkateEnv
+    from papl.tasks import get_task_config
+    cfg = get_task_config("papl", {
+        "env": {"seed": a.seed, "num_envs": a.num_envs, "init_phase": [4.712, 4.712],
+                "pushing_start": {"enabled": True, "probability": 1.0}},
+        "domain_rand": {"mode": a.domain, "push_interval_s": 1e9,
+                        **({"params": {"joint_kp": {"train": [a.joint_kp] * 2, "test": [a.joint_kp] * 2}}} if a.joint_kp else {})},
+        "commands": {"curriculum": {"enabled": False}}})
+    env = SkateEnv(cfg)
+    every = np.arange(a.num_envs)
+    env.set_phase_rate(every, 0.0)
+    ctl = ScriptedPusher(env, a.frequency, a.amplitude, a.duty, a.lift, a.press, a.offset, center=a.center)
+    speed, ground, ends = [], [], 0
+    for _ in range(a.steps):
+        _, _, done, _ = env.step(ctl.act())
+        env.set_phase(every, 4.712); env.set_phase_rate(every, 0.0)   # resets restart the clock: hold it again
+        ends += int(done.sum())
+        speed.append(env.frames["deck_vel_S"][:, 0].copy())
+        ground.append((env.frames["foot_contact"] & ~env.frames["foot_on_deck"])[:, LEFT_FEET].mean(1))
+    env.close()
+    speed = np.array(speed)[a.steps // 2:]
+    per_env = speed.mean(0)
+    print(json.dumps({k: getattr(a, k) for k in ("frequency", "amplitude", "center", "duty", "lift", "press", "offset", "domain")}
+                     | {"ends": ends, "board_speed_per_env": [round(float(v), 3) for v in per_env],
+                        "board_speed_mean": float(per_env.mean()), "board_speed_max": float(speed.max()),
+                        "left_feet_ground": float(np.mean(ground))}))
+
+
+if __name__ == "__main__":
+    main()
