@@ -27,3 +27,13 @@ def test_probe_deck_yaw_reports_one_rate_per_environment():
     r = subprocess.run([sys.executable, "scripts/probe_deck_yaw.py", "--steps", "5"], capture_output=True, text=True,
                        cwd=ROOT, timeout=120)
     assert r.returncode != 0 and "--steps must be > 20" in r.stderr
+
+
+def test_probe_push_reports_board_speeds_and_the_pose_alone_stands():
+    # no stroke (the PUSHING pose held): the board stays at rest and nobody falls in 1 s
+    out = run("scripts/probe_push.py", "--num_envs", "2", "--steps", "50", "--amplitude", "0", "--lift", "0", "--press", "0")
+    assert len(out["board_speed_per_env"]) == 2 and out["ends"] == 0
+    assert abs(out["board_speed_mean"]) < 0.05 and out["left_feet_ground"] > 0.9
+    # a stroke lifts the left feet part of the time
+    out = run("scripts/probe_push.py", "--num_envs", "2", "--steps", "50", "--center", "-0.05", "--amplitude", "0.05")
+    assert out["left_feet_ground"] < 0.95

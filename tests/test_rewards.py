@@ -223,3 +223,53 @@ def test_exp_negative_and_clipping_cannot_both_be_on():
     cfg = load_config("base", {"rewards": {"exp_negative": {"enabled": True}}})
     with pytest.raises(ValueError, match="only_positive_rewards=false"):
         SkateEnv(cfg, num_envs=1)
+
+
+def test_stroke_targets_sweep_back_in_stance_and_lift_in_swing():
+    from papl.envs.references import stroke_phase, stroke_targets
+    s = np.array([0.0, 0.499999, 0.75, 0.999999, 1.25])
+    fwd, up, stance = stroke_targets(s, amplitude=0.05, duty=0.5, lift=0.08, center=-0.05)
+    assert stance.tolist() == [True, True, False, False, True]
+    np.testing.assert_allclose(fwd, [0.0, -0.1, -0.05, 0.0, -0.05], atol=1e-5)   # back in stance, forward in swing
+    np.testing.assert_allclose(up, [0.0, 0.0, 0.08, 0.0, 0.0], atol=1e-5)
+    # the stroke clock: `strokes` strokes over PUSHING's window [1.2 pi, 1.8 pi]
+    np.testing.assert_allclose(stroke_phase(np.array([1.2, 1.5, 1.8]) * math.pi, 2.0), [0.0, 1.0, 2.0])
+
+
+def test_pushing_stroke_moves_the_left_feet_reference():
+    """rewards.pushing_stroke: r3's PUSHING error of the left feet follows the stroke (base.yaml)."""
+    from papl.envs.references import FOOT_ON_GROUND_Z
+    cfg = load_config("papl", {"domain_rand": {"mode": "nominal"}, "rewards": {"pushing_stroke": {"enabled": True}}})
+    c = cfg.rewards.pushing_stroke
+    e = SkateEnv(cfg, num_envs=1)
+    e.step(torch.zeros(1, 12))
+    try:
+        f = perfect(e, PUSHING)
+        e.phase[:] = 1.2 * math.pi + 0.6 * math.pi * 0.25 / c.strokes   # FL mid-stance (duty 0.5), RL mid-swing
+        e._mode_now = e.mode
+        fl, rl = 1, 3
+        ref = e.refs.feet_pushing
+        f["foot_pos_S"][0, fl] = [ref[fl, 0] + c.center, ref[fl, 1], FOOT_ON_GROUND_Z]            # mid-stance
+        f["foot_pos_S"][0, rl] = [ref[rl, 0] + c.center, ref[rl, 1], FOOT_ON_GROUND_Z + c.lift]           # swing top
+        assert e._reward_foot_position()[0] == pytest.approx(1.0)
+        f["foot_pos_S"][0, fl, 0] -= 0.04                    # the stance foot further back: one-sided, no cost
+        assert e._reward_foot_position()[0] == pytest.approx(1.0)
+        f["foot_pos_S"][0, fl, 0] += 0.07                    # 0.03 ahead of the sweeping point
+        wx, wy, wz = c.weights
+        assert e._reward_foot_position()[0] == pytest.approx(math.exp(-wx * 0.03 / 0.3))
+        f["foot_pos_S"][0, fl, 0] -= 0.03
+        f["foot_pos_S"][0, rl, 2] -= 0.05                    # the swing foot 5 cm low; behind its point by 0.02
+        f["foot_pos_S"][0, rl, 0] -= 0.02
+        assert e._reward_foot_position()[0] == pytest.approx(math.exp(-(wz * 0.05 + wx * 0.02) / 0.3))
+        # off (Table III): the same state is judged against the fixed places, the height ignored
+        e.cfg.rewards.pushing_stroke.enabled = False
+        d = f["foot_pos_S"][0, [fl, rl], :2] - ref[[fl, rl]]
+        want = (0.2 * np.abs(d[:, 0]) + 0.8 * np.abs(d[:, 1])).sum()
+        assert e._reward_foot_position()[0] == pytest.approx(math.exp(-want / 0.3))
+    finally:
+        e.close()
+
+
+def test_pushing_stroke_rejects_a_bad_duty():
+    with pytest.raises(ValueError, match="pushing_stroke"):
+        SkateEnv(load_config("papl", {"rewards": {"pushing_stroke": {"duty": 1.0}}}), num_envs=1)
