@@ -273,3 +273,27 @@ def test_pushing_stroke_moves_the_left_feet_reference():
 def test_pushing_stroke_rejects_a_bad_duty():
     with pytest.raises(ValueError, match="pushing_stroke"):
         SkateEnv(load_config("papl", {"rewards": {"pushing_stroke": {"duty": 1.0}}}), num_envs=1)
+
+
+def test_carving_deck_roll_pays_for_the_roll_whose_turn_is_the_command(env):
+    """The carving deck-roll aid (rewards.carving_roll): psi* from Eq. 1 inverted, only in CARVING."""
+    from papl.envs.skateboard import roll_for_yaw_rate
+    f = perfect(env, CARVING)                                    # c = (0.8, 0.3): a left turn
+    f["board_vel_S"] = np.array([[1.0, 0.0, 0.0]])
+    w = env.world
+    target = roll_for_yaw_rate(np.array([0.3]), np.array([1.0]), w.gamma1, w.gamma2, max_roll=0.15)[0]
+    assert -0.15 < target < -0.02                                # a left turn: the deck leans left (psi < 0)
+    q = w.board_q.copy()
+    try:
+        w.board_q[:, 0] = target
+        assert env._reward_carving_deck_roll()[0] == pytest.approx(1.0)
+        w.board_q[:, 0] = target + 0.05
+        assert env._reward_carving_deck_roll()[0] == pytest.approx(math.exp(-0.05 / 0.05))
+        f["board_vel_S"][0, 0] = 0.0                             # a still board: psi* at min_speed, clipped
+        slow = roll_for_yaw_rate(np.array([0.3]), np.array([0.3]), w.gamma1, w.gamma2, max_roll=0.15)[0]
+        w.board_q[:, 0] = slow
+        assert slow == pytest.approx(-0.15) and env._reward_carving_deck_roll()[0] == pytest.approx(1.0)
+        perfect(env, PUSHING)
+        assert env._reward_carving_deck_roll()[0] == 0.0
+    finally:
+        w.board_q[:] = q

@@ -150,6 +150,13 @@ rewards:
     alignment_body_yaw: 0.2    # r8, body yaw relative to S
     alignment_velocity: 0.3    # r8, body velocity relative to S
     alignment_feet: 0.9        # r8, foot frames' roll and yaw relative to S
+    carving_deck_roll: 0.05    # rad, the carving deck-roll aid (rewards.carving_roll; not in Table III)
+  carving_roll:                # training aid (issue 11; rewards.py: _reward_carving_deck_roll, on when
+                               # rewards.scales.carving_deck_roll is set): CARVING pays for the deck roll psi* whose
+                               # steady turn is c_omega (Eq. 1 inverted)
+    max_roll: 0.15             # rad, psi* is clipped to +- this
+    min_speed: 0.3             # m/s, psi* is computed at the board's speed, at least this (a slow board would ask
+                               # for a large lean)
   clearance_height: 0.1        # m, r7: PUSHING left feet in the air should be at least this high
   contact_force_limit: 80.0    # N, r11: foot contact force above this is penalised per newton
   edge_margin: 0.02            # m, r11: a foot on the deck closer than this to its rim is "on edge"

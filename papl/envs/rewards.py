@@ -23,6 +23,7 @@ import numpy as np
 from papl.assets.build_urdf import LEGS
 from papl.envs.references import FOOT_ON_GROUND_Z, stroke_phase, stroke_targets
 from papl.envs.robot import LEFT_FEET, LEFT_JOINTS, RIGHT_FEET, RIGHT_JOINTS
+from papl.envs.skateboard import roll_for_yaw_rate
 
 
 _LEFT_REAR = np.array([leg[0] == "R" for leg, left in zip(LEGS, LEFT_FEET) if left])   # of (FL, RL)
@@ -127,6 +128,17 @@ class RewardTerms:
         swing = ~f["foot_contact"][:, LEFT_FEET]
         e_p = (np.maximum(self.cfg.rewards.clearance_height - z, 0.0) * swing).sum(1)
         return self._by_mode(np.zeros(self.num_envs), e_p)
+
+    def _reward_carving_deck_roll(self):
+        """Training aid (issue 11; not in Table III; scale 0 in every task): exp(-|psi_D - psi*| / T) in
+        CARVING, psi* the deck roll whose steady turn at the board's speed is c_omega (Eq. 1 inverted,
+        skateboard.py: roll_for_yaw_rate).  r1 pays for the yaw rate the roll makes a moment later; this
+        pays for the roll itself, which the rider sets by where it stands on the deck."""
+        c, w = self.cfg.rewards.carving_roll, self.world
+        target = roll_for_yaw_rate(self.commands[:, 1], np.maximum(self.frames["board_vel_S"][:, 0], c.min_speed),
+                                   w.gamma1, w.gamma2, max_roll=c.max_roll)
+        e = np.abs(w.board_q[:, 0] - target)
+        return self._by_mode(np.exp(-e / self._temp("carving_deck_roll")), np.zeros(self.num_envs))
 
     # ---------------------------------------------------------------- r8 alignment (every mode)
     def _reward_alignment_body_tilt(self):

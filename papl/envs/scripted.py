@@ -25,15 +25,7 @@ from papl.assets.build_urdf import BOARD, LEGS
 from papl.envs import skateboard as sk
 from papl.envs.references import stroke_targets
 from papl.envs.robot import posture
-
-
-def roll_for_yaw_rate(yaw_rate: np.ndarray, speed: np.ndarray, gamma1, gamma2, max_roll: float = 0.3) -> np.ndarray:
-    """Deck roll psi* whose steady turn rate v (tan dF - tan dR) / L equals ``yaw_rate`` (Eq. 1 inverted)."""
-    grid = np.linspace(-max_roll, max_roll, 601)
-    d = sk.axle_yaw_targets(grid, np.asarray(gamma1), np.asarray(gamma2))
-    curvature = (np.tan(d[:, 0]) - np.tan(d[:, 1])) / BOARD["wheelbase"]      # decreasing in psi
-    want = yaw_rate / np.maximum(speed, 0.2)
-    return np.interp(-want, -curvature, grid)                                 # np.interp needs increasing x
+from papl.envs.skateboard import roll_for_yaw_rate   # noqa: F401  (re-exported: tests, the carver)
 
 
 class ScriptedCarver:

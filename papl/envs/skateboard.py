@@ -19,7 +19,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from papl.assets.build_urdf import BOARD
+
 STEER_SIGN = np.array([-1.0, 1.0])     # front, rear: see the module docstring
+WHEELBASE = BOARD["wheelbase"]         # m, between the axles (go1_facts)
 
 
 def steering_magnitude(psi: np.ndarray, gamma1: np.ndarray, gamma2: np.ndarray) -> np.ndarray:
@@ -30,6 +33,16 @@ def steering_magnitude(psi: np.ndarray, gamma1: np.ndarray, gamma2: np.ndarray) 
 def axle_yaw_targets(deck_roll: np.ndarray, gamma1: np.ndarray, gamma2: np.ndarray) -> np.ndarray:
     """Desired (delta_F, delta_R) for deck roll psi_D (shape (N,) -> (N, 2)), Eq. (1) with the sign convention."""
     return STEER_SIGN * steering_magnitude(deck_roll[:, None], gamma1, gamma2)
+
+
+def roll_for_yaw_rate(yaw_rate: np.ndarray, speed: np.ndarray, gamma1, gamma2, max_roll: float = 0.3) -> np.ndarray:
+    """Deck roll psi* whose steady turn rate v (tan dF - tan dR) / L equals ``yaw_rate`` (Eq. 1 inverted;
+    the speed floored at 0.2 m/s, psi* clipped to +-max_roll).  Vectorised over environments."""
+    grid = np.linspace(-max_roll, max_roll, 601)
+    d = axle_yaw_targets(grid, np.asarray(gamma1), np.asarray(gamma2))
+    curvature = (np.tan(d[:, 0]) - np.tan(d[:, 1])) / WHEELBASE               # decreasing in psi
+    want = yaw_rate / np.maximum(speed, 0.2)
+    return np.interp(-want, -curvature, grid)                                 # np.interp needs increasing x
 
 
 def implicit_pd_torque(q, qd, target, kp, kd, inertia, dt):
