@@ -32,3 +32,5 @@ rewards:
     safety_collision: -2.5
     termination: -6.0
     safety_joint_limit: -2.0
+    # training aids (issue 11; not in Table III; 0: off)
+    carving_deck_roll: 0.0                # CARVING: the deck roll whose turn is c_omega (rewards.carving_roll)
