@@ -6,8 +6,12 @@ in PUSHING, no impulses; the board's forward speed and the episodes that end.
   python scripts/probe_push.py --frequency 2.0 --amplitude 0.1  # faster, longer
   python scripts/probe_push.py --amplitude 0                    # no stroke: the pose alone
 
-Prints one JSON line: ends, the board speed (mean over the last half, per environment), and the
-share of the steps with each left foot on the ground.
+Prints one JSON line: ends, the board speed (mean over the last half, per environment), the share
+of the steps with each left foot on the ground, and how far the board went (m, in the environments
+that never ended).  One slow sweep with the feet kept down:
+
+  python scripts/probe_push.py --steps 90 --frequency 0.5 --duty 0.99 --lift 0 --press 0 --offset 0 \
+      --center -0.06 --amplitude 0.06
 """
 from __future__ import annotations
 
@@ -50,19 +54,23 @@ def main(argv=None):
     env.set_phase_rate(every, 0.0)
     ctl = ScriptedPusher(env, a.frequency, a.amplitude, a.duty, a.lift, a.press, a.offset, center=a.center)
     speed, ground, ends = [], [], 0
+    start_x, alive = env.state["board_pos"][:, 0].copy(), np.ones(a.num_envs, bool)
     for _ in range(a.steps):
         _, _, done, _ = env.step(ctl.act())
+        alive &= ~done.numpy()
         env.set_phase(every, 4.712); env.set_phase_rate(every, 0.0)   # resets restart the clock: hold it again
         ends += int(done.sum())
         speed.append(env.frames["deck_vel_S"][:, 0].copy())
         ground.append((env.frames["foot_contact"] & ~env.frames["foot_on_deck"])[:, LEFT_FEET].mean(1))
+    travel = env.state["board_pos"][:, 0] - start_x
     env.close()
     speed = np.array(speed)[a.steps // 2:]
     per_env = speed.mean(0)
     print(json.dumps({k: getattr(a, k) for k in ("frequency", "amplitude", "center", "duty", "lift", "press", "offset", "domain")}
                      | {"ends": ends, "board_speed_per_env": [round(float(v), 3) for v in per_env],
                         "board_speed_mean": float(per_env.mean()), "board_speed_max": float(speed.max()),
-                        "left_feet_ground": float(np.mean(ground))}))
+                        "left_feet_ground": float(np.mean(ground)),
+                        "board_travel_no_end": [round(float(v), 3) for v in travel[alive]]}))
 
 
 if __name__ == "__main__":
