@@ -21,9 +21,8 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from papl.assets.build_urdf import BOARD, LEGS
-from papl.envs import skateboard as sk
-from papl.envs.references import stroke_targets
+from papl.assets.build_urdf import LEGS
+from papl.envs.references import FOOT_ON_DECK_Z, FOOT_ON_GROUND_Z, stroke_targets
 from papl.envs.robot import posture
 from papl.envs.skateboard import roll_for_yaw_rate   # noqa: F401  (re-exported: tests, the carver)
 
@@ -52,8 +51,8 @@ class ScriptedPusher:
     left legs stroking on the ground, right feet holding the deck.  Each left foot sweeps back in
     stance and swings forward in the air (references.py: ``stroke_targets``; in stance its target is
     ``press`` below the ground, so that it bears load); the two left legs are ``offset`` of a
-    stroke apart; FL is at stroke phase ``start`` at a reset.  Open loop in the joints: it checks that the simulator lets a Go1 in this pose
-    push the board (scripts/probe_push.py), and what stroke speed does it."""
+    stroke apart; FL is at stroke phase ``start`` at a reset.  Open loop in the joints: it checks
+    whether the simulator lets a Go1 in this pose push the board (scripts/probe_push.py)."""
 
     def __init__(self, env, frequency: float = 1.5, amplitude: float = 0.08, duty: float = 0.6,
                  lift: float = 0.06, press: float = 0.01, offset: float = 0.5, start: float = 0.0,
@@ -63,7 +62,6 @@ class ScriptedPusher:
         self.center = center
         rp = env.cfg.rewards.pushing
         self.out = rp.left_foot_out
-        from papl.envs.references import FOOT_ON_DECK_Z, FOOT_ON_GROUND_Z
         self.down_right = rp.body_height - FOOT_ON_DECK_Z
         self.down_left = rp.body_height - FOOT_ON_GROUND_Z
         self.t = np.zeros(env.num_envs)
