@@ -297,3 +297,48 @@ def test_carving_deck_roll_pays_for_the_roll_whose_turn_is_the_command(env):
         assert env._reward_carving_deck_roll()[0] == 0.0
     finally:
         w.board_q[:] = q
+
+
+def test_transition_references_run_from_one_mode_to_the_other(env):
+    """rewards.transition_refs: the dismount ends in the PUSHING references, the mount in CARVING's;
+    the left feet step one after the other and clear the deck's top while they step."""
+    from papl.assets.build_urdf import BOARD
+    from papl.envs.references import FOOT_ON_DECK_Z, FOOT_ON_GROUND_Z, transition_references
+    r = env.refs
+    ph = np.array([0.8, 0.9, 1.0, 1.19999, 1.8, 1.9, 0.0, 0.19999]) * math.pi
+    body, feet, window = transition_references(ph, r, lift=0.08)
+    assert window.all()
+    fl, rl = 1, 3
+    for i, (b, f_xy, z_left) in enumerate([(r.body_carving, r.feet_carving, FOOT_ON_DECK_Z),
+                                           (r.body_pushing, r.feet_pushing, FOOT_ON_GROUND_Z)]):
+        k = (0, 3)[i]                                   # the dismount's start and end
+        np.testing.assert_allclose(body[k], b, atol=1e-3)
+        np.testing.assert_allclose(feet[k, :, :2], f_xy, atol=1e-3)
+        np.testing.assert_allclose(feet[k, [fl, rl], 2], z_left, atol=1e-3)
+    np.testing.assert_allclose(feet[4], feet[3], atol=1e-3)            # the mount starts where the dismount ended
+    np.testing.assert_allclose(feet[7, :, :2], r.feet_carving, atol=1e-3)
+    deck_top_S = BOARD["deck_top"] - BOARD["wheel_radius"]
+    assert feet[1, fl, 2] > deck_top_S + 0.02 and feet[1, rl, 2] == pytest.approx(FOOT_ON_DECK_Z)   # FL steps first
+    assert feet[2, fl, 2] == pytest.approx(FOOT_ON_GROUND_Z) and feet[2, rl, 2] == pytest.approx(FOOT_ON_DECK_Z)
+    assert feet[5, fl, 2] > deck_top_S + 0.02 and feet[5, rl, 2] == pytest.approx(FOOT_ON_GROUND_Z)  # mount: FL first
+
+
+def test_transition_refs_pay_in_transition_only_when_enabled():
+    from papl.envs.references import transition_references
+    cfg = load_config("papl", {"domain_rand": {"mode": "nominal"}, "rewards": {"transition_refs": {"enabled": True}}})
+    e = SkateEnv(cfg, num_envs=1)
+    e.step(torch.zeros(1, 12))
+    try:
+        f = perfect(e, TRANSITION)
+        e.phase[:] = 0.9 * math.pi                                    # mid-dismount: FL stepping
+        e._mode_now = e.mode
+        body, feet, _ = transition_references(e.phase, e.refs, cfg.rewards.transition_refs.lift)
+        f["body_pos_S"] = body.copy(); f["foot_pos_S"] = feet.copy()
+        assert e._reward_body_position()[0] == pytest.approx(1.0)
+        assert e._reward_foot_position()[0] == pytest.approx(1.0)
+        f["foot_pos_S"][0, 1, 2] -= 0.06                              # FL 6 cm low while it steps
+        assert e._reward_foot_position()[0] == pytest.approx(math.exp(-0.06 / 0.3))
+        e.cfg.rewards.transition_refs.enabled = False                 # Table III: nothing in TRANSITION
+        assert e._reward_foot_position()[0] == 0.0 and e._reward_body_position()[0] == 0.0
+    finally:
+        e.close()

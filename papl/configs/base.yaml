@@ -182,6 +182,12 @@ rewards:
                                # for the foot's centre, 0.02 m above its lowest point)
     offset: 0.5                # stroke phase between FL and RL (0.5 with duty 0.5: one left foot always down)
     weights: [1.0, 0.8, 1.0]   # weights of a left foot's x, y and z errors in r3 (Table III: 0.2, 0.8, none)
+  transition_refs:             # training aid (issue 11; papl/envs/references.py: transition_references): r2 and r3
+                               # also pay in TRANSITION (Table III: nothing), for a body and feet that move from
+                               # one mode's reference to the other's: the dismount on [0.8 pi, 1.2 pi], the mount
+                               # on [1.8 pi, 0.2 pi]; the left feet step one after the other (FL, then RL)
+    enabled: false
+    lift: 0.08                 # m, a stepping left foot is lifted by up to this (it clears the deck's edge)
 
 runner:                        # rsl-rl-lib 5.5.1 train config (papl/runners/papl_runner.py: PaplRunner)
   num_steps_per_env: 24        # policy steps per environment per iteration (rollout length)

@@ -84,3 +84,35 @@ def stroke_phase(phase: np.ndarray, strokes: float) -> np.ndarray:
     [1.2 pi, 1.8 pi] of phi (Sec. IV-A), starting at its beginning; read from phi, so the policy
     sees it through Phi = (cos phi, sin phi)."""
     return strokes * (np.asarray(phase) - 1.2 * np.pi) / (0.6 * np.pi)
+
+
+def transition_references(phase: np.ndarray, refs: References, lift: float) -> tuple:
+    """The transition aid's references (base.yaml: rewards.transition_refs): the body and the feet
+    move from one mode's reference to the other's through TRANSITION (Sec. IV-A: the dismount on
+    [0.8 pi, 1.2 pi], CARVING -> PUSHING; the mount on [1.8 pi, 0.2 pi], PUSHING -> CARVING).
+    Progress u runs 0 -> 1 through the window.  The body and the right feet move with u; the left
+    feet step one after the other, FL in the first half of the window and RL in the second, each
+    lifted by up to ``lift`` (a half sine) so that it clears the deck's edge.
+    Returns (body (N, 3), feet (N, 4, 3)) in S, and ``in_window`` (N,); outside a window both are
+    the nearest mode's references (unused: the aid only judges TRANSITION)."""
+    phase = np.mod(np.asarray(phase, float), 2 * np.pi)
+    dismount = (phase >= 0.8 * np.pi) & (phase < 1.2 * np.pi)
+    mount = (phase >= 1.8 * np.pi) | (phase < 0.2 * np.pi)
+    u = np.where(dismount, (phase - 0.8 * np.pi) / (0.4 * np.pi),
+                 np.where(mount, np.mod(phase - 1.8 * np.pi, 2 * np.pi) / (0.4 * np.pi), 0.0))
+    u = np.clip(u, 0.0, 1.0)
+    # weight of the PUSHING reference: rises through a dismount, falls through a mount
+    w_body = np.where(dismount, u, np.where(mount, 1.0 - u, 0.0))
+    start = np.where(LEFT, np.where(np.array([leg[0] == "F" for leg in LEGS]), 0.0, 0.5), 0.0)   # FL, RL
+    step = np.clip((u[:, None] - start) / 0.5, 0.0, 1.0)                                           # (N, 4)
+    w_feet = np.where(LEFT, np.where(dismount[:, None], step, np.where(mount[:, None], 1.0 - step, 0.0)),
+                      w_body[:, None])
+    body = (1.0 - w_body)[:, None] * refs.body_carving + w_body[:, None] * refs.body_pushing
+    z_c = np.full(4, FOOT_ON_DECK_Z)
+    z_p = np.where(LEFT, FOOT_ON_GROUND_Z, FOOT_ON_DECK_Z)
+    carving = np.concatenate([refs.feet_carving, z_c[:, None]], 1)
+    pushing = np.concatenate([refs.feet_pushing, z_p[:, None]], 1)
+    feet = (1.0 - w_feet)[..., None] * carving + w_feet[..., None] * pushing
+    moving = LEFT & (step > 0.0) & (step < 1.0)
+    feet[..., 2] += np.where(moving, lift * np.sin(np.pi * step), 0.0)
+    return body, feet, dismount | mount

@@ -21,11 +21,12 @@ from __future__ import annotations
 import numpy as np
 
 from papl.assets.build_urdf import LEGS
-from papl.envs.references import FOOT_ON_GROUND_Z, stroke_phase, stroke_targets
+from papl.envs.references import FOOT_ON_GROUND_Z, stroke_phase, stroke_targets, transition_references
 from papl.envs.robot import LEFT_FEET, LEFT_JOINTS, RIGHT_FEET, RIGHT_JOINTS
 from papl.envs.skateboard import roll_for_yaw_rate
 
 
+CARVING, PUSHING, TRANSITION = 0, 1, 2    # M(phi), Sec. IV-A (skate_env.motion_mode)
 _LEFT_REAR = np.array([leg[0] == "R" for leg, left in zip(LEGS, LEFT_FEET) if left])   # of (FL, RL)
 
 
@@ -44,7 +45,7 @@ class RewardTerms:
     def _by_mode(self, carving: np.ndarray, pushing: np.ndarray) -> np.ndarray:
         """Select the CARVING or PUSHING value per environment; TRANSITION gives 0."""
         m = self._mode_now
-        return np.where(m == 0, carving, np.where(m == 1, pushing, 0.0))
+        return np.where(m == CARVING, carving, np.where(m == PUSHING, pushing, 0.0))
 
     # ---------------------------------------------------------------- r1 .. r7 (mode-dependent)
     def _reward_command(self):
@@ -59,16 +60,23 @@ class RewardTerms:
         return self._by_mode(*self.command_tracking)
 
     def _reward_body_position(self):
-        """r2 = exp(-eps2 / 0.2): body over the board centre at the carving height / at p^pushing_B."""
+        """r2 = exp(-eps2 / 0.2): body over the board centre at the carving height / at p^pushing_B
+        (with ``rewards.transition_refs``, TRANSITION too: |p - p^transition_B|)."""
         p, r = self.frames["body_pos_S"], self.refs
         e_c = np.abs(p[:, 0]) + 0.2 * np.abs(p[:, 1]) + np.abs(p[:, 2] - r.body_carving[2])
         e_p = _norm(p - r.body_pushing)
         t = self._temp("body_position")
-        return self._by_mode(np.exp(-e_c / t), np.exp(-e_p / t))
+        value = self._by_mode(np.exp(-e_c / t), np.exp(-e_p / t))
+        if self.cfg.rewards.transition_refs.enabled:                  # aid: TRANSITION has a moving reference
+            body, _, _ = self._transition_refs()
+            value = np.where(self._mode_now == TRANSITION, np.exp(-_norm(p - body) / t), value)
+        return value
 
     def _reward_foot_position(self):
         """r3 = exp(-eps3 / 0.3): feet at their references in S (left feet in PUSHING: x weighed 0.2;
-        with ``rewards.pushing_stroke`` the left feet's reference is a stroke, ``_left_stroke_error``)."""
+        with ``rewards.pushing_stroke`` the left feet's reference is a stroke, ``_left_stroke_error``;
+        with ``rewards.transition_refs`` TRANSITION pays for the feet stepping between the two: xy of
+        the right feet, xyz of the left feet)."""
         p, r = self.frames["foot_pos_S"][..., :2], self.refs
         e_c = _norm(p - r.feet_carving).sum(1)
         d = p - r.feet_pushing
@@ -78,7 +86,17 @@ class RewardTerms:
             e_left = (0.2 * np.abs(d[:, LEFT_FEET, 0]) + 0.8 * np.abs(d[:, LEFT_FEET, 1])).sum(1)
         e_p = _norm(d[:, RIGHT_FEET]).sum(1) + e_left
         t = self._temp("foot_position")
-        return self._by_mode(np.exp(-e_c / t), np.exp(-e_p / t))
+        value = self._by_mode(np.exp(-e_c / t), np.exp(-e_p / t))
+        if self.cfg.rewards.transition_refs.enabled:                  # aid: the feet step through TRANSITION
+            _, feet, _ = self._transition_refs()
+            q = self.frames["foot_pos_S"]
+            e_t = _norm(q[:, RIGHT_FEET, :2] - feet[:, RIGHT_FEET, :2]).sum(1) + _norm(q[:, LEFT_FEET] - feet[:, LEFT_FEET]).sum(1)
+            value = np.where(self._mode_now == TRANSITION, np.exp(-e_t / t), value)
+        return value
+
+    def _transition_refs(self):
+        """The transition aid's references for this step (references.py: transition_references)."""
+        return transition_references(self.phase, self.refs, self.cfg.rewards.transition_refs.lift)
 
     def _left_stroke_error(self):
         """The pushing-stroke aid's error of the left feet (base.yaml: rewards.pushing_stroke), summed

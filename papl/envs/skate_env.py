@@ -31,14 +31,13 @@ from papl.config import Config
 from papl.envs.curriculum import GridCurriculum, StiffnessCurriculum
 from papl.envs.domain_rand import DomainRandomizer
 from papl.envs.references import build_references
-from papl.envs.rewards import RewardTerms
+from papl.envs.rewards import CARVING, PUSHING, TRANSITION, RewardTerms  # noqa: F401  (the modes: imported from here too)
 from papl.envs.robot import LEFT_FEET, crouch_posture
 from papl.envs.world import SkateWorld
 from papl.sensors.belly_camera import CameraSpec, FastDeckMasker, default_urdf, link_frames, robot_link_names
 from papl.utils.rotations import euler_to_quat, matrix_to_euler, to_frame, yaw_matrix
 
 TWO_PI = 2.0 * math.pi
-CARVING, PUSHING, TRANSITION = 0, 1, 2
 DECK_HALF = np.array([BOARD["deck_size"][0] / 2, BOARD["deck_size"][1] / 2])
 
 
