@@ -258,3 +258,23 @@ def test_analyze_modes_writes_the_figure_and_the_arrays(policy_dir, tmp_path):
     assert z["actions"].shape == (200, 12) and z["o_prop"].shape == (200, 29) and z["tsne_actions"].shape == (60, 2)
     assert set(np.unique(z["modes"])) <= {CARVING, PUSHING, TRANSITION}
     assert (tmp_path / "m" / "tsne.png").stat().st_size > 1000
+
+
+def test_criteria_summary_reads_the_three_folders(tmp_path):
+    """scripts/criteria_summary.py: one JSON line per prefix from eval_criteria.sh's folders."""
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    head = ("c_v,c_omega,trials,violations,error,mean_speed_pushing,mean_yaw_rate_carving,feet_on_deck_carving,"
+            "left_feet_ground_pushing,cycles\n")
+    (tmp_path / "x_criteria").mkdir(); (tmp_path / "x_carving").mkdir()
+    (tmp_path / "x_criteria" / "commands.csv").write_text(head + "0.5,0.3,10,2,0.25,0.4,0.2,3.9,0.5,3.2\n"
+                                                          + "1.0,0.0,10,10,,,,,,0.0\n")
+    (tmp_path / "x_carving" / "commands.csv").write_text(head + "1.0,0.3,10,1,0.1,,0.25,4.0,,0.0\n")
+    r = subprocess.run([sys.executable, "scripts/criteria_summary.py", str(tmp_path / "x")], capture_output=True,
+                       text=True, cwd=root, timeout=60)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["ok_total"] == 8 and out["of_total"] == 20
+    assert out["criteria"][0]["left_feet_ground_pushing"] == 0.5 and out["criteria"][1]["error"] is None
+    assert out["carving"][0]["mean_yaw_rate_carving"] == 0.25 and "pushing" not in out
+    r = subprocess.run(["bash", "scripts/eval_criteria.sh"], capture_output=True, text=True, cwd=root, timeout=60)
+    assert r.returncode == 2 and "usage" in r.stderr
