@@ -3,14 +3,14 @@ world_size: 1
 env:
   class_name: papl.envs.skate_env:SkateEnv
   num_envs: 64
-  episode_length_s: 20.0
+  episode_length_s: 5.0
   env_spacing: 6.0
   board_start_speed:
   - 0.0
   - 1.5
   init_phase:
-  - 0.0
-  - 6.2832
+  - 2.2
+  - 2.8
   pushing_start:
     enabled: true
     phase:
@@ -241,6 +241,7 @@ rewards:
     safety_collision: -2.5
     termination: -6.0
     safety_joint_limit: -2.0
+    carving_deck_roll: 3.0
   scale_by_dt: true
   only_positive_rewards: true
   exp_negative:
@@ -256,6 +257,10 @@ rewards:
     alignment_body_yaw: 0.2
     alignment_velocity: 0.3
     alignment_feet: 0.9
+    carving_deck_roll: 0.05
+  carving_roll:
+    max_roll: 0.15
+    min_speed: 0.3
   clearance_height: 0.1
   contact_force_limit: 80.0
   edge_margin: 0.02
@@ -264,6 +269,21 @@ rewards:
     body_y: 0.06
     body_height: 0.322
     left_foot_out: 0.03
+  pushing_stroke:
+    enabled: true
+    strokes: 2.0
+    duty: 0.5
+    amplitude: 0.05
+    center: -0.05
+    lift: 0.08
+    offset: 0.5
+    weights:
+    - 1.0
+    - 0.8
+    - 1.0
+  transition_refs:
+    enabled: true
+    lift: 0.08
 runner:
   num_steps_per_env: 24
   max_iterations: 1500
@@ -310,10 +330,10 @@ runner:
         output_dim: 16
     distribution_cfg:
       class_name: GaussianDistribution
-      init_std: 0.2
+      init_std: 0.5
       std_range:
-      - 0.05
-      - 0.2
+      - 0.5
+      - 0.5
   critic:
     class_name: papl.modules.papl_model:PaplModel
     hidden_dims:
