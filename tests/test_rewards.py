@@ -270,9 +270,12 @@ def test_pushing_stroke_moves_the_left_feet_reference():
         e.close()
 
 
-def test_pushing_stroke_rejects_a_bad_duty():
-    with pytest.raises(ValueError, match="pushing_stroke"):
-        SkateEnv(load_config("papl", {"rewards": {"pushing_stroke": {"duty": 1.0}}}), num_envs=1)
+@pytest.mark.parametrize("bad, name", [({"pushing_stroke": {"duty": 1.0}}, "pushing_stroke"),
+                                       ({"transition_refs": {"lift": -0.1}}, "transition_refs"),
+                                       ({"carving_roll": {"max_roll": 0.0}}, "carving_roll")])
+def test_reward_aids_reject_bad_settings(bad, name):
+    with pytest.raises(ValueError, match=name):
+        SkateEnv(load_config("papl", {"rewards": bad}), num_envs=1)
 
 
 def test_carving_deck_roll_pays_for_the_roll_whose_turn_is_the_command(env):

@@ -141,6 +141,11 @@ class SkateEnv(RewardTerms, VecEnv):
         if not (st.strokes > 0 and 0.0 < st.duty < 1.0 and st.amplitude >= 0 and st.lift >= 0 and len(st.weights) == 3):
             raise ValueError("rewards.pushing_stroke needs strokes > 0, 0 < duty < 1, amplitude >= 0, lift >= 0 and "
                              f"three weights (x, y, z), got {st.to_dict()}")
+        if cfg.rewards.transition_refs.lift < 0:
+            raise ValueError(f"rewards.transition_refs.lift must be >= 0, got {cfg.rewards.transition_refs.lift}")
+        cr = cfg.rewards.carving_roll
+        if not (cr.max_roll > 0 and cr.min_speed > 0):
+            raise ValueError(f"rewards.carving_roll needs max_roll > 0 and min_speed > 0, got {cr.to_dict()}")
         if not 0.0 <= cfg.env.pushing_start.probability <= 1.0:
             raise ValueError(f"env.pushing_start.probability must be in [0, 1], got {cfg.env.pushing_start.probability}")
         # the PUSHING reference pose as a start (env.pushing_start): trunk frame B in S, and the joints
