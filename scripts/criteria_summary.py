@@ -47,6 +47,8 @@ def main(argv=None):
             if rs is not None:
                 out[name] = [{"c": [float(r["c_v"]), float(r["c_omega"])], "ok": int(r["trials"]) - int(r["violations"]),
                               "of": int(r["trials"]), key: num(r[key]), "error": num(r["error"])} for r in rs]
+        if len(out) == 1:
+            p.error(f"no evaluation under {prefix}: none of {prefix}_criteria/, _carving/, _pushing/ has a commands.csv")
         print(json.dumps(out))
 
 

@@ -276,5 +276,8 @@ def test_criteria_summary_reads_the_three_folders(tmp_path):
     assert out["ok_total"] == 8 and out["of_total"] == 20
     assert out["criteria"][0]["left_feet_ground_pushing"] == 0.5 and out["criteria"][1]["error"] is None
     assert out["carving"][0]["mean_yaw_rate_carving"] == 0.25 and "pushing" not in out
+    r = subprocess.run([sys.executable, "scripts/criteria_summary.py", str(tmp_path / "typo")], capture_output=True,
+                       text=True, cwd=root, timeout=60)
+    assert r.returncode == 2 and "no evaluation under" in r.stderr
     r = subprocess.run(["bash", "scripts/eval_criteria.sh"], capture_output=True, text=True, cwd=root, timeout=60)
     assert r.returncode == 2 and "usage" in r.stderr
