@@ -33,21 +33,16 @@ def main(argv=None):
         p.error("--steps must be > 20 (the first 20 are skipped)")
     import numpy as np
     import torch
-    from papl.envs.skate_env import SkateEnv
-    from papl.tasks import get_task_config
-    cfg = get_task_config("papl", {
-        "env": {"seed": a.seed, "num_envs": a.num_envs, "board_start_speed": [a.board_speed, a.board_speed],
-                "init_phase": [1.571, 1.571]},
-        "domain_rand": {"mode": a.domain, "push_interval_s": 1e9, "bushing_kp_scale": a.bushing_scale},
-        "commands": {"curriculum": {"enabled": False}}})
-    env = SkateEnv(cfg)
+    from papl.envs.scripted import held_clock_env
+    env = held_clock_env(1.571, a.num_envs, a.seed, a.domain,
+                         env={"board_start_speed": [a.board_speed, a.board_speed]},
+                         domain_rand={"bushing_kp_scale": a.bushing_scale})
     every = np.arange(a.num_envs)
-    env.set_phase_rate(every, 0.0)
     zero = torch.zeros(a.num_envs, env.num_actions)
     yaw, roll, ends = [], [], 0
     for _ in range(a.steps):
         _, _, done, _ = env.step(zero)
-        env.set_phase(every, 1.571); env.set_phase_rate(every, 0.0)   # resets restart the clock: hold it again
+        env.hold_phase(every, 1.571)                                   # resets restart the clock: hold it again
         ends += int(done.sum())
         yaw.append(env.frames["deck_angvel_S"][:, 2].copy())
         roll.append(env.world.board_q[:, 0].copy())

@@ -40,25 +40,18 @@ def main(argv=None):
     a = p.parse_args(argv)
     import numpy as np
     from papl.envs.robot import LEFT_FEET
-    from papl.envs.scripted import ScriptedPusher
-    from papl.envs.skate_env import SkateEnv
-    from papl.tasks import get_task_config
-    cfg = get_task_config("papl", {
-        "env": {"seed": a.seed, "num_envs": a.num_envs, "init_phase": [4.712, 4.712],
-                "pushing_start": {"enabled": True, "probability": 1.0}},
-        "domain_rand": {"mode": a.domain, "push_interval_s": 1e9,
-                        **({"params": {"joint_kp": {"train": [a.joint_kp] * 2, "test": [a.joint_kp] * 2}}} if a.joint_kp else {})},
-        "commands": {"curriculum": {"enabled": False}}})
-    env = SkateEnv(cfg)
+    from papl.envs.scripted import ScriptedPusher, held_clock_env
+    kp = {"params": {"joint_kp": {"train": [a.joint_kp] * 2, "test": [a.joint_kp] * 2}}} if a.joint_kp else {}
+    env = held_clock_env(4.712, a.num_envs, a.seed, a.domain,
+                         env={"pushing_start": {"enabled": True, "probability": 1.0}}, domain_rand=kp)
     every = np.arange(a.num_envs)
-    env.set_phase_rate(every, 0.0)
     ctl = ScriptedPusher(env, a.frequency, a.amplitude, a.duty, a.lift, a.press, a.offset, center=a.center)
     speed, ground, ends = [], [], 0
     start_x, alive = env.state["board_pos"][:, 0].copy(), np.ones(a.num_envs, bool)
     for _ in range(a.steps):
         _, _, done, _ = env.step(ctl.act())
         alive &= ~done.numpy()
-        env.set_phase(every, 4.712); env.set_phase_rate(every, 0.0)   # resets restart the clock: hold it again
+        env.hold_phase(every, 4.712)                                   # resets restart the clock: hold it again
         ends += int(done.sum())
         speed.append(env.frames["deck_vel_S"][:, 0].copy())
         ground.append((env.frames["foot_contact"] & ~env.frames["foot_on_deck"])[:, LEFT_FEET].mean(1))

@@ -277,6 +277,12 @@ class SkateEnv(RewardTerms, VecEnv):
         """0 halts the clock, 1 runs it in real time, anything else advances it at that rate."""
         self.phase_rate[np.asarray(env_ids)] = rate
 
+    def hold_phase(self, env_ids: Sequence[int] | np.ndarray, phase: float | np.ndarray) -> None:
+        """Set phi and halt the clock there (probes, evaluate.py's --hold_phase).  A reset restarts
+        the clock: hold it again after every step that may have reset an environment."""
+        self.set_phase(env_ids, phase)
+        self.set_phase_rate(env_ids, 0.0)
+
     @property
     def mode(self) -> np.ndarray:
         return motion_mode(self.phase)

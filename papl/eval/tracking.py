@@ -319,8 +319,7 @@ def run_trials(cfg_dict: dict, checkpoint: str, commands: np.ndarray, first_comm
         everyone = np.arange(n)
         env.commands[:] = cmds
         if hold_phase is not None:
-            env.set_phase(everyone, hold_phase)
-            env.set_phase_rate(everyone, 0.0)
+            env.hold_phase(everyone, hold_phase)
         obs = env.refresh_observations()
         acc = TrialAccumulator(cmds, env.dt, env.state["board_pos"][:, :2])
         steps = int(round(duration_s / env.dt))
