@@ -19,7 +19,7 @@ AIDS=(--set 'env.init_phase=[0.0, 6.2832]' --set 'env.board_start_speed=[0.0, 1.
       --set rewards.transition_refs.enabled=true)      # since runs 7b, 7c (session 6): the reward aids
 if [ "${1:-}" = "ship" ]; then
   RUN=$(ls -d logs/papl/*_ride | tail -n 1)
-  CKPT=$(ls "$RUN"/model_*.pt | sort -t_ -k2 -n | tail -n 1)
+  CKPT="$RUN/$(ls "$RUN" | grep "^model_.*\.pt$" | sort -t_ -k2 -n | tail -n 1)"   # by iteration, not by the run's name
   cp resources/policies/papl_wip/training.json /tmp/papl_wip_history.json
   $PY scripts/ship_policy.py --checkpoint "$CKPT" --name papl_wip --runs "$RUN" --history /tmp/papl_wip_history.json \
       --command "bash scripts/ride.sh (resumes resources/policies/papl_wip)"
