@@ -99,10 +99,12 @@ def _small_protocol(**kw):
     return Protocol(**base)
 
 
-def _run(policy_dir, protocol, commands, hook=None):
+def _run(policy_dir, protocol, commands, hook=None, first_command=0, total_commands=None):
     task, cfg = protocol_config(yaml.safe_load(open(policy_dir / "config.yaml")), None, protocol)
-    return run_trials(cfg.to_dict(), str(policy_dir / "model_0.pt"), np.array(commands), 0, protocol.trials,
-                      protocol.hold_phase, len(commands) * protocol.trials, protocol.duration_s, hook=hook)
+    total = (total_commands or len(commands)) * protocol.trials
+    return run_trials(cfg.to_dict(), str(policy_dir / "model_0.pt"), np.array(commands), first_command,
+                      protocol.trials, protocol.hold_phase, total, protocol.duration_s, hook=hook,
+                      stochastic=protocol.stochastic, noise_seed=protocol.seed)
 
 
 def test_error_of_a_simulated_trial_equals_the_hand_computation(policy_dir):
@@ -165,6 +167,41 @@ def test_hold_phase_keeps_the_mode_for_the_whole_trial(policy_dir):
     assert np.all(tr["pushing_s"] == 0.0)
     alive = ~tr["violated"]
     assert np.allclose(tr["carving_s"][alive], 1.0)
+
+
+class _FixedActor:
+    """An actor whose distribution is N(1, 2^2) in each of 3 dimensions, whatever it observes."""
+    def __call__(self, obs, stochastic_output=False):
+        import torch
+        self.output_mean = torch.ones(len(obs), 3)
+        self.output_std = torch.full((3,), 2.0)
+        return self.output_mean
+
+
+def test_noisy_policy_draws_the_actors_noise_from_each_trials_own_stream():
+    import torch
+    from papl.eval.tracking import NoisyPolicy
+    a = NoisyPolicy(_FixedActor(), 3, np.arange(400))(np.zeros(400))
+    assert abs(a.mean().item() - 1.0) < 0.15 and abs(a.std().item() - 2.0) < 0.15
+    pair = NoisyPolicy(_FixedActor(), 3, np.array([4, 5]))
+    single = NoisyPolicy(_FixedActor(), 3, np.array([5]))
+    for _ in range(3):                                      # trial 5's stream, batched with 4 or alone
+        assert torch.equal(pair(np.zeros(2))[1], single(np.zeros(1))[0])
+    assert not torch.equal(NoisyPolicy(_FixedActor(), 4, np.array([5]))(np.zeros(1)),
+                           NoisyPolicy(_FixedActor(), 3, np.array([5]))(np.zeros(1)))
+
+
+def test_stochastic_trials_are_reproducible_batch_independent_and_not_the_mean(policy_dir):
+    p = _small_protocol(duration_s=0.6, stochastic=True, perturb_every_s=0)
+    both = _run(policy_dir, p, [[0.5, 0.0], [1.0, 0.3]])
+    alone = _run(policy_dir, p, [[1.0, 0.3]], first_command=1, total_commands=2)
+    # the same noise; the network's float sums differ in the last bits between batch sizes
+    assert np.array_equal(both["violated"][2:], alone["violated"])
+    assert np.allclose(both["distance_m"][2:], alone["distance_m"], rtol=1e-5, atol=1e-6)
+    again = _run(policy_dir, p, [[0.5, 0.0], [1.0, 0.3]])
+    assert np.array_equal(again["distance_m"], both["distance_m"])
+    mean = _run(policy_dir, _small_protocol(duration_s=0.6, perturb_every_s=0), [[0.5, 0.0], [1.0, 0.3]])
+    assert not np.array_equal(mean["distance_m"], both["distance_m"])
 
 
 def test_protocol_restores_the_papers_task():

@@ -35,6 +35,9 @@ def add_protocol_args(p) -> None:
     p.add_argument("--phase0", type=float, default=3.14159265, help="phase at t = 0, rad")
     p.add_argument("--hold_phase", type=float, help="hold the clock at this phase for the whole trial")
     p.add_argument("--board_speed", type=float, default=0.0, help="m/s, board speed at t = 0")
+    p.add_argument("--stochastic", action="store_true",
+                   help="act with the policy's exploration noise, as in training (a diagnostic: the paper's "
+                        "protocol uses the mean action)")
     p.add_argument("--device", default="cpu")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override, applied last")
 
@@ -44,7 +47,8 @@ def protocol_from_args(a) -> Protocol:
         raise ValueError("--num_workers must be >= 0")
     return Protocol(trials=a.trials, duration_s=a.duration_s, phase_period=a.phase_period,
                     perturb_every_s=a.perturb_every_s, domain=a.domain, seed=a.seed, phase0=a.phase0,
-                    hold_phase=a.hold_phase, board_speed=a.board_speed, overrides=list(a.set))
+                    hold_phase=a.hold_phase, board_speed=a.board_speed,
+                    stochastic=bool(a.stochastic), overrides=list(a.set))
 
 
 class Evaluation:

@@ -45,6 +45,8 @@ class Protocol:
     phase0: float = math.pi             # phi at t = 0 (pi: TRANSITION just before PUSHING)
     hold_phase: float | None = None     # hold the clock at this phase for the whole trial
     board_speed: float = 0.0            # m/s, board and robot roll forward at t = 0
+    stochastic: bool = False            # act with the policy's exploration noise (its mean plus std * N(0, 1)),
+                                        # as in training; a diagnostic, the paper's protocol uses the mean
     overrides: list = field(default_factory=list)    # KEY=VALUE config overrides, applied last
 
     def __post_init__(self):
@@ -294,10 +296,12 @@ def area(records: list[dict], threshold: float) -> float:
 # ---------------------------------------------------------------------- running trials
 def run_trials(cfg_dict: dict, checkpoint: str, commands: np.ndarray, first_command: int, num_trials: int,
                hold_phase: float | None, total_trials: int, duration_s: float, device: str = "cpu",
-               hook=None) -> dict:
+               hook=None, stochastic: bool = False, noise_seed: int = 0) -> dict:
     """Ride ``commands`` (rows ``first_command``.. of the whole set) with ``num_trials`` environments
     each, in one SkateEnv.  Trial j of command i is global environment (first_command + i) * num_trials
-    + j, so its random stream does not depend on how the commands are batched.  ``hook(env, t)``
+    + j, so its random stream does not depend on how the commands are batched.  ``stochastic``: the
+    actions are the policy's mean plus its std times noise drawn from the trial's own generator
+    (seeded by ``noise_seed`` and the global environment), batch-independent too.  ``hook(env, t)``
     (tests) runs after every step.  Returns the per-trial arrays of ``TrialAccumulator``."""
     import torch
     from papl.config import _wrap
@@ -316,6 +320,8 @@ def run_trials(cfg_dict: dict, checkpoint: str, commands: np.ndarray, first_comm
         runner = quiet_runner(env, train_cfg(cfg), device)
         runner.load(checkpoint)
         policy = runner.get_inference_policy(device)
+        if stochastic:
+            policy = NoisyPolicy(runner.alg.get_policy(), noise_seed, ids, device)
         everyone = np.arange(n)
         env.commands[:] = cmds
         if hold_phase is not None:
@@ -347,6 +353,24 @@ def run_trials(cfg_dict: dict, checkpoint: str, commands: np.ndarray, first_comm
         env.close()
 
 
+class NoisyPolicy:
+    """The training-time policy of an rsl-rl actor: mean + std * eps, eps from one numpy generator per
+    trial (its global environment id), so that a trial's noise does not depend on its batch."""
+
+    def __init__(self, actor, seed: int, env_ids: np.ndarray, device: str = "cpu"):
+        import torch
+        self.actor, self.device, self._torch = actor, device, torch
+        self.gens = [np.random.default_rng([int(seed), 0x5EED, int(i)]) for i in env_ids]
+
+    def __call__(self, obs):
+        torch = self._torch
+        self.actor(obs, stochastic_output=True)          # sets the distribution to this observation
+        mean, std = self.actor.output_mean, self.actor.output_std
+        # one generator call per trial: an evaluation loop, not the training hot loop
+        eps = np.stack([g.standard_normal(mean.shape[1]) for g in self.gens])
+        return mean + std * torch.as_tensor(eps, dtype=mean.dtype, device=mean.device)
+
+
 def _run_chunk(args):
     return args[3], run_trials(*args)      # -> (first_command, per-trial arrays)
 
@@ -360,7 +384,7 @@ def evaluate(cfg: Config, checkpoint: str, commands: np.ndarray, protocol: Proto
     total = m * protocol.trials
     per_chunk = max(1, min(8, math.ceil(m / max(1, 2 * k)))) if k else max(1, min(8, m))
     jobs = [(cfg.to_dict(), checkpoint, commands[i:i + per_chunk], i, protocol.trials, protocol.hold_phase, total,
-             protocol.duration_s, device) for i in range(0, m, per_chunk)]
+             protocol.duration_s, device, None, protocol.stochastic, protocol.seed) for i in range(0, m, per_chunk)]
     results = {}
     if k == 0:
         for job in jobs:
