@@ -37,3 +37,28 @@ def test_probe_push_reports_board_speeds_and_the_pose_alone_stands():
     # a stroke lifts the left feet part of the time
     out = run("scripts/probe_push.py", "--num_envs", "2", "--steps", "50", "--center", "-0.05", "--amplitude", "0.05")
     assert out["left_feet_ground"] < 0.95
+
+
+def test_probe_stage_rides_the_runs_own_config_per_mode(tmp_path):
+    import yaml
+    from conftest import untrained_policy
+    d = untrained_policy("papl", tmp_path / "run")
+    cfg = yaml.safe_load(open(d / "config.yaml"))
+    cfg["env"]["init_phase"] = [4.5, 4.5]                        # mid-PUSHING, in Table III's pushing pose
+    cfg["env"]["pushing_start"] = {"enabled": True, "phase": [3.1416, 5.6549], "probability": 1.0}
+    yaml.safe_dump(cfg, open(d / "config.yaml", "w"))
+    out = run("scripts/probe_stage.py", "--checkpoint", str(d / "model_0.pt"), "--num_envs", "2", "--steps", "10")
+    push = out["modes"]["PUSHING"]
+    assert set(out["modes"]) == {"PUSHING"} and push["steps"] == 20      # T_phi >= 4 s: PUSHING lasts >= 1.2 s
+    assert 0.0 <= push["left_feet_ground"] <= 2.0 and 0.0 <= push["feet_on_deck"] <= 4.0
+    assert 0.0 <= push["reward_clipped"] <= 1.0 and push["foot_force_excess"] >= 0.0
+    assert 0.0 <= push["command_v"] <= 1.5 and push["foot_force_mean"] > 5.0    # the robot stands on something
+    again = run("scripts/probe_stage.py", "--checkpoint", str(d / "model_0.pt"), "--num_envs", "2", "--steps", "10")
+    assert again["modes"] == out["modes"]                                        # seeded: reproducible
+    noisy = run("scripts/probe_stage.py", "--checkpoint", str(d / "model_0.pt"), "--num_envs", "2", "--steps", "10",
+                "--stochastic")
+    assert noisy["stochastic"] and noisy["modes"]["PUSHING"]["reward"] != push["reward"]
+    os.remove(d / "config.yaml")
+    r = subprocess.run([sys.executable, "scripts/probe_stage.py", "--checkpoint", str(d / "model_0.pt")],
+                       capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert r.returncode != 0 and "no config.yaml beside" in r.stderr
