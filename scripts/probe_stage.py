@@ -5,6 +5,7 @@ the per-step reward looks like there (issue 11, docs/RESULTS.md session 7).
 
   python scripts/probe_stage.py --checkpoint logs/papl/<run>/model_N.pt               # the mean action
   python scripts/probe_stage.py --checkpoint logs/papl/<run>/model_N.pt --stochastic  # as in training
+  python scripts/probe_stage.py --checkpoint resources/policies/papl_wip/model.pt --config logs/papl/<run>/config.yaml
 
 Per mode (PUSHING, TRANSITION, CARVING), over all steps of all environments in that mode:
 board_speed (m/s, forward in S), command_v, left_feet_ground (of 2), feet_on_deck (of 4),
@@ -31,13 +32,16 @@ def parse(argv=None):
     p.add_argument("--steps", type=int, default=250, help="policy steps (0.02 s each)")
     p.add_argument("--stochastic", action="store_true", help="act with the exploration noise, as in training")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--config", help="ride this config.yaml instead of the one beside the checkpoint (another "
+                                     "stage; its networks must match the checkpoint's)")
     a = p.parse_args(argv)
     if a.num_envs < 1 or a.steps < 1:
         p.error("--num_envs and --steps must be >= 1")
     if not os.path.isfile(a.checkpoint):
         p.error(f"no checkpoint file {a.checkpoint}")
-    if not os.path.isfile(os.path.join(os.path.dirname(a.checkpoint), "config.yaml")):
-        p.error(f"no config.yaml beside {a.checkpoint}: probe_stage rides a run's own training config")
+    a.config = a.config or os.path.join(os.path.dirname(a.checkpoint), "config.yaml")
+    if not os.path.isfile(a.config):
+        p.error(f"no config.yaml beside {a.checkpoint}: probe_stage rides a run's own training config (or --config)")
     return a
 
 
@@ -53,7 +57,7 @@ def main(argv=None):
     from papl.tasks import get_task_config, train_cfg
 
     torch.set_num_threads(1)
-    with open(os.path.join(os.path.dirname(a.checkpoint), "config.yaml")) as fh:
+    with open(a.config) as fh:
         saved = yaml.safe_load(fh) or {}
     task = saved.pop("task", "papl")
     saved.pop("world_size", None)
@@ -97,7 +101,7 @@ def main(argv=None):
         env.close()
     R = {k: np.array(v) for k, v in rows.items()}
     mode = R["mode"]
-    out = {"checkpoint": os.path.abspath(a.checkpoint), "stochastic": a.stochastic, "num_envs": a.num_envs,
+    out = {"checkpoint": os.path.abspath(a.checkpoint), "config": os.path.abspath(a.config), "stochastic": a.stochastic, "num_envs": a.num_envs,
            "steps": a.steps, "ends": ends, "modes": {}}
     for m, name in ((PUSHING, "PUSHING"), (TRANSITION, "TRANSITION"), (CARVING, "CARVING")):
         sel = mode == m

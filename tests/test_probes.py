@@ -58,7 +58,10 @@ def test_probe_stage_rides_the_runs_own_config_per_mode(tmp_path):
     noisy = run("scripts/probe_stage.py", "--checkpoint", str(d / "model_0.pt"), "--num_envs", "2", "--steps", "10",
                 "--stochastic")
     assert noisy["stochastic"] and noisy["modes"]["PUSHING"]["reward"] != push["reward"]
-    os.remove(d / "config.yaml")
+    os.replace(d / "config.yaml", tmp_path / "stage.yaml")
     r = subprocess.run([sys.executable, "scripts/probe_stage.py", "--checkpoint", str(d / "model_0.pt")],
                        capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert r.returncode != 0 and "no config.yaml beside" in r.stderr
+    other = run("scripts/probe_stage.py", "--checkpoint", str(d / "model_0.pt"), "--config", str(tmp_path / "stage.yaml"),
+                "--num_envs", "2", "--steps", "10")
+    assert other["modes"] == out["modes"]
