@@ -257,7 +257,11 @@ def test_pushing_stroke_moves_the_left_feet_reference():
         f["foot_pos_S"][0, fl, 0] += 0.07                    # 0.03 ahead of the sweeping point
         wx, wy, wz = c.weights
         assert e._reward_foot_position()[0] == pytest.approx(math.exp(-wx * 0.03 / 0.3))
-        f["foot_pos_S"][0, fl, 0] -= 0.03
+        f["foot_pos_S"][0, fl, 0] -= 0.07                    # 0.04 behind again: two-sided, a cost
+        e.cfg.rewards.pushing_stroke.two_sided = True
+        assert e._reward_foot_position()[0] == pytest.approx(math.exp(-wx * 0.04 / 0.3))
+        e.cfg.rewards.pushing_stroke.two_sided = False
+        f["foot_pos_S"][0, fl, 0] += 0.04
         f["foot_pos_S"][0, rl, 2] -= 0.05                    # the swing foot 5 cm low; behind its point by 0.02
         f["foot_pos_S"][0, rl, 0] -= 0.02
         assert e._reward_foot_position()[0] == pytest.approx(math.exp(-(wz * 0.05 + wx * 0.02) / 0.3))

@@ -182,6 +182,9 @@ rewards:
                                # for the foot's centre, 0.02 m above its lowest point)
     offset: 0.5                # stroke phase between FL and RL (0.5 with duty 0.5: one left foot always down)
     weights: [1.0, 0.8, 1.0]   # weights of a left foot's x, y and z errors in r3 (Table III: 0.2, 0.8, none)
+    two_sided: false           # stance x error on both sides of the sweeping point: a planted foot must move back
+                               # relative to the board, so the board rolls forward under it (a push), where the
+                               # one-sided error lets the foot stand still behind the point (session 7)
   transition_refs:             # training aid (issue 11; papl/envs/references.py: transition_references): r2 and r3
                                # also pay in TRANSITION (Table III: nothing), for a body and feet that move from
                                # one mode's reference to the other's: the dismount on [0.8 pi, 1.2 pi], the mount

@@ -100,8 +100,8 @@ class RewardTerms:
 
     def _left_stroke_error(self):
         """The pushing-stroke aid's error of the left feet (base.yaml: rewards.pushing_stroke), summed
-        over FL and RL.  x: in stance only the part of the foot ahead of the sweeping point counts, in
-        swing both sides; y: from Table III's place; z: from the ground in stance, from the lift in swing."""
+        over FL and RL.  x: in stance only the part of the foot ahead of the sweeping point counts
+        (``two_sided``: both sides, the foot must sweep back with the point), in swing both sides; y: from Table III's place; z: from the ground in stance, from the lift in swing."""
         c = self.cfg.rewards.pushing_stroke
         wx, wy, wz = c.weights
         s = stroke_phase(self.phase, c.strokes)[:, None] + np.where(_LEFT_REAR, c.offset, 0.0)   # RL c.offset behind FL
@@ -109,7 +109,7 @@ class RewardTerms:
         p = self.frames["foot_pos_S"][:, LEFT_FEET]
         ref = self.refs.feet_pushing[LEFT_FEET]
         dx = p[..., 0] - (ref[:, 0] + forward)
-        ex = np.where(stance, np.maximum(dx, 0.0), np.abs(dx))
+        ex = np.abs(dx) if c.two_sided else np.where(stance, np.maximum(dx, 0.0), np.abs(dx))
         ez = np.abs(p[..., 2] - (FOOT_ON_GROUND_Z + height))
         return (wx * ex + wy * np.abs(p[..., 1] - ref[:, 1]) + wz * ez).sum(1)
 
