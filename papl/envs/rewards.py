@@ -101,7 +101,8 @@ class RewardTerms:
     def _left_stroke_error(self):
         """The pushing-stroke aid's error of the left feet (base.yaml: rewards.pushing_stroke), summed
         over FL and RL.  x: in stance only the part of the foot ahead of the sweeping point counts
-        (``two_sided``: both sides, the foot must sweep back with the point), in swing both sides; y: from Table III's place; z: from the ground in stance, from the lift in swing."""
+        (``two_sided``: both sides, the foot must sweep back with the point), in swing both sides;
+        y: from Table III's place; z: from the ground in stance, from the lift in swing."""
         c = self.cfg.rewards.pushing_stroke
         wx, wy, wz = c.weights
         s = stroke_phase(self.phase, c.strokes)[:, None] + np.where(_LEFT_REAR, c.offset, 0.0)   # RL c.offset behind FL

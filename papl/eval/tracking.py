@@ -321,7 +321,7 @@ def run_trials(cfg_dict: dict, checkpoint: str, commands: np.ndarray, first_comm
         runner.load(checkpoint)
         policy = runner.get_inference_policy(device)
         if stochastic:
-            policy = NoisyPolicy(runner.alg.get_policy(), noise_seed, ids, device)
+            policy = NoisyPolicy(runner.alg.get_policy(), noise_seed, ids)
         everyone = np.arange(n)
         env.commands[:] = cmds
         if hold_phase is not None:
@@ -357,13 +357,12 @@ class NoisyPolicy:
     """The training-time policy of an rsl-rl actor: mean + std * eps, eps from one numpy generator per
     trial (its global environment id), so that a trial's noise does not depend on its batch."""
 
-    def __init__(self, actor, seed: int, env_ids: np.ndarray, device: str = "cpu"):
-        import torch
-        self.actor, self.device, self._torch = actor, device, torch
+    def __init__(self, actor, seed: int, env_ids: np.ndarray):
+        self.actor = actor
         self.gens = [np.random.default_rng([int(seed), 0x5EED, int(i)]) for i in env_ids]
 
     def __call__(self, obs):
-        torch = self._torch
+        import torch
         self.actor(obs, stochastic_output=True)          # sets the distribution to this observation
         mean, std = self.actor.output_mean, self.actor.output_std
         # one generator call per trial: an evaluation loop, not the training hot loop
