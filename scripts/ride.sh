@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The riding recipe of docs/RESULTS.md (run 5, session 4; aids added in sessions 5 and 6): continue the shipped work-in-progress
+# The riding recipe of docs/RESULTS.md (run 5, session 4; aids added in sessions 5, 6 and 7): continue the shipped work-in-progress
 # checkpoint with its training aids, then ship the newest checkpoint back in its place.
 #   nohup bash scripts/ride.sh [ITERATIONS] [NUM_ENVS] > logs/ride.out 2>&1 &
 #   RESUME=logs/papl/<run>/model_N.pt bash scripts/ride.sh ...   # resume another checkpoint
@@ -16,7 +16,8 @@ AIDS=(--set 'env.init_phase=[0.0, 6.2832]' --set 'env.board_start_speed=[0.0, 1.
       --set runner.algorithm.learning_rate=1.0e-4 --set runner.algorithm.entropy_coef=0.001
       --set 'normalization.command_scale=[2.0, 1.0]'    # since run 6c (session 5): the c_omega input 4x larger
       --set rewards.pushing_stroke.enabled=true --set rewards.scales.carving_deck_roll=3.0
-      --set rewards.transition_refs.enabled=true)      # since runs 7b, 7c (session 6): the reward aids
+      --set rewards.transition_refs.enabled=true       # since runs 7b, 7c (session 6): the reward aids
+      --set rewards.pushing_stroke.two_sided=true --set rewards.pushing_stroke.amplitude=0.07)  # since 8c, 8e (session 7)
 if [ "${1:-}" = "ship" ]; then
   RUN=$(ls -d logs/papl/*_ride | tail -n 1)
   CKPT="$RUN/$(ls "$RUN" | grep "^model_.*\.pt$" | sort -t_ -k2 -n | tail -n 1)"   # by iteration, not by the run's name

@@ -3,14 +3,14 @@ world_size: 1
 env:
   class_name: papl.envs.skate_env:SkateEnv
   num_envs: 64
-  episode_length_s: 5.0
+  episode_length_s: 20.0
   env_spacing: 6.0
   board_start_speed:
   - 0.0
   - 1.5
   init_phase:
-  - 2.2
-  - 2.8
+  - 0.0
+  - 6.2832
   pushing_start:
     enabled: true
     phase:
@@ -273,7 +273,7 @@ rewards:
     enabled: true
     strokes: 2.0
     duty: 0.5
-    amplitude: 0.05
+    amplitude: 0.07
     center: -0.05
     lift: 0.08
     offset: 0.5
@@ -281,6 +281,7 @@ rewards:
     - 1.0
     - 0.8
     - 1.0
+    two_sided: true
   transition_refs:
     enabled: true
     lift: 0.08
@@ -330,10 +331,10 @@ runner:
         output_dim: 16
     distribution_cfg:
       class_name: GaussianDistribution
-      init_std: 0.5
+      init_std: 0.2
       std_range:
-      - 0.5
-      - 0.5
+      - 0.05
+      - 0.2
   critic:
     class_name: papl.modules.papl_model:PaplModel
     hidden_dims:
