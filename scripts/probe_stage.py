@@ -78,7 +78,6 @@ def main(argv=None):
             sys.exit(f"error: {e}")
         actor = runner.alg.get_policy()
         torch.manual_seed(a.seed)                      # rsl-rl's distribution samples from torch's generator
-        limit = float(cfg.rewards.contact_force_limit)
         keys = ("board_speed", "command_v", "left_feet_ground", "feet_on_deck", "force", "excess", "reward")
         rows = {k: [] for k in keys + ("mode", "vx_ground")}
         obs, ends = env.get_observations(), 0
@@ -89,11 +88,12 @@ def main(argv=None):
             ends += int(done.sum())
             f = env.frames
             force = np.linalg.norm(f["foot_force_W"], axis=-1)                        # (n, 4)
+            excess = env.safety_events()["foot_force_excess"].sum(1)                  # r11's own definition
             ground = f["foot_on_ground"][:, LEFT_FEET]
             vx = f["foot_vel_S"][:, LEFT_FEET, 0] - f["board_vel_S"][:, None, 0]
             for k, v in (("board_speed", f["board_vel_S"][:, 0]), ("command_v", env.commands[:, 0]),
                          ("left_feet_ground", ground.sum(1)), ("feet_on_deck", f["foot_on_deck"].sum(1)),
-                         ("force", force), ("excess", np.maximum(force - limit, 0.0).sum(1)),
+                         ("force", force), ("excess", excess),
                          ("reward", np.asarray(rew, float)), ("mode", env.mode),
                          ("vx_ground", np.where(ground, vx, np.nan))):
                 rows[k].append(np.array(v, copy=True))
@@ -101,8 +101,8 @@ def main(argv=None):
         env.close()
     R = {k: np.array(v) for k, v in rows.items()}
     mode = R["mode"]
-    out = {"checkpoint": os.path.abspath(a.checkpoint), "config": os.path.abspath(a.config), "stochastic": a.stochastic, "num_envs": a.num_envs,
-           "steps": a.steps, "ends": ends, "modes": {}}
+    out = {"checkpoint": os.path.abspath(a.checkpoint), "config": os.path.abspath(a.config),
+           "stochastic": a.stochastic, "num_envs": a.num_envs, "steps": a.steps, "ends": ends, "modes": {}}
     for m, name in ((PUSHING, "PUSHING"), (TRANSITION, "TRANSITION"), (CARVING, "CARVING")):
         sel = mode == m
         if not sel.any():
