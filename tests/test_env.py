@@ -173,6 +173,21 @@ def test_phase_clock_modes_and_external_drive(env):
     assert o[:, 7] == pytest.approx(np.cos(env.phase), abs=1e-6) and o[:, 8] == pytest.approx(np.sin(env.phase), abs=1e-6)
 
 
+def test_phase_rate_zero_holds_the_clock_through_resets():
+    """env.phase_rate 0 (issue 11's stepping stones trained as evaluate.py --hold_phase tests them):
+    phi stays at phi_0 in every step and after a reset; a negative rate is refused by name."""
+    e = make(2, env={"init_phase": [4.712, 4.712], "phase_rate": 0.0, "episode_length_s": 0.1},
+             domain_rand={"mode": "nominal"})
+    e.reset()
+    for _ in range(8):                                   # 0.1 s episodes: a time-out and reset at step 5
+        e.step(torch.zeros(2, 12))
+        assert e.phase == pytest.approx(4.712) and (e.mode == PUSHING).all()
+    assert e.episode_length_buf.max() < 5                 # the resets happened
+    e.close()
+    with pytest.raises(ValueError, match="env.phase_rate"):
+        make(1, env={"phase_rate": -1.0})
+
+
 def test_blown_up_env_is_reset_counted_and_never_nan():
     e = make(2, domain_rand={"mode": "nominal"})
     e.step(torch.zeros(2, 12))

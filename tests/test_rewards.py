@@ -68,6 +68,15 @@ def test_known_errors_give_known_values(env):
     f["deck_vel_S"][0] = [0.5, 0.1, 0.0]; f["deck_angvel_S"][0, 2] = 0.05
     eps = 0.6 * 0.3 + 0.2 * 0.1 + 0.2 * 0.05                     # the PUSHING column of r1
     assert env._reward_command()[0] == pytest.approx(math.exp(-eps / 0.3))
+    env.world.q = env.refs.q_pushing[None].copy()
+    env.world.q[0, env.refs.q_pushing.shape[0] // 2:] += 0.1      # the last two legs off by 0.1 rad a joint
+    from papl.envs.robot import LEFT_JOINTS
+    left = LEFT_JOINTS[env.refs.q_pushing.shape[0] // 2:].sum()   # how many of those six joints are left legs
+    eps4 = 0.1 * (0.7 * (6 - left) + 0.3 * left)                  # r4 PUSHING: right 0.7, left 0.3
+    assert env._reward_riding_posture()[0] == pytest.approx(math.exp(-eps4 / 0.4))
+    env.cfg.rewards.riding_posture_pushing = [0.7, 0.0]          # the left legs free
+    assert env._reward_riding_posture()[0] == pytest.approx(math.exp(-0.1 * 0.7 * (6 - left) / 0.4))
+    env.cfg.rewards.riding_posture_pushing = [0.7, 0.3]
     f["foot_pos_S"][0, 1, :2] += [0.1, 0.05]                     # left foot FL: 0.2*0.1 + 0.8*0.05
     assert env._reward_foot_position()[0] == pytest.approx(math.exp(-(0.02 + 0.04) / 0.3))
     f["foot_vel_W"][0, 3, :2] = [0.3, 0.4]                       # left foot RL slides 0.5 m/s on the ground

@@ -11,6 +11,9 @@ env:
                                # uniformly per reset (the paper starts at rest: [0, 0])
   init_phase: [0.0, 0.0]       # rad [low, high]: phase phi_0 at a reset, drawn uniformly (the paper gives no
                                # phi_0; [0, 6.2832] lets every episode start in any mode; issue 11)
+  phase_rate: 1.0              # rate of the phase clock from a reset on: 1 runs it in real time (the paper); 0 holds
+                               # phi at phi_0 for the whole episode (issue 11's stepping stones, trained as
+                               # evaluate.py --hold_phase tests them: pushing alone at 4.712, carving alone at 1.571)
   pushing_start:               # training aid (issue 11): an episode whose phi_0 falls in `phase` starts in the
                                # PUSHING reference pose of Table III (q^pushing, the body at p^pushing_B: right
                                # feet on the deck, left feet on the ground beside it) with the board at rest;
@@ -161,6 +164,9 @@ rewards:
   contact_force_limit: 80.0    # N, r11: foot contact force above this is penalised per newton
   edge_margin: 0.02            # m, r11: a foot on the deck closer than this to its rim is "on edge"
   soft_joint_limit: 0.95       # r11: a joint beyond this fraction of its half-range is at its limit
+  riding_posture_pushing: [0.7, 0.3]  # r4 in PUSHING: weights of the right and the left legs' joint errors (Table
+                               # III: 0.7, 0.3).  A push stroke moves the left joints ~0.2-0.3 rad from q^pushing,
+                               # which r4 charges at about what r1 pays for the speed it makes (issue 11)
   pushing:                     # PUSHING references (papl/envs/references.py)
     body_y: 0.06               # m, body to the left of the board centre (S)
     body_height: 0.322         # m, body height in S

@@ -115,11 +115,13 @@ class RewardTerms:
         return (wx * ex + wy * np.abs(p[..., 1] - ref[:, 1]) + wz * ez).sum(1)
 
     def _reward_riding_posture(self):
-        """r4 = exp(-eps4 / 0.4): joints at q^carving (L1) / at q^pushing (right legs 0.7, left 0.3)."""
+        """r4 = exp(-eps4 / 0.4): joints at q^carving (L1) / at q^pushing (right legs 0.7, left 0.3;
+        ``rewards.riding_posture_pushing``)."""
         q, r = self.world.q, self.refs
         e_c = np.abs(q - r.q_carving).sum(1)
         d = np.abs(q - r.q_pushing)
-        e_p = 0.7 * d[:, RIGHT_JOINTS].sum(1) + 0.3 * d[:, LEFT_JOINTS].sum(1)
+        w_right, w_left = self.cfg.rewards.riding_posture_pushing
+        e_p = w_right * d[:, RIGHT_JOINTS].sum(1) + w_left * d[:, LEFT_JOINTS].sum(1)
         t = self._temp("riding_posture")
         return self._by_mode(np.exp(-e_c / t), np.exp(-e_p / t))
 

@@ -146,6 +146,8 @@ class SkateEnv(RewardTerms, VecEnv):
         cr = cfg.rewards.carving_roll
         if not (cr.max_roll > 0 and cr.min_speed > 0):
             raise ValueError(f"rewards.carving_roll needs max_roll > 0 and min_speed > 0, got {cr.to_dict()}")
+        if cfg.env.phase_rate < 0.0:
+            raise ValueError(f"env.phase_rate must be >= 0 (0 holds the clock), got {cfg.env.phase_rate}")
         if not 0.0 <= cfg.env.pushing_start.probability <= 1.0:
             raise ValueError(f"env.pushing_start.probability must be in [0, 1], got {cfg.env.pushing_start.probability}")
         # the PUSHING reference pose as a start (env.pushing_start): trunk frame B in S, and the joints
@@ -336,7 +338,7 @@ class SkateEnv(RewardTerms, VecEnv):
             pos = w.origins[k] + body[i] + [dxy[i, 0], dxy[i, 1], 0.0]
             w.reset_robot(k, pos, euler_to_quat([0.0, 0.0, yaw[i]]), [v0[i], 0.0, 0.0], q[i])
         self.phase[env_ids] = phi0
-        self.phase_rate[env_ids] = 1.0
+        self.phase_rate[env_ids] = cfg.env.phase_rate                    # 1: the paper's clock; 0: held at phi_0
         lo, hi = cfg.phase.period_range
         self.phase_period[env_ids] = self._draw(rngs, lo, hi, 1)[:, 0]   # T_phi ~ U(4, 12) s per episode
 

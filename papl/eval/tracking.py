@@ -82,6 +82,7 @@ def protocol_config(saved: dict, task: str | None, protocol: Protocol) -> tuple[
         ("env.seed", int(p.seed)),
         ("env.episode_length_s", float(p.duration_s) + 1.0),           # no time-out inside a trial
         ("env.init_phase", [float(phi0), float(phi0)]),
+        ("env.phase_rate", 1.0),                                        # the running clock (hold_phase: held)
         ("env.board_start_speed", [float(p.board_speed), float(p.board_speed)]),
         ("env.pushing_start.enabled", False),                           # rho_0 of the paper
         ("phase.period_range", [float(p.phase_period), float(p.phase_period)]),
