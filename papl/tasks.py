@@ -16,6 +16,16 @@ DISTILL_TASKS = ("papl_distill",)
 STAGE2_SECTIONS = ("camera", "distill")       # what a distillation task takes from its own file
 
 
+RUN_KEYS = ("task", "world_size")            # what train.py writes into a run's config.yaml beside the config
+
+
+def split_run_config(saved: dict | None) -> tuple[str | None, dict]:
+    """A run's config.yaml (as loaded) -> (the task it stored or None, the config keys without ``RUN_KEYS``)."""
+    saved = dict(saved or {})
+    task = saved.get("task")
+    return task, {k: v for k, v in saved.items() if k not in RUN_KEYS}
+
+
 def task_names() -> list[str]:
     return sorted(TASKS)
 
@@ -40,7 +50,7 @@ def train_cfg(cfg: Config) -> dict:
 def distill_config(task: str, teacher_saved: dict) -> Config:
     """A distillation task's config: the teacher's stored config (its networks, rewards, environment),
     with ``camera`` and ``distill`` from the distillation task's own file."""
-    saved = {k: v for k, v in (teacher_saved or {}).items() if k not in ("task", "world_size") + STAGE2_SECTIONS}
+    saved = {k: v for k, v in split_run_config(teacher_saved)[1].items() if k not in STAGE2_SECTIONS}
     own = get_task_config(task)
     cfg = get_task_config(task, saved)
     for k in STAGE2_SECTIONS:

@@ -108,11 +108,12 @@ def main(argv=None):
     import numpy as np
     from papl.runners.dagger_runner import load_student_checkpoint
     from papl.runners.papl_runner import CheckpointError, resolve_policy
-    from papl.tasks import get_task_config
+    from papl.tasks import get_task_config, split_run_config
     try:
         path, saved = resolve_policy(a.checkpoint)
         stored = load_student_checkpoint(path)
-        task = saved.pop("task", "papl_distill"); saved.pop("world_size", None)
+        task, saved = split_run_config(saved)
+        task = task or "papl_distill"
         cfg = get_task_config(task, saved)
         set_by_path(cfg, "env.num_envs", a.num_envs)
         set_by_path(cfg, "env.seed", a.seed)

@@ -28,7 +28,7 @@ sys.path.insert(0, ROOT)
 
 
 from papl.config import ConfigError, apply_overrides, set_by_path  # noqa: E402
-from papl.tasks import get_task_config, task_names, train_cfg  # noqa: E402
+from papl.tasks import get_task_config, split_run_config, task_names, train_cfg  # noqa: E402
 
 
 def chase_image(env, k: int = 0, width: int = 480, height: int = 360, distance: float = 1.4):
@@ -126,9 +126,7 @@ def parse(argv=None):
 
 def load_config_for(a, saved: dict):
     """The config the policy was trained with (``saved``: config.yaml beside the checkpoint), then the flags."""
-    saved = dict(saved)
-    stored_task = saved.pop("task", None)
-    saved.pop("world_size", None)
+    stored_task, saved = split_run_config(saved)
     task = a.task if (a.policy is None or stored_task is None) else stored_task
     cfg = get_task_config(task, saved)
     set_by_path(cfg, "env.num_envs", a.num_envs)

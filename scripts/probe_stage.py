@@ -54,13 +54,13 @@ def main(argv=None):
     from papl.envs.robot import LEFT_FEET
     from papl.envs.skate_env import CARVING, PUSHING, TRANSITION, SkateEnv
     from papl.runners.papl_runner import CheckpointError, quiet_runner
-    from papl.tasks import get_task_config, train_cfg
+    from papl.tasks import get_task_config, split_run_config, train_cfg
 
     torch.set_num_threads(1)
     with open(a.config) as fh:
         saved = yaml.safe_load(fh) or {}
-    task = saved.pop("task", "papl")
-    saved.pop("world_size", None)
+    task, saved = split_run_config(saved)
+    task = task or "papl"
     try:
         cfg = get_task_config(task, saved)
         for key, value in [("env.num_envs", a.num_envs), ("env.num_workers", 0), ("env.seed", a.seed),

@@ -19,7 +19,7 @@ sys.path.insert(0, ROOT)
 import yaml  # noqa: E402
 
 from papl.config import ConfigError, apply_overrides, set_by_path  # noqa: E402
-from papl.tasks import get_task_config, task_names, train_cfg  # noqa: E402
+from papl.tasks import get_task_config, split_run_config, task_names, train_cfg  # noqa: E402
 
 
 def parse(argv=None):
@@ -192,8 +192,7 @@ def main_distill(a):
             run_cfg = os.path.join(os.path.dirname(resume_path), "config.yaml")
             with open(run_cfg) as fh:
                 saved = yaml.safe_load(fh) or {}
-            saved.pop("task", None); saved.pop("world_size", None)
-            cfg = build(a, get_task_config(a.task, saved))
+            cfg = build(a, get_task_config(a.task, split_run_config(saved)[1]))
             teacher = None
         else:
             teacher, saved = resolve_policy(a.teacher)

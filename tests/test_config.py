@@ -1,7 +1,7 @@
 import pytest
 
 from papl.config import ConfigError, load_config, set_by_path
-from papl.tasks import get_task_config
+from papl.tasks import get_task_config, split_run_config
 
 
 def test_every_task_loads_and_inherits_base():
@@ -39,3 +39,15 @@ def test_attribute_access_refuses_new_keys():
         cfg.sim.new_key = 1
     with pytest.raises(AttributeError):
         _ = cfg.sim.nothing
+
+
+def test_a_run_config_yaml_splits_into_its_task_and_config_keys():
+    """train.py writes `task` and `world_size` beside the config: both leave before the keys are loaded
+    (where they would be unknown keys), and the caller's dict is not changed."""
+    saved = {"task": "papl", "world_size": 2, **get_task_config("papl").to_dict()}
+    task, keys = split_run_config(saved)
+    assert task == "papl" and "task" not in keys and "world_size" not in keys and "task" in saved
+    assert get_task_config(task, keys).to_dict() == get_task_config("papl").to_dict()
+    assert split_run_config(None) == (None, {})
+    with pytest.raises(ConfigError, match="world_size"):
+        get_task_config("papl", {"world_size": 2})

@@ -165,8 +165,8 @@ rewards:
   edge_margin: 0.02            # m, r11: a foot on the deck closer than this to its rim is "on edge"
   soft_joint_limit: 0.95       # r11: a joint beyond this fraction of its half-range is at its limit
   riding_posture_pushing: [0.7, 0.3]  # r4 in PUSHING: weights of the right and the left legs' joint errors (Table
-                               # III: 0.7, 0.3).  A push stroke moves the left joints ~0.2-0.3 rad from q^pushing,
-                               # which r4 charges at about what r1 pays for the speed it makes (issue 11)
+                               # III: 0.7, 0.3).  A push stroke moves the left joints away from q^pushing, which
+                               # r4 charges for (issue 11: [0.7, 0.0] leaves the left legs to r3)
   pushing:                     # PUSHING references (papl/envs/references.py)
     body_y: 0.06               # m, body to the left of the board centre (S)
     body_height: 0.322         # m, body height in S

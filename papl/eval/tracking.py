@@ -28,7 +28,7 @@ import numpy as np
 from papl.config import Config, apply_overrides, set_by_path
 from papl.envs.robot import LEFT_FEET, RIGHT_FEET
 from papl.envs.skate_env import CARVING, PUSHING
-from papl.tasks import get_task_config
+from papl.tasks import get_task_config, split_run_config
 
 VIOLATION_CAUSES = ("overturn", "off_board", "board_flip", "blowup")
 
@@ -66,9 +66,7 @@ def protocol_config(saved: dict, task: str | None, protocol: Protocol) -> tuple[
     ``task`` overrides the stored task; then the stored config is not used (it belongs to another
     task) and the task's own defaults are.  Training aids are switched back to the paper's task:
     the bushing stiffness scale is 1 whatever training used."""
-    saved = dict(saved or {})
-    stored = saved.pop("task", None)
-    saved.pop("world_size", None)
+    stored, saved = split_run_config(saved)
     task = task or stored or "papl"
     cfg = get_task_config(task, saved if task == stored else None)
     from papl.envs.registry import env_class
