@@ -34,6 +34,9 @@ def main(argv=None):
     p.add_argument("--press", type=float, default=0.01, help="m, stance target below the ground")
     p.add_argument("--center", type=float, default=0.0, help="m, middle of the sweep ahead of the hip")
     p.add_argument("--offset", type=float, default=0.5, help="stroke phase between FL and RL")
+    p.add_argument("--right_in", type=float, help="m, right feet inside their thigh offset, the trunk over the deck "
+                   "(default: rewards.pushing.right_foot_in)")
+    p.add_argument("--left_out", type=float, help="m, left feet outside their thigh offset (default: rewards.pushing.left_foot_out)")
     p.add_argument("--domain", default="nominal", choices=["nominal", "train", "test"])
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--joint_kp", type=float, help="N m/rad: every leg joint (default: Table I)")
@@ -45,7 +48,8 @@ def main(argv=None):
     env = held_clock_env(4.712, a.num_envs, a.seed, a.domain,
                          env={"pushing_start": {"enabled": True, "probability": 1.0}}, domain_rand=kp)
     every = np.arange(a.num_envs)
-    ctl = ScriptedPusher(env, a.frequency, a.amplitude, a.duty, a.lift, a.press, a.offset, center=a.center)
+    ctl = ScriptedPusher(env, a.frequency, a.amplitude, a.duty, a.lift, a.press, a.offset, center=a.center,
+                         right_in=a.right_in, left_out=a.left_out)
     speed, ground, ends = [], [], 0
     start_x, alive = env.state["board_pos"][:, 0].copy(), np.ones(a.num_envs, bool)
     for _ in range(a.steps):
@@ -59,7 +63,7 @@ def main(argv=None):
     env.close()
     speed = np.array(speed)[a.steps // 2:]
     per_env = speed.mean(0)
-    print(json.dumps({k: getattr(a, k) for k in ("frequency", "amplitude", "center", "duty", "lift", "press", "offset", "domain")}
+    print(json.dumps({k: getattr(a, k) for k in ("frequency", "amplitude", "center", "duty", "lift", "press", "offset", "right_in", "left_out", "domain")}
                      | {"ends": ends, "board_speed_per_env": [round(float(v), 3) for v in per_env],
                         "board_speed_mean": float(per_env.mean()), "board_speed_max": float(speed.max()),
                         "left_feet_ground": float(np.mean(ground)),

@@ -124,3 +124,46 @@ def test_left_feet_pushing_back_on_the_ground_propel_the_board_forward():
     assert np.all(env.state["deck_pos"][:, 0] - deck0 > 0.1)              # the board rolled forward
     assert np.all(np.abs(env.state["foot_pos"][:, LEFT, 0] - foot0) < 0.03)   # the planted feet did not slide
     assert np.all(env.frames["foot_on_deck"][:, RIGHT].all(1))
+
+
+OVER_THE_DECK = {"body_y": 0.0, "left_foot_out": 0.09, "right_foot_in": 0.06}   # session 8's PUSHING trunk
+
+
+def test_right_foot_in_moves_the_trunk_over_the_deck_and_keeps_the_feet():
+    from papl.envs.references import build_references
+    old = build_references(0.22, 0.035, 0.06, 0.322, 0.03)
+    new = build_references(0.22, 0.035, OVER_THE_DECK["body_y"], 0.322, OVER_THE_DECK["left_foot_out"],
+                           OVER_THE_DECK["right_foot_in"])
+    assert np.allclose(new.feet_pushing, old.feet_pushing) and new.body_pushing[1] == 0.0
+    assert not np.allclose(new.q_pushing, old.q_pushing)                     # the legs reach differently
+    with pytest.raises(ValueError, match="left foot would touch the deck"):
+        build_references(0.22, 0.035, 0.0, 0.322, 0.0, 0.06)
+
+
+@pytest.mark.parametrize("lifted", ["FL", "RL"])
+def test_over_the_deck_the_pushing_pose_stands_on_three_feet(lifted):
+    """With the trunk over the deck a left foot can lift (the stroke's swing) without the rider tipping
+    toward it: 2 s holding q^pushing with one left foot 6 cm up, no impulses, no end, the trunk within
+    5 cm of its reference's y and rolled less than 0.3 rad (measured: 0.16-0.19; the default pose's trunk,
+    ~1 cm inside the triangle, tips 0.48 rad with RL lifted)."""
+    from papl.assets.build_urdf import LEGS
+    from papl.envs.references import FOOT_ON_DECK_Z, FOOT_ON_GROUND_Z
+    from papl.envs.robot import posture
+    cfg = load_config("papl", {"env": {"seed": 5, "init_phase": [4.7, 4.7], "phase_rate": 0.0,
+                                       "pushing_start": {"enabled": True}},
+                               "domain_rand": {"mode": "nominal", "push_interval_s": 1e9},
+                               "rewards": {"pushing": OVER_THE_DECK}})
+    env = SkateEnv(cfg, num_envs=2)
+    rp = cfg.rewards.pushing
+    feet = {leg: ((0.0, -rp.right_foot_in, rp.body_height - FOOT_ON_DECK_Z) if leg[1] == "R" else
+                  (0.0, rp.left_foot_out, rp.body_height - FOOT_ON_GROUND_Z - (0.06 if leg == lifted else 0.0)))
+            for leg in LEGS}
+    hold = _hold(env, posture(feet))
+    roll = []
+    for _ in range(100):
+        _, _, dones, _ = env.step(hold)
+        assert not dones.any()
+        roll.append(env.frames["body_rpy_W"][:, 0].copy())
+    assert np.abs(roll).max() < 0.3
+    assert np.all(np.abs(env.frames["body_pos_S"][:, 1] - env.refs.body_pushing[1]) < 0.05)
+    env.close()

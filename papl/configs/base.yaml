@@ -171,6 +171,10 @@ rewards:
     body_y: 0.06               # m, body to the left of the board centre (S)
     body_height: 0.322         # m, body height in S
     left_foot_out: 0.03        # m, left feet this far outside their thigh offset, on the ground
+    right_foot_in: 0.0         # m, right feet this far inside their thigh offset, on the deck (0: below it).  The
+                               # paper gives no p^pushing_B.  body_y 0.0, left_foot_out 0.09, right_foot_in 0.06 keep
+                               # the feet in place and put the trunk over the deck, inside the triangle of the
+                               # three other feet when a left foot lifts (scripts/probe_push.py, session 8)
   pushing_stroke:              # training aid (issue 11; papl/envs/references.py: stroke_targets): r3's PUSHING
                                # reference of the left feet moves through a push stroke, on a clock read from phi
                                # (`strokes` over PUSHING's window).  Stance: the foot on the ground and no further

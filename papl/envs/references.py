@@ -13,7 +13,10 @@ PUSHING: right feet on the deck, left feet on the ground beside it (r3, r6, r7: 
   moves ``body_y`` to the left so that the right feet stay on the deck's right half and the
   left feet land ``left_foot_out`` outside the thigh offset, clear of the deck's left edge
   (0.135 m) by more than a foot radius; the right legs shorten and the left legs reach the
-  ground, 0.13 m lower.  q^pushing follows by the same leg IK as q0.
+  ground, 0.13 m lower.  q^pushing follows by the same leg IK as q0.  With ``right_foot_in`` the
+  right feet stand that far inside their thigh offset: the same ``body_y`` shifted by it keeps the
+  feet where they were and moves the trunk over the deck (issue 11, session 8: with a left foot
+  lifted, the trunk at 0.06 m is ~1 cm inside the triangle of the three others; at 0 it is ~6 cm in).
 """
 from __future__ import annotations
 
@@ -43,17 +46,17 @@ class References:
 
 
 def build_references(hip_to_foot: float, foot_inset: float, body_y: float, body_height: float,
-                     left_foot_out: float) -> References:
+                     left_foot_out: float, right_foot_in: float = 0.0) -> References:
     w = GO1["thigh_offset"]
     side = np.where(LEFT, 1.0, -1.0)
     # CARVING
     body_c = np.array([0.0, 0.0, FOOT_ON_DECK_Z + hip_to_foot])
     feet_c = HIP_XY + np.stack([np.zeros(4), side * (w - foot_inset)], 1)
     q_c = posture({leg: (0.0, -foot_inset, hip_to_foot) for leg in LEGS})
-    # PUSHING: body level at (0, body_y, body_height); right feet straight below their thigh
-    # joints on the deck, left feet left_foot_out further out, on the ground.
+    # PUSHING: body level at (0, body_y, body_height); right feet right_foot_in inside their thigh
+    # joints on the deck (0: straight below), left feet left_foot_out further out, on the ground.
     body_p = np.array([0.0, body_y, body_height])
-    out = np.where(LEFT, left_foot_out, 0.0)
+    out = np.where(LEFT, left_foot_out, -right_foot_in)
     feet_p = HIP_XY + np.stack([np.zeros(4), side * (w + out)], 1) + [0.0, body_y]
     down = np.where(LEFT, body_height - FOOT_ON_GROUND_Z, body_height - FOOT_ON_DECK_Z)
     q_p = posture({leg: (0.0, out[i], down[i]) for i, leg in enumerate(LEGS)})

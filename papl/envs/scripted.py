@@ -67,17 +67,20 @@ class ScriptedPusher:
     left legs stroking on the ground, right feet holding the deck.  Each left foot sweeps back in
     stance and swings forward in the air (references.py: ``stroke_targets``; in stance its target is
     ``press`` below the ground, so that it bears load); the two left legs are ``offset`` of a
-    stroke apart; FL is at stroke phase ``start`` at a reset.  Open loop in the joints: it checks
+    stroke apart; FL is at stroke phase ``start`` at a reset.  ``left_out`` and ``right_in`` (default
+    the task's rewards.pushing.left_foot_out, right_foot_in) set where the trunk stands between its
+    feet: the right feet inside their thigh offset put it over the deck.  Open loop in the joints: it checks
     whether the simulator lets a Go1 in this pose push the board (scripts/probe_push.py)."""
 
     def __init__(self, env, frequency: float = 1.5, amplitude: float = 0.08, duty: float = 0.6,
                  lift: float = 0.06, press: float = 0.01, offset: float = 0.5, start: float = 0.0,
-                 center: float = 0.0):
+                 center: float = 0.0, right_in: float | None = None, left_out: float | None = None):
         self.env, self.frequency, self.amplitude = env, frequency, amplitude
         self.duty, self.lift, self.press, self.offset, self.start = duty, lift, press, offset, start
         self.center = center
         rp = env.cfg.rewards.pushing
-        self.out = rp.left_foot_out
+        self.out = rp.left_foot_out if left_out is None else left_out   # left feet outside their thigh offset
+        self.right_in = rp.right_foot_in if right_in is None else right_in   # right feet inside theirs
         self.down_right = rp.body_height - FOOT_ON_DECK_Z
         self.down_left = rp.body_height - FOOT_ON_GROUND_Z
         self.t = np.zeros(env.num_envs)
@@ -95,6 +98,6 @@ class ScriptedPusher:
                     fwd, up, stance = stroke_targets(np.array(s), self.amplitude, self.duty, self.lift, self.center)
                     feet[leg] = (float(fwd), self.out, self.down_left + (self.press if stance else -float(up)))
                 else:
-                    feet[leg] = (0.0, 0.0, self.down_right)
+                    feet[leg] = (0.0, -self.right_in, self.down_right)
             actions[k] = (posture(feet) - e.q0) / e.cfg.robot.action_scale
         return torch.as_tensor(actions, dtype=torch.float32)

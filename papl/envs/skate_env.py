@@ -101,7 +101,7 @@ class SkateEnv(RewardTerms, VecEnv):
         self.q0 = self._nominal_posture()
         rp = cfg.rewards.pushing
         self.refs = build_references(cfg.robot.crouch.hip_to_foot, cfg.robot.crouch.foot_inset, rp.body_y,
-                                     rp.body_height, rp.left_foot_out)
+                                     rp.body_height, rp.left_foot_out, rp.right_foot_in)
         self._deck_half = DECK_HALF
         self.curriculum = GridCurriculum.from_config(cfg.commands)
         # per-command tracking accumulators for the curriculum: sums and counts per mode
