@@ -12,6 +12,11 @@ that never ended).  One slow sweep with the feet kept down:
 
   python scripts/probe_push.py --steps 90 --frequency 0.5 --duty 0.99 --lift 0 --press 0 --offset 0 \
       --center -0.06 --amplitude 0.06
+
+The pose's trunk over the deck (session 8; the feet where they were) and a three-feet stand:
+
+  python scripts/probe_push.py --body_y 0 --right_in 0.06 --left_out 0.09
+  python scripts/probe_push.py --hold_lifted RL --steps 100 [--body_y 0 --right_in 0.06 --left_out 0.09]
 """
 from __future__ import annotations
 
@@ -34,9 +39,11 @@ def main(argv=None):
     p.add_argument("--press", type=float, default=0.01, help="m, stance target below the ground")
     p.add_argument("--center", type=float, default=0.0, help="m, middle of the sweep ahead of the hip")
     p.add_argument("--offset", type=float, default=0.5, help="stroke phase between FL and RL")
-    p.add_argument("--right_in", type=float, help="m, right feet inside their thigh offset, the trunk over the deck "
-                   "(default: rewards.pushing.right_foot_in)")
-    p.add_argument("--left_out", type=float, help="m, left feet outside their thigh offset (default: rewards.pushing.left_foot_out)")
+    p.add_argument("--body_y", type=float, help="m, the PUSHING trunk left of the board centre (rewards.pushing.body_y)")
+    p.add_argument("--right_in", type=float, help="m, right feet inside their thigh offset (rewards.pushing.right_foot_in)")
+    p.add_argument("--left_out", type=float, help="m, left feet outside their thigh offset (rewards.pushing.left_foot_out)")
+    p.add_argument("--hold_lifted", choices=["FL", "RL"],
+                   help="no stroke: hold the pose with this left foot --lift up (can it stand on three feet?)")
     p.add_argument("--domain", default="nominal", choices=["nominal", "train", "test"])
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--joint_kp", type=float, help="N m/rad: every leg joint (default: Table I)")
@@ -45,11 +52,14 @@ def main(argv=None):
     from papl.envs.robot import LEFT_FEET
     from papl.envs.scripted import ScriptedPusher, held_clock_env
     kp = {"params": {"joint_kp": {"train": [a.joint_kp] * 2, "test": [a.joint_kp] * 2}}} if a.joint_kp else {}
-    env = held_clock_env(4.712, a.num_envs, a.seed, a.domain,
-                         env={"pushing_start": {"enabled": True, "probability": 1.0}}, domain_rand=kp)
+    pose = {k: v for k, v in (("body_y", a.body_y), ("right_foot_in", a.right_in), ("left_foot_out", a.left_out))
+            if v is not None}                                          # the start pose and the pusher's feet
+    env = held_clock_env(4.712, a.num_envs, a.seed, a.domain, env={"pushing_start": {"enabled": True, "probability": 1.0}},
+                         domain_rand=kp, rewards={"pushing": pose} if pose else None)
+    if a.hold_lifted:
+        return hold_lifted(env, a)
     every = np.arange(a.num_envs)
-    ctl = ScriptedPusher(env, a.frequency, a.amplitude, a.duty, a.lift, a.press, a.offset, center=a.center,
-                         right_in=a.right_in, left_out=a.left_out)
+    ctl = ScriptedPusher(env, a.frequency, a.amplitude, a.duty, a.lift, a.press, a.offset, center=a.center)
     speed, ground, ends = [], [], 0
     start_x, alive = env.state["board_pos"][:, 0].copy(), np.ones(a.num_envs, bool)
     for _ in range(a.steps):
@@ -63,11 +73,42 @@ def main(argv=None):
     env.close()
     speed = np.array(speed)[a.steps // 2:]
     per_env = speed.mean(0)
-    print(json.dumps({k: getattr(a, k) for k in ("frequency", "amplitude", "center", "duty", "lift", "press", "offset", "right_in", "left_out", "domain")}
+    stroke = {k: getattr(a, k) for k in ("frequency", "amplitude", "center", "duty", "lift", "press", "offset", "domain")}
+    print(json.dumps(stroke | pose_of(env)
                      | {"ends": ends, "board_speed_per_env": [round(float(v), 3) for v in per_env],
                         "board_speed_mean": float(per_env.mean()), "board_speed_max": float(speed.max()),
                         "left_feet_ground": float(np.mean(ground)),
                         "board_travel_no_end": [round(float(v), 3) for v in travel[alive]]}))
+
+
+def pose_of(env) -> dict:
+    rp = env.cfg.rewards.pushing
+    return {"body_y": rp.body_y, "right_in": rp.right_foot_in, "left_out": rp.left_foot_out}
+
+
+def hold_lifted(env, a):
+    """Hold q^pushing's feet with one left foot ``a.lift`` up: the trunk's largest roll and where it ends."""
+    import numpy as np
+    from papl.assets.build_urdf import LEGS
+    from papl.envs.references import FOOT_ON_DECK_Z, FOOT_ON_GROUND_Z
+    from papl.envs.robot import posture
+    rp, every = env.cfg.rewards.pushing, np.arange(a.num_envs)
+    feet = {leg: ((0.0, -rp.right_foot_in, rp.body_height - FOOT_ON_DECK_Z) if leg[1] == "R" else
+                  (0.0, rp.left_foot_out, rp.body_height - FOOT_ON_GROUND_Z - (a.lift if leg == a.hold_lifted else 0.0)))
+            for leg in LEGS}
+    act = np.tile((posture(feet) - env.q0) / env.cfg.robot.action_scale, (a.num_envs, 1))
+    import torch
+    roll, ends = [], 0
+    for _ in range(a.steps):
+        _, _, done, _ = env.step(torch.as_tensor(act, dtype=torch.float32))
+        env.hold_phase(every, 4.712)
+        ends += int(done.sum())
+        roll.append(env.frames["body_rpy_W"][:, 0].copy())
+    y = env.frames["body_pos_S"][:, 1]
+    env.close()
+    print(json.dumps({"hold_lifted": a.hold_lifted, "lift": a.lift, "steps": a.steps, "domain": a.domain} | pose_of(env)
+                     | {"ends": ends, "max_abs_roll": float(np.abs(roll).max()),
+                        "body_y_end": [round(float(v), 3) for v in y]}))
 
 
 if __name__ == "__main__":

@@ -37,6 +37,11 @@ def test_probe_push_reports_board_speeds_and_the_pose_alone_stands():
     # a stroke lifts the left feet part of the time
     out = run("scripts/probe_push.py", "--num_envs", "2", "--steps", "50", "--center", "-0.05", "--amplitude", "0.05")
     assert out["left_feet_ground"] < 0.95
+    # the pose flags set the task's PUSHING reference (start and pusher); the three-feet hold reports the roll
+    out = run("scripts/probe_push.py", "--num_envs", "2", "--steps", "30", "--hold_lifted", "RL",
+              "--body_y", "0", "--right_in", "0.06", "--left_out", "0.09")
+    assert (out["body_y"], out["right_in"], out["left_out"]) == (0.0, 0.06, 0.09) and out["ends"] == 0
+    assert 0.0 < out["max_abs_roll"] < 0.3 and len(out["body_y_end"]) == 2
 
 
 def test_probe_stage_rides_the_runs_own_config_per_mode(tmp_path):

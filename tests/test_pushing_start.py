@@ -144,7 +144,7 @@ def test_right_foot_in_moves_the_trunk_over_the_deck_and_keeps_the_feet():
 def test_over_the_deck_the_pushing_pose_stands_on_three_feet(lifted):
     """With the trunk over the deck a left foot can lift (the stroke's swing) without the rider tipping
     toward it: 2 s holding q^pushing with one left foot 6 cm up, no impulses, no end, the trunk within
-    5 cm of its reference's y and rolled less than 0.3 rad (measured: 0.16-0.19; the default pose's trunk,
+    5 cm of its reference's y and rolled less than 0.3 rad (measured: 0.16-0.24; the default pose's trunk,
     ~1 cm inside the triangle, tips 0.48 rad with RL lifted)."""
     from papl.assets.build_urdf import LEGS
     from papl.envs.references import FOOT_ON_DECK_Z, FOOT_ON_GROUND_Z
