@@ -48,18 +48,26 @@ def main(argv=None):
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--joint_kp", type=float, help="N m/rad: every leg joint (default: Table I)")
     a = p.parse_args(argv)
-    import numpy as np
-    from papl.envs.robot import LEFT_FEET
     from papl.envs.scripted import ScriptedPusher, held_clock_env
     kp = {"params": {"joint_kp": {"train": [a.joint_kp] * 2, "test": [a.joint_kp] * 2}}} if a.joint_kp else {}
     pose = {k: v for k, v in (("body_y", a.body_y), ("right_foot_in", a.right_in), ("left_foot_out", a.left_out))
             if v is not None}                                          # the start pose and the pusher's feet
-    env = held_clock_env(4.712, a.num_envs, a.seed, a.domain, env={"pushing_start": {"enabled": True, "probability": 1.0}},
-                         domain_rand=kp, rewards={"pushing": pose} if pose else None)
-    if a.hold_lifted:
-        return hold_lifted(env, a)
+    try:
+        env = held_clock_env(4.712, a.num_envs, a.seed, a.domain, env={"pushing_start": {"enabled": True, "probability": 1.0}},
+                             domain_rand=kp, rewards={"pushing": pose} if pose else None)
+        if a.hold_lifted:
+            return hold_lifted(env, a)
+        ctl = ScriptedPusher(env, a.frequency, a.amplitude, a.duty, a.lift, a.press, a.offset, center=a.center)
+        return stroke(env, ctl, a)
+    except ValueError as e:                                            # a pose or a stroke the legs cannot reach
+        p.error(str(e))
+
+
+def stroke(env, ctl, a):
+    """Ride the scripted stroke ``a.steps`` policy steps; print the JSON line."""
+    import numpy as np
+    from papl.envs.robot import LEFT_FEET
     every = np.arange(a.num_envs)
-    ctl = ScriptedPusher(env, a.frequency, a.amplitude, a.duty, a.lift, a.press, a.offset, center=a.center)
     speed, ground, ends = [], [], 0
     start_x, alive = env.state["board_pos"][:, 0].copy(), np.ones(a.num_envs, bool)
     for _ in range(a.steps):
@@ -73,8 +81,8 @@ def main(argv=None):
     env.close()
     speed = np.array(speed)[a.steps // 2:]
     per_env = speed.mean(0)
-    stroke = {k: getattr(a, k) for k in ("frequency", "amplitude", "center", "duty", "lift", "press", "offset", "domain")}
-    print(json.dumps(stroke | pose_of(env)
+    flags = {k: getattr(a, k) for k in ("frequency", "amplitude", "center", "duty", "lift", "press", "offset", "domain")}
+    print(json.dumps(flags | pose_of(env)
                      | {"ends": ends, "board_speed_per_env": [round(float(v), 3) for v in per_env],
                         "board_speed_mean": float(per_env.mean()), "board_speed_max": float(speed.max()),
                         "left_feet_ground": float(np.mean(ground)),
@@ -89,6 +97,7 @@ def pose_of(env) -> dict:
 def hold_lifted(env, a):
     """Hold q^pushing's feet with one left foot ``a.lift`` up: the trunk's largest roll and where it ends."""
     import numpy as np
+    import torch
     from papl.assets.build_urdf import LEGS
     from papl.envs.references import FOOT_ON_DECK_Z, FOOT_ON_GROUND_Z
     from papl.envs.robot import posture
@@ -97,7 +106,6 @@ def hold_lifted(env, a):
                   (0.0, rp.left_foot_out, rp.body_height - FOOT_ON_GROUND_Z - (a.lift if leg == a.hold_lifted else 0.0)))
             for leg in LEGS}
     act = np.tile((posture(feet) - env.q0) / env.cfg.robot.action_scale, (a.num_envs, 1))
-    import torch
     roll, ends = [], 0
     for _ in range(a.steps):
         _, _, done, _ = env.step(torch.as_tensor(act, dtype=torch.float32))

@@ -138,6 +138,20 @@ def test_right_foot_in_moves_the_trunk_over_the_deck_and_keeps_the_feet():
     assert not np.allclose(new.q_pushing, old.q_pushing)                     # the legs reach differently
     with pytest.raises(ValueError, match="left foot would touch the deck"):
         build_references(0.22, 0.035, 0.0, 0.322, 0.0, 0.06)
+    # the trunk's distance inside the triangle of the three feet left when a left foot lifts (the
+    # trunk's xy as the centre of mass): ~1 cm for the trunk at 0.06 m, ~6 cm over the deck
+    def margin(refs):
+        worst = np.inf
+        for lifted in (1, 3):                                              # FL, RL
+            tri = refs.feet_pushing[[i for i in range(4) if i != lifted]]
+            c = refs.body_pushing[:2]
+            for k in range(3):
+                a, b, other = tri[k], tri[(k + 1) % 3], tri[(k + 2) % 3]
+                n = np.array([a[1] - b[1], b[0] - a[0]]) / np.linalg.norm(b - a)
+                d = np.dot(c - a, n) * np.sign(np.dot(other - a, n))     # > 0: on the triangle's side
+                worst = min(worst, d)
+        return worst
+    assert 0.0 < margin(old) < 0.015 and margin(new) > 0.05
 
 
 @pytest.mark.parametrize("lifted", ["FL", "RL"])
