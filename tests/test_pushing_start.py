@@ -139,7 +139,7 @@ def test_right_foot_in_moves_the_trunk_over_the_deck_and_keeps_the_feet():
     with pytest.raises(ValueError, match="left foot would touch the deck"):
         build_references(0.22, 0.035, 0.0, 0.322, 0.0, 0.06)
     # the trunk's distance inside the triangle of the three feet left when a left foot lifts (the
-    # trunk's xy as the centre of mass): ~1 cm for the trunk at 0.06 m, ~6 cm over the deck
+    # trunk's xy as the centre of mass): 1.2 cm for the trunk at 0.06 m, 6.0 cm over the deck
     def margin(refs):
         worst = np.inf
         for lifted in (1, 3):                                              # FL, RL
@@ -158,8 +158,8 @@ def test_right_foot_in_moves_the_trunk_over_the_deck_and_keeps_the_feet():
 def test_over_the_deck_the_pushing_pose_stands_on_three_feet(lifted):
     """With the trunk over the deck a left foot can lift (the stroke's swing) without the rider tipping
     toward it: 2 s holding q^pushing with one left foot 6 cm up, no impulses, no end, the trunk within
-    5 cm of its reference's y and rolled less than 0.3 rad (measured: 0.16-0.24; the default pose's trunk,
-    ~1 cm inside the triangle, tips 0.48 rad with RL lifted)."""
+    5 cm of its reference's y and rolled less than 0.3 rad (`probe_push.py --hold_lifted`, 8 environments:
+    0.20-0.23; the default pose's trunk, 1.2 cm inside the triangle, rolls 0.47 rad with RL lifted)."""
     from papl.assets.build_urdf import LEGS
     from papl.envs.references import FOOT_ON_DECK_Z, FOOT_ON_GROUND_Z
     from papl.envs.robot import posture

@@ -75,8 +75,10 @@ def test_known_errors_give_known_values(env):
     eps4 = 0.1 * (0.7 * (6 - left) + 0.3 * left)                  # r4 PUSHING: right 0.7, left 0.3
     assert env._reward_riding_posture()[0] == pytest.approx(math.exp(-eps4 / 0.4))
     env.cfg.rewards.riding_posture_pushing = [0.7, 0.0]          # the left legs free
-    assert env._reward_riding_posture()[0] == pytest.approx(math.exp(-0.1 * 0.7 * (6 - left) / 0.4))
-    env.cfg.rewards.riding_posture_pushing = [0.7, 0.3]
+    try:
+        assert env._reward_riding_posture()[0] == pytest.approx(math.exp(-0.1 * 0.7 * (6 - left) / 0.4))
+    finally:
+        env.cfg.rewards.riding_posture_pushing = [0.7, 0.3]        # the module's env is shared
     f["foot_pos_S"][0, 1, :2] += [0.1, 0.05]                     # left foot FL: 0.2*0.1 + 0.8*0.05
     assert env._reward_foot_position()[0] == pytest.approx(math.exp(-(0.02 + 0.04) / 0.3))
     f["foot_vel_W"][0, 3, :2] = [0.3, 0.4]                       # left foot RL slides 0.5 m/s on the ground
