@@ -98,13 +98,10 @@ def hold_lifted(env, a):
     """Hold q^pushing's feet with one left foot ``a.lift`` up: the trunk's largest roll and where it ends."""
     import numpy as np
     import torch
-    from papl.assets.build_urdf import LEGS
-    from papl.envs.references import FOOT_ON_DECK_Z, FOOT_ON_GROUND_Z
+    from papl.envs.references import pushing_feet
     from papl.envs.robot import posture
     rp, every = env.cfg.rewards.pushing, np.arange(a.num_envs)
-    feet = {leg: ((0.0, -rp.right_foot_in, rp.body_height - FOOT_ON_DECK_Z) if leg[1] == "R" else
-                  (0.0, rp.left_foot_out, rp.body_height - FOOT_ON_GROUND_Z - (a.lift if leg == a.hold_lifted else 0.0)))
-            for leg in LEGS}
+    feet = pushing_feet(rp.body_height, rp.left_foot_out, rp.right_foot_in, a.hold_lifted, a.lift)
     act = np.tile((posture(feet) - env.q0) / env.cfg.robot.action_scale, (a.num_envs, 1))
     roll, ends = [], 0
     for _ in range(a.steps):

@@ -160,8 +160,7 @@ def test_over_the_deck_the_pushing_pose_stands_on_three_feet(lifted):
     toward it: 2 s holding q^pushing with one left foot 6 cm up, no impulses, no end, the trunk within
     5 cm of its reference's y and rolled less than 0.3 rad (`probe_push.py --hold_lifted`, 8 environments:
     0.20-0.23; the default pose's trunk, 1.2 cm inside the triangle, rolls 0.47 rad with RL lifted)."""
-    from papl.assets.build_urdf import LEGS
-    from papl.envs.references import FOOT_ON_DECK_Z, FOOT_ON_GROUND_Z
+    from papl.envs.references import pushing_feet
     from papl.envs.robot import posture
     cfg = load_config("papl", {"env": {"seed": 5, "init_phase": [4.7, 4.7], "phase_rate": 0.0,
                                        "pushing_start": {"enabled": True}},
@@ -169,10 +168,7 @@ def test_over_the_deck_the_pushing_pose_stands_on_three_feet(lifted):
                                "rewards": {"pushing": OVER_THE_DECK}})
     env = SkateEnv(cfg, num_envs=2)
     rp = cfg.rewards.pushing
-    feet = {leg: ((0.0, -rp.right_foot_in, rp.body_height - FOOT_ON_DECK_Z) if leg[1] == "R" else
-                  (0.0, rp.left_foot_out, rp.body_height - FOOT_ON_GROUND_Z - (0.06 if leg == lifted else 0.0)))
-            for leg in LEGS}
-    hold = _hold(env, posture(feet))
+    hold = _hold(env, posture(pushing_feet(rp.body_height, rp.left_foot_out, rp.right_foot_in, lifted, 0.06)))
     roll = []
     for _ in range(100):
         _, _, dones, _ = env.step(hold)

@@ -45,6 +45,16 @@ class References:
     q_pushing: np.ndarray        # (12,)
 
 
+def pushing_feet(body_height: float, left_foot_out: float, right_foot_in: float = 0.0,
+                 lifted: str | None = None, lift: float = 0.0) -> dict:
+    """The PUSHING pose's foot targets for ``robot.posture`` ({leg: (forward, outward, down)} from each
+    hip): right feet on the deck ``right_foot_in`` inside their thigh offset, left feet on the ground
+    ``left_foot_out`` outside theirs; the left leg ``lifted`` (FL or RL) raised by ``lift``."""
+    return {leg: ((0.0, -right_foot_in, body_height - FOOT_ON_DECK_Z) if leg[1] == "R" else
+                  (0.0, left_foot_out, body_height - FOOT_ON_GROUND_Z - (lift if leg == lifted else 0.0)))
+            for leg in LEGS}
+
+
 def build_references(hip_to_foot: float, foot_inset: float, body_y: float, body_height: float,
                      left_foot_out: float, right_foot_in: float = 0.0) -> References:
     w = GO1["thigh_offset"]
@@ -58,8 +68,7 @@ def build_references(hip_to_foot: float, foot_inset: float, body_y: float, body_
     body_p = np.array([0.0, body_y, body_height])
     out = np.where(LEFT, left_foot_out, -right_foot_in)
     feet_p = HIP_XY + np.stack([np.zeros(4), side * (w + out)], 1) + [0.0, body_y]
-    down = np.where(LEFT, body_height - FOOT_ON_GROUND_Z, body_height - FOOT_ON_DECK_Z)
-    q_p = posture({leg: (0.0, out[i], down[i]) for i, leg in enumerate(LEGS)})
+    q_p = posture(pushing_feet(body_height, left_foot_out, right_foot_in))
     half_width = BOARD["deck_size"][1] / 2
     if np.any(np.abs(feet_p[~LEFT, 1]) > half_width - FOOT_RADIUS):
         raise ValueError("pushing reference: a right foot would not stand on the deck")
