@@ -4,6 +4,7 @@
 #   nohup bash scripts/ride.sh [ITERATIONS] [NUM_ENVS] > logs/ride.out 2>&1 &
 #   RESUME=logs/papl/<run>/model_N.pt bash scripts/ride.sh ...   # resume another checkpoint
 #   bash scripts/ride.sh ITERATIONS NUM_ENVS --set KEY=VALUE ...   # more train.py flags after the first two
+#   DENSE=1 bash scripts/ride.sh ...             # push_alone.sh's reward recipe (session 9; below)
 #   bash scripts/ride.sh ship                    # after stopping it: ship the newest ride checkpoint
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,6 +19,17 @@ AIDS=(--set 'env.init_phase=[0.0, 6.2832]' --set 'env.board_start_speed=[0.0, 1.
       --set rewards.pushing_stroke.enabled=true --set rewards.scales.carving_deck_roll=3.0
       --set rewards.transition_refs.enabled=true       # since runs 7b, 7c (session 6): the reward aids
       --set rewards.pushing_stroke.two_sided=true --set rewards.pushing_stroke.amplitude=0.07)  # since 8c, 8e (session 7)
+if [ -n "${DENSE:-}" ]; then
+  # DENSE=1 (session 9): the reward recipe that taught pushing alone (push_alone.sh) on the main line: the
+  # trunk over the deck, r4's left legs free in PUSHING, every r9/r10 term and r11's force at 0, no clip, no
+  # stroke aid (its clock fights a learnt stroke); the transition references stay
+  AIDS+=(--set rewards.pushing.body_y=0.0 --set rewards.pushing.left_foot_out=0.09 --set rewards.pushing.right_foot_in=0.06
+         --set 'rewards.riding_posture_pushing=[0.7, 0.0]' --set rewards.only_positive_rewards=false
+         --set rewards.pushing_stroke.enabled=false)
+  for t in smoothness_action_rate smoothness_dof_vel smoothness_dof_acc smoothness_torque smoothness_power \
+      stabilization_body_acc stabilization_body_angvel stabilization_body_vz stabilization_deck_acc \
+      stabilization_deck_pitch_rate stabilization_deck_angacc safety_foot_force; do AIDS+=(--set "rewards.scales.$t=0.0"); done
+fi
 if [ "${1:-}" = "ship" ]; then
   RUN=$(ls -d logs/papl/*_ride | tail -n 1)
   CKPT="$RUN/$(ls "$RUN" | grep "^model_.*\.pt$" | sort -t_ -k2 -n | tail -n 1)"   # by iteration, not by the run's name

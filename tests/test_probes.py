@@ -70,3 +70,14 @@ def test_probe_stage_rides_the_runs_own_config_per_mode(tmp_path):
     other = run("scripts/probe_stage.py", "--checkpoint", str(d / "model_0.pt"), "--config", str(tmp_path / "stage.yaml"),
                 "--num_envs", "2", "--steps", "10")
     assert other["modes"] == out["modes"]
+
+
+def test_probe_mount_reports_where_the_scripted_mount_ends():
+    out = run("scripts/probe_mount.py", "--num_envs", "2", "--steps", "30")
+    assert (out["body_y"], out["right_foot_in"], out["left_foot_out"]) == (0.0, 0.06, 0.09)
+    assert len(out["first_end_phase_over_pi"]) == 2 and 0 <= out["survivors"] <= 2
+    if out["survivors"]:
+        assert 0.0 <= out["feet_on_deck_end"] <= 4.0 and 0.0 <= out["left_feet_ground_end"] <= 2.0
+    r = subprocess.run([sys.executable, "scripts/probe_mount.py", "--phase0", "1.0"], capture_output=True, text=True,
+                       cwd=ROOT, timeout=120)
+    assert r.returncode != 0 and "is not in PUSHING" in r.stderr

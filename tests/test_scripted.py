@@ -2,6 +2,7 @@
 import math
 
 import numpy as np
+import pytest
 import torch
 
 from papl.config import load_config
@@ -50,3 +51,31 @@ def test_scripted_carver_turns_the_commanded_way_and_beats_zero_action():
     assert (yaw[:, 0] - yaw[:, 1]).mean() > 0.4                     # left commands turn left of right ones
     assert alive_s.sum() >= 6 and alive_z.sum() <= 4                # it rides; zero action tips over
     assert r1_s.mean() > 1.5 * r1_z.mean()
+
+
+def test_scripted_mounter_follows_the_transition_references_from_q_pushing_to_q0():
+    """ScriptedMounter (scripts/probe_mount.py): PUSHING's joints are q^pushing, CARVING's the crouch
+    q0, and mid-mount the stepping left foot is lifted above the deck with the others in place."""
+    from papl.assets.build_urdf import LEGS
+    from papl.envs.references import FOOT_ON_DECK_Z, FOOT_ON_GROUND_Z
+    from papl.envs.robot import posture
+    from papl.envs.scripted import ScriptedMounter
+    cfg = load_config("papl", {"domain_rand": {"mode": "nominal"},
+                               "rewards": {"pushing": {"body_y": 0.0, "left_foot_out": 0.09, "right_foot_in": 0.06}}})
+    e = SkateEnv(cfg, num_envs=1)
+    try:
+        m = ScriptedMounter(e, press=0.0)
+        q = lambda phase: posture({leg: tuple(m.targets(np.array([phase]))[0, i]) for i, leg in enumerate(LEGS)})  # noqa: E731
+        np.testing.assert_allclose(q(1.5 * math.pi), e.refs.q_pushing, atol=1e-9)
+        np.testing.assert_allclose(q(0.5 * math.pi), e.q0, atol=1e-9)
+        t = m.targets(np.array([1.9 * math.pi, 0.1 * math.pi]))         # FL's step, then RL's
+        body_z = e.refs.body_pushing[2] + 0.25 * (e.refs.body_carving[2] - e.refs.body_pushing[2])
+        fl, rl = LEGS.index("FL"), LEGS.index("RL")
+        assert body_z - t[0, fl, 2] > FOOT_ON_DECK_Z + 0.01                 # mid-step FL above a foot on the deck
+        assert t[0, rl, 2] == pytest.approx(body_z - FOOT_ON_GROUND_Z, abs=1e-6)   # RL still on the ground
+        assert t[1, fl, 1] == pytest.approx(-cfg.robot.crouch.foot_inset, abs=1e-6)  # FL already at its CARVING y
+        pressed = ScriptedMounter(e, press=0.01).targets(np.array([1.9 * math.pi]))
+        np.testing.assert_allclose(pressed[0, rl, 2] - t[0, rl, 2], 0.01)          # a standing foot is pressed
+        np.testing.assert_allclose(pressed[0, fl, 2], t[0, fl, 2])                 # a lifted one is not
+    finally:
+        e.close()

@@ -22,7 +22,7 @@ import numpy as np
 import torch
 
 from papl.assets.build_urdf import LEGS
-from papl.envs.references import FOOT_ON_DECK_Z, FOOT_ON_GROUND_Z, stroke_targets
+from papl.envs.references import FOOT_ON_DECK_Z, FOOT_ON_GROUND_Z, HIP_XY, LEFT, stroke_targets, transition_references
 from papl.envs.robot import posture
 from papl.envs.skateboard import roll_for_yaw_rate   # noqa: F401  (re-exported: tests, the carver)
 
@@ -100,4 +100,50 @@ class ScriptedPusher:
                 else:
                     feet[leg] = (0.0, -self.right_in, self.down_right)
             actions[k] = (posture(feet) - e.q0) / e.cfg.robot.action_scale
+        return torch.as_tensor(actions, dtype=torch.float32)
+
+
+class ScriptedMounter:
+    """A scripted mount (no learning): the joints follow the transition aid's references
+    (references.py: ``transition_references``; rewards.transition_refs) through the mount window
+    [1.8 pi, 0.2 pi] of the env's own clock, the PUSHING pose before it and the crouch q0 after.
+    Each foot's target relative to its hip is its reference minus the body's reference (the trunk
+    assumed level at its reference: open loop in the joints).  It checks whether the references'
+    path from the PUSHING pose onto the deck (left feet lifted ``lift`` over the deck's edge, FL then
+    RL; standing feet pressed ``press`` into their support) is one that a Go1 can follow here (scripts/probe_mount.py)."""
+
+    def __init__(self, env, lift: float | None = None, press: float = 0.01):
+        self.env, self.press = env, press
+        self.lift = env.cfg.rewards.transition_refs.lift if lift is None else lift
+        self.side = np.where(LEFT, 1.0, -1.0)
+
+    def targets(self, phase: np.ndarray) -> np.ndarray:
+        """(N, 4, 3) foot targets (forward, outward, down) from each hip joint at ``phase``."""
+        from papl.assets.build_urdf import GO1
+        body, feet, window = transition_references(phase, self.env.refs, self.lift)
+        mode_pushing = (np.mod(phase, 2 * np.pi) >= 1.2 * np.pi) & ~window
+        r = self.env.refs
+        # outside the windows transition_references gives CARVING's references: PUSHING's are built here
+        z_p = np.where(LEFT, FOOT_ON_GROUND_Z, FOOT_ON_DECK_Z)
+        feet_p = np.concatenate([r.feet_pushing, z_p[:, None]], 1)
+        feet = np.where(mode_pushing[:, None, None], feet_p, feet)
+        body = np.where(window[:, None], body, np.where(mode_pushing[:, None], r.body_pushing, r.body_carving))
+        rel = feet - body[:, None, :]
+        rel[..., :2] -= HIP_XY
+        fwd = rel[..., 0]
+        out = self.side * rel[..., 1] - GO1["thigh_offset"]
+        # a standing foot's target ``press`` below its support, so that it bears load (as ScriptedPusher's)
+        lifted = feet[..., 2] > np.where(LEFT & mode_pushing[:, None], FOOT_ON_GROUND_Z, FOOT_ON_DECK_Z) + 1e-6
+        lifted |= window[:, None] & LEFT & (np.abs(feet[..., 2] - FOOT_ON_GROUND_Z) > 1e-6) \
+            & (np.abs(feet[..., 2] - FOOT_ON_DECK_Z) > 1e-6)
+        down = -rel[..., 2] + np.where(lifted, 0.0, self.press)
+        return np.stack([fwd, out, down], -1)
+
+    def act(self) -> torch.Tensor:
+        e = self.env
+        t = self.targets(e.phase)
+        actions = np.zeros((e.num_envs, 12))
+        for k in range(e.num_envs):
+            q = posture({leg: tuple(t[k, i]) for i, leg in enumerate(LEGS)})
+            actions[k] = (q - e.q0) / e.cfg.robot.action_scale
         return torch.as_tensor(actions, dtype=torch.float32)

@@ -1,0 +1,86 @@
+"""Can a Go1 step from the PUSHING pose onto the deck here?  A scripted mount (no learning,
+papl/envs/scripted.py: ScriptedMounter): from the PUSHING pose with the board at rest, the clock
+running from phi_0 (default 1.7 pi) through the mount window [1.8 pi, 0.2 pi] into CARVING, the
+joints following the transition aid's references (left feet lifted over the deck's edge, FL then
+RL); no impulses.  Issue 11, docs/RESULTS.md session 9.
+
+  python scripts/probe_mount.py                                  # the trunk over the deck (session 8's pose)
+  python scripts/probe_mount.py --lift 0.12                      # a higher step
+  python scripts/probe_mount.py --bushing_scale 5                # a deck 5x as stiff to tip (the kinematics alone)
+  python scripts/probe_mount.py --body_y 0.06 --right_in 0 --left_out 0.03   # Table III's trunk at 0.06 m
+
+Prints one JSON line: ends (episodes that ended before the last step; an ended one restarts), where
+in phi each environment first ended (phi / pi: the mount steps FL on [1.8, 2.0), RL on [0, 0.2)), and over the environments
+that never ended: the feet on the deck (of 4) and the left feet on the ground (of 2) in the last
+0.5 s, the largest trunk roll, and the board's travel.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--num_envs", type=int, default=8)
+    p.add_argument("--steps", type=int, default=200, help="policy steps (0.02 s each); 200 from 1.7 pi end at 0.5 pi")
+    p.add_argument("--phase0", type=float, default=5.341, help="rad, phi at the start (PUSHING: 3.770-5.655)")
+    p.add_argument("--lift", type=float, help="m, a stepping left foot's lift (default rewards.transition_refs.lift)")
+    p.add_argument("--body_y", type=float, default=0.0, help="m, the PUSHING trunk left of the board centre")
+    p.add_argument("--right_in", type=float, default=0.06, help="m, right feet inside their thigh offset")
+    p.add_argument("--left_out", type=float, default=0.09, help="m, left feet outside their thigh offset")
+    p.add_argument("--press", type=float, default=0.01, help="m, a standing foot's target below its support")
+    p.add_argument("--bushing_scale", type=float, default=1.0, help="the bushing K_P times this (domain_rand.bushing_kp_scale)")
+    p.add_argument("--domain", default="nominal", choices=["nominal", "train", "test"])
+    p.add_argument("--seed", type=int, default=1)
+    a = p.parse_args(argv)
+    if a.num_envs < 1 or a.steps < 25:
+        p.error("--num_envs must be >= 1 and --steps >= 25")
+    if not 1.2 * 3.14159 <= a.phase0 < 1.8 * 3.14159:
+        p.error(f"--phase0 {a.phase0} is not in PUSHING [1.2 pi, 1.8 pi): the probe starts in the PUSHING pose")
+    import numpy as np
+    from papl.envs.robot import LEFT_FEET
+    from papl.envs.scripted import ScriptedMounter, held_clock_env
+    pose = {"body_y": a.body_y, "right_foot_in": a.right_in, "left_foot_out": a.left_out}
+    try:
+        env = held_clock_env(a.phase0, a.num_envs, a.seed, a.domain,
+                             env={"pushing_start": {"enabled": True, "probability": 1.0, "phase": [3.77, 5.655]}},
+                             domain_rand={"bushing_kp_scale": a.bushing_scale}, rewards={"pushing": pose})
+        env.set_phase_rate(np.arange(a.num_envs), 1.0)                # held_clock_env holds it: run it
+        ctl = ScriptedMounter(env, a.lift, a.press)
+        ctl.act()                                                      # a reach beyond the joint limits: usage error
+    except ValueError as e:
+        p.error(str(e))
+    alive, ends = np.ones(a.num_envs, bool), 0
+    deck, ground, roll = [], [], []
+    start_x = env.state["board_pos"][:, 0].copy()
+    first_end = np.full(a.num_envs, np.nan)                            # phi / pi at each env's first end
+    for _ in range(a.steps):
+        phase = env.phase.copy()
+        _, _, done, _ = env.step(ctl.act())
+        first_end = np.where(done.numpy() & np.isnan(first_end), phase / np.pi, first_end)
+        alive &= ~done.numpy()
+        ends += int(done.sum())
+        f = env.frames
+        deck.append(f["foot_on_deck"].sum(1))
+        ground.append((f["foot_contact"] & ~f["foot_on_deck"])[:, LEFT_FEET].sum(1))
+        roll.append(np.abs(f["body_rpy_W"][:, 0]))
+    travel = env.state["board_pos"][:, 0] - start_x
+    env.close()
+    last = slice(a.steps - 25, a.steps)
+    ok = alive
+    out = {"phase0": a.phase0, "steps": a.steps, "lift": ctl.lift, "press": a.press, "bushing_scale": a.bushing_scale, "domain": a.domain} | pose | {
+        "ends": ends, "survivors": int(ok.sum()), "first_end_phase_over_pi": [None if np.isnan(v) else round(float(v), 3) for v in first_end],
+        "feet_on_deck_end": float(np.mean(np.array(deck)[last][:, ok])) if ok.any() else None,
+        "left_feet_ground_end": float(np.mean(np.array(ground)[last][:, ok])) if ok.any() else None,
+        "max_abs_roll": float(np.array(roll)[:, ok].max()) if ok.any() else None,
+        "board_travel": [round(float(v), 3) for v in travel[ok]]}
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
