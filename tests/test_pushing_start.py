@@ -177,3 +177,36 @@ def test_over_the_deck_the_pushing_pose_stands_on_three_feet(lifted):
     assert np.abs(roll).max() < 0.3
     assert np.all(np.abs(env.frames["body_pos_S"][:, 1] - env.refs.body_pushing[1]) < 0.05)
     env.close()
+
+
+def test_a_transition_start_stands_on_the_mount_references_with_the_board_at_rest():
+    """env.transition_start: phi_0 mid-mount (RL's step) puts the feet and the body on the transition
+    references there (FL already on the deck, RL in the air), the board at rest; outside the windows
+    and with the aid off, rho_0 as before."""
+    from papl.envs.references import mode_references
+    over_deck = {"pushing": {"body_y": 0.0, "left_foot_out": 0.09, "right_foot_in": 0.06}}
+
+    def env_at(phase, enabled=True):
+        cfg = load_config("papl", {"env": {"seed": 5, "init_phase": [phase, phase], "board_start_speed": [1.0, 1.0],
+                                           "transition_start": {"enabled": enabled}}, "rewards": over_deck})
+        return SkateEnv(cfg, num_envs=3)
+
+    phase = 0.05 * math.pi                                             # mount, RL a quarter through its step
+    env = env_at(phase)
+    f = env._frames()
+    body, feet = mode_references(np.full(3, phase), env.refs, env.cfg.rewards.transition_refs.lift)
+    assert env.started_transition.all() and not env.started_pushing.any()
+    assert np.all(np.abs(f["body_pos_S"][:, 2] - body[:, 2]) < 0.01)
+    assert np.all(np.abs(f["foot_pos_S"] - feet) < 0.05)               # joint noise and the trunk's xy noise
+    assert np.all(np.abs(f["board_vel_S"][:, 0]) < 1e-6)               # board_start_speed 1.0 is overridden
+    from papl.envs.references import FOOT_ON_DECK_Z, FOOT_ON_GROUND_Z
+    assert np.all(np.abs(f["foot_pos_S"][:, 1, 2] - FOOT_ON_DECK_Z) < 0.02)          # FL on the deck
+    assert np.all(np.abs(f["foot_pos_S"][:, 1, 1]) < 0.135)                          # inside its edge
+    assert np.all(f["foot_pos_S"][:, 3, 2] > FOOT_ON_GROUND_Z + 0.04)                # RL in the air
+    env.close()
+    for env in (env_at(0.5 * math.pi), env_at(phase, enabled=False)):  # CARVING; the aid off: rho_0
+        assert not env.started_transition.any()
+        assert np.all(np.abs(env._frames()["board_vel_S"][:, 0] - 1.0) < 0.05)
+        env.close()
+    with pytest.raises(ValueError, match="env.transition_start.probability"):
+        SkateEnv(load_config("papl", {"env": {"transition_start": {"probability": 1.5}}}), num_envs=1)

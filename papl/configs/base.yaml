@@ -23,6 +23,14 @@ env:
     phase: [3.1416, 5.6549]    # rad [low, high]: the phi_0 window (pi to the end of PUSHING at 1.8 pi)
     probability: 1.0           # share of the episodes starting in the window that take the pose (the
                                # others start in rho_0, as the evaluation does)
+  transition_start:            # training aid (issue 11, session 9): reference state initialisation of the
+                               # transitions.  An episode whose phi_0 falls in a TRANSITION window (and that
+                               # pushing_start did not take) starts in the transition references' pose at phi_0
+                               # (references.py: mode_references, rewards.transition_refs.lift; the joints by the
+                               # leg IK, the trunk level at its reference) with the board at rest: mid-mount,
+                               # one left foot may start in the air.  Off: rho_0 (the paper)
+    enabled: false
+    probability: 1.0           # share of the episodes starting in a window that take the pose
   seed: 0                      # seed of every random draw of the environment (numpy Generator)
   device: cpu                  # torch device of the tensors handed to the learner
   num_workers: 0               # simulator worker processes (papl/envs/workers.py); 0: in-process

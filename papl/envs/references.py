@@ -128,3 +128,26 @@ def transition_references(phase: np.ndarray, refs: References, lift: float) -> t
     moving = LEFT & (step > 0.0) & (step < 1.0)
     feet[..., 2] += np.where(moving, lift * np.sin(np.pi * step), 0.0)
     return body, feet, dismount | mount
+
+
+def mode_references(phase: np.ndarray, refs: References, lift: float) -> tuple:
+    """The body (N, 3) and feet (N, 4, 3) references in S at any ``phase``: PUSHING's and CARVING's in
+    their modes, ``transition_references``' through the two TRANSITION windows (the left feet on the
+    ground in PUSHING, on the deck in CARVING)."""
+    phase = np.mod(np.asarray(phase, float), 2 * np.pi)
+    body, feet, window = transition_references(phase, refs, lift)
+    pushing = (phase >= 1.2 * np.pi) & (phase < 1.8 * np.pi)
+    z_p = np.where(LEFT, FOOT_ON_GROUND_Z, FOOT_ON_DECK_Z)
+    feet_p = np.concatenate([refs.feet_pushing, z_p[:, None]], 1)
+    feet = np.where(pushing[:, None, None], feet_p, feet)                   # outside the windows: CARVING's
+    body = np.where(window[:, None], body, np.where(pushing[:, None], refs.body_pushing, refs.body_carving))
+    return body, feet
+
+
+def hip_targets(body: np.ndarray, feet: np.ndarray) -> np.ndarray:
+    """(N, 4, 3) foot targets (forward, outward, down) from each hip joint for ``robot.posture``, from
+    body (N, 3) and feet (N, 4, 3) positions in S, the trunk level and facing along x_S."""
+    rel = feet - body[:, None, :]
+    rel[..., :2] -= HIP_XY
+    out = np.where(LEFT, 1.0, -1.0) * rel[..., 1] - GO1["thigh_offset"]
+    return np.stack([rel[..., 0], out, -rel[..., 2]], -1)

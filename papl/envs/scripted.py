@@ -22,7 +22,7 @@ import numpy as np
 import torch
 
 from papl.assets.build_urdf import LEGS
-from papl.envs.references import FOOT_ON_DECK_Z, FOOT_ON_GROUND_Z, HIP_XY, LEFT, stroke_targets, transition_references
+from papl.envs.references import FOOT_ON_DECK_Z, FOOT_ON_GROUND_Z, hip_targets, mode_references, stroke_targets
 from papl.envs.robot import posture
 from papl.envs.skateboard import roll_for_yaw_rate   # noqa: F401  (re-exported: tests, the carver)
 
@@ -115,29 +115,15 @@ class ScriptedMounter:
     def __init__(self, env, lift: float | None = None, press: float = 0.01):
         self.env, self.press = env, press
         self.lift = env.cfg.rewards.transition_refs.lift if lift is None else lift
-        self.side = np.where(LEFT, 1.0, -1.0)
 
     def targets(self, phase: np.ndarray) -> np.ndarray:
         """(N, 4, 3) foot targets (forward, outward, down) from each hip joint at ``phase``."""
-        from papl.assets.build_urdf import GO1
-        body, feet, window = transition_references(phase, self.env.refs, self.lift)
-        mode_pushing = (np.mod(phase, 2 * np.pi) >= 1.2 * np.pi) & ~window
-        r = self.env.refs
-        # outside the windows transition_references gives CARVING's references: PUSHING's are built here
-        z_p = np.where(LEFT, FOOT_ON_GROUND_Z, FOOT_ON_DECK_Z)
-        feet_p = np.concatenate([r.feet_pushing, z_p[:, None]], 1)
-        feet = np.where(mode_pushing[:, None, None], feet_p, feet)
-        body = np.where(window[:, None], body, np.where(mode_pushing[:, None], r.body_pushing, r.body_carving))
-        rel = feet - body[:, None, :]
-        rel[..., :2] -= HIP_XY
-        fwd = rel[..., 0]
-        out = self.side * rel[..., 1] - GO1["thigh_offset"]
+        body, feet = mode_references(phase, self.env.refs, self.lift)
+        t = hip_targets(body, feet)
         # a standing foot's target ``press`` below its support, so that it bears load (as ScriptedPusher's)
-        lifted = feet[..., 2] > np.where(LEFT & mode_pushing[:, None], FOOT_ON_GROUND_Z, FOOT_ON_DECK_Z) + 1e-6
-        lifted |= window[:, None] & LEFT & (np.abs(feet[..., 2] - FOOT_ON_GROUND_Z) > 1e-6) \
-            & (np.abs(feet[..., 2] - FOOT_ON_DECK_Z) > 1e-6)
-        down = -rel[..., 2] + np.where(lifted, 0.0, self.press)
-        return np.stack([fwd, out, down], -1)
+        standing = (np.abs(feet[..., 2] - FOOT_ON_GROUND_Z) < 1e-6) | (np.abs(feet[..., 2] - FOOT_ON_DECK_Z) < 1e-6)
+        t[..., 2] += np.where(standing, self.press, 0.0)
+        return t
 
     def act(self) -> torch.Tensor:
         e = self.env

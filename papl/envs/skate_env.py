@@ -30,9 +30,10 @@ from papl.assets.build_urdf import BOARD
 from papl.config import Config
 from papl.envs.curriculum import GridCurriculum, StiffnessCurriculum
 from papl.envs.domain_rand import DomainRandomizer
-from papl.envs.references import build_references
+from papl.envs.references import build_references, hip_targets, mode_references
 from papl.envs.rewards import CARVING, PUSHING, TRANSITION, RewardTerms  # noqa: F401  (the modes: imported from here too)
-from papl.envs.robot import LEFT_FEET, crouch_posture
+from papl.assets.build_urdf import LEGS
+from papl.envs.robot import LEFT_FEET, crouch_posture, posture
 from papl.envs.world import SkateWorld
 from papl.sensors.belly_camera import CameraSpec, FastDeckMasker, default_urdf, link_frames, robot_link_names
 from papl.utils.rotations import euler_to_quat, matrix_to_euler, to_frame, yaw_matrix
@@ -153,6 +154,16 @@ class SkateEnv(RewardTerms, VecEnv):
         # the PUSHING reference pose as a start (env.pushing_start): trunk frame B in S, and the joints
         self._pushing_start_height = BOARD["wheel_radius"] + self.refs.body_pushing[2]
         self.started_pushing = np.zeros(n, bool)     # which environments' current episode began in that pose
+        ts = cfg.env.transition_start
+        if not 0.0 <= ts.probability <= 1.0:
+            raise ValueError(f"env.transition_start.probability must be in [0, 1], got {ts.probability}")
+        if ts.enabled:                                # every pose of both windows must be within the joint limits
+            grid = np.concatenate([np.linspace(0.8, 1.2, 41), np.linspace(1.8, 2.2, 41)]) * math.pi
+            try:
+                self._transition_pose(grid)
+            except ValueError as e:
+                raise ValueError(f"env.transition_start: a transition reference pose cannot be reached: {e}") from None
+        self.started_transition = np.zeros(n, bool)  # which environments' current episode began mid-transition
         self.blowups_total = 0
         self.terminated = np.zeros(n, bool); self.time_outs = np.zeros(n, bool)
         self.term_causes = {k: np.zeros(n, bool) for k in ("overturn", "off_board", "board_flip", "trunk_contact",
@@ -320,9 +331,14 @@ class SkateEnv(RewardTerms, VecEnv):
                    else (phi0 >= ps.phase[0]) & (phi0 <= ps.phase[1])
                    & (self._draw(rngs, 0.0, 1.0, 1)[:, 0] < ps.probability))
         self.started_pushing[env_ids] = pushing
+        ts = cfg.env.transition_start
+        transition = (np.zeros(len(env_ids), bool) if not ts.enabled
+                      else (motion_mode(phi0) == TRANSITION) & ~pushing
+                      & (self._draw(rngs, 0.0, 1.0, 1)[:, 0] < ts.probability))
+        self.started_transition[env_ids] = transition
         v_lo, v_hi = cfg.env.board_start_speed
         v0 = self._draw(rngs, v_lo, v_hi, 1)[:, 0] if v_hi > v_lo else np.full(len(env_ids), float(v_lo))
-        v0[pushing] = 0.0                                                # a pushing start: the board at rest
+        v0[pushing | transition] = 0.0                                   # a pushing or transition start: the board at rest
         for i, k in enumerate(env_ids):
             origin = w.origins[k]
             w.reset_board(k, origin + [0.0, 0.0, BOARD["wheel_radius"]], [0.0, 0.0, 0.0, 1.0], [v0[i], 0.0, 0.0],
@@ -334,6 +350,10 @@ class SkateEnv(RewardTerms, VecEnv):
                                                                                    noise.joint_pos, 12)
         body = np.where(pushing[:, None], [self.refs.body_pushing[0], self.refs.body_pushing[1], self._pushing_start_height],
                         [0.0, 0.0, self._start_height])
+        if transition.any():                                             # env.transition_start: the references at phi_0
+            body_t, q_t = self._transition_pose(phi0[transition])
+            body[transition] = body_t + [0.0, 0.0, BOARD["wheel_radius"]]
+            q[transition] += q_t - self.q0                               # the same joint noise, about the pose
         for i, k in enumerate(env_ids):
             pos = w.origins[k] + body[i] + [dxy[i, 0], dxy[i, 1], 0.0]
             w.reset_robot(k, pos, euler_to_quat([0.0, 0.0, yaw[i]]), [v0[i], 0.0, 0.0], q[i])
@@ -341,6 +361,13 @@ class SkateEnv(RewardTerms, VecEnv):
         self.phase_rate[env_ids] = cfg.env.phase_rate                    # 1: the paper's clock; 0: held at phi_0
         lo, hi = cfg.phase.period_range
         self.phase_period[env_ids] = self._draw(rngs, lo, hi, 1)[:, 0]   # T_phi ~ U(4, 12) s per episode
+
+    def _transition_pose(self, phase: np.ndarray) -> tuple:
+        """env.transition_start's pose at ``phase``: the body's reference in S (N, 3) and the joints (N, 12)
+        that put the feet on their references with the trunk level there (robot.posture's leg IK)."""
+        body, feet = mode_references(phase, self.refs, self.cfg.rewards.transition_refs.lift)
+        t = hip_targets(body, feet)
+        return body, np.array([posture({leg: tuple(t[k, i]) for i, leg in enumerate(LEGS)}) for k in range(len(phase))])
 
     def _apply_domain(self, env_ids: np.ndarray) -> None:
         """Write x_int into the simulator: Table I, one row per environment."""
