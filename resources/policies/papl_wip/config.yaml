@@ -11,6 +11,7 @@ env:
   init_phase:
   - 0.0
   - 6.2832
+  phase_rate: 1.0
   pushing_start:
     enabled: true
     phase:
@@ -225,25 +226,25 @@ rewards:
     alignment_body_yaw: 2.0
     alignment_velocity: 1.0
     alignment_feet: 2.0
-    smoothness_action_rate: -5.0e-06
-    smoothness_dof_vel: -1.0e-06
-    smoothness_dof_acc: -1.0e-07
-    smoothness_torque: -4.0e-07
-    smoothness_power: -1.0e-06
-    stabilization_body_acc: -1.0e-06
-    stabilization_body_angvel: -0.07
-    stabilization_body_vz: -2.0
-    stabilization_deck_acc: -1.0e-05
-    stabilization_deck_pitch_rate: -0.0001
-    stabilization_deck_angacc: -0.0001
+    smoothness_action_rate: 0.0
+    smoothness_dof_vel: 0.0
+    smoothness_dof_acc: 0.0
+    smoothness_torque: 0.0
+    smoothness_power: 0.0
+    stabilization_body_acc: 0.0
+    stabilization_body_angvel: 0.0
+    stabilization_body_vz: 0.0
+    stabilization_deck_acc: 0.0
+    stabilization_deck_pitch_rate: 0.0
+    stabilization_deck_angacc: 0.0
     safety_foot_edge: -2.0
-    safety_foot_force: -1.0
+    safety_foot_force: 0.0
     safety_collision: -2.5
     termination: -6.0
     safety_joint_limit: -2.0
     carving_deck_roll: 3.0
   scale_by_dt: true
-  only_positive_rewards: true
+  only_positive_rewards: false
   exp_negative:
     enabled: false
     sigma: 0.02
@@ -265,12 +266,16 @@ rewards:
   contact_force_limit: 80.0
   edge_margin: 0.02
   soft_joint_limit: 0.95
+  riding_posture_pushing:
+  - 0.7
+  - 0.0
   pushing:
-    body_y: 0.06
+    body_y: 0.0
     body_height: 0.322
-    left_foot_out: 0.03
+    left_foot_out: 0.09
+    right_foot_in: 0.06
   pushing_stroke:
-    enabled: true
+    enabled: false
     strokes: 2.0
     duty: 0.5
     amplitude: 0.07
