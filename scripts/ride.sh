@@ -22,7 +22,7 @@ AIDS=(--set 'env.init_phase=[0.0, 6.2832]' --set 'env.board_start_speed=[0.0, 1.
 if [ -n "${DENSE:-}" ]; then
   # DENSE=1 (session 9): the reward recipe that taught pushing alone (push_alone.sh) on the main line: the
   # trunk over the deck, r4's left legs free in PUSHING, every r9/r10 term and r11's force at 0, no clip, no
-  # stroke aid (its clock fights a learnt stroke); the transition references stay
+  # stroke aid (push_alone.sh has none); the transition references stay
   AIDS+=(--set rewards.pushing.body_y=0.0 --set rewards.pushing.left_foot_out=0.09 --set rewards.pushing.right_foot_in=0.06
          --set 'rewards.riding_posture_pushing=[0.7, 0.0]' --set rewards.only_positive_rewards=false
          --set rewards.pushing_stroke.enabled=false)

@@ -26,13 +26,12 @@ try:  # rsl-rl-lib is a dependency; the base class only declares the interface.
 except ImportError:  # pragma: no cover
     VecEnv = object
 
-from papl.assets.build_urdf import BOARD
+from papl.assets.build_urdf import BOARD, LEGS
 from papl.config import Config
 from papl.envs.curriculum import GridCurriculum, StiffnessCurriculum
 from papl.envs.domain_rand import DomainRandomizer
 from papl.envs.references import build_references, hip_targets, mode_references
 from papl.envs.rewards import CARVING, PUSHING, TRANSITION, RewardTerms  # noqa: F401  (the modes: imported from here too)
-from papl.assets.build_urdf import LEGS
 from papl.envs.robot import LEFT_FEET, crouch_posture, posture
 from papl.envs.world import SkateWorld
 from papl.sensors.belly_camera import CameraSpec, FastDeckMasker, default_urdf, link_frames, robot_link_names
