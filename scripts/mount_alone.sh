@@ -19,12 +19,9 @@ STAGE=(--set 'env.init_phase=[4.9, 5.65]' --set env.episode_length_s=5.0
        --set runner.actor.distribution_cfg.init_std=0.3 --set 'runner.actor.distribution_cfg.std_range=[0.3, 0.3]'
        --set runner.algorithm.schedule=fixed --set runner.algorithm.learning_rate=1.0e-4 --set runner.algorithm.entropy_coef=0.001
        --set 'normalization.command_scale=[2.0, 1.0]'                  # as the main line (ride.sh): the same network input
-       --set rewards.transition_refs.enabled=true
-       --set 'rewards.riding_posture_pushing=[0.7, 0.0]' --set rewards.only_positive_rewards=false
-       --set rewards.pushing.body_y=0.0 --set rewards.pushing.left_foot_out=0.09 --set rewards.pushing.right_foot_in=0.06)
-for t in smoothness_action_rate smoothness_dof_vel smoothness_dof_acc smoothness_torque smoothness_power \
-    stabilization_body_acc stabilization_body_angvel stabilization_body_vz stabilization_deck_acc \
-    stabilization_deck_pitch_rate stabilization_deck_angacc safety_foot_force; do STAGE+=(--set "rewards.scales.$t=0.0"); done
+       --set rewards.transition_refs.enabled=true)
+source scripts/dense_recipe.sh
+STAGE+=("${DENSE_RECIPE[@]}")
 ITERS=${1:-2000}
 ENVS=${2:-64}
 $PY scripts/train.py --task papl --resume_from "${RESUME:-resources/policies/papl_push_wip}" --num_envs "$ENVS" \

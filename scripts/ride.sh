@@ -23,12 +23,8 @@ if [ -n "${DENSE:-}" ]; then
   # DENSE=1 (session 9): the reward recipe that taught pushing alone (push_alone.sh) on the main line: the
   # trunk over the deck, r4's left legs free in PUSHING, every r9/r10 term and r11's force at 0, no clip, no
   # stroke aid (push_alone.sh has none); the transition references stay
-  AIDS+=(--set rewards.pushing.body_y=0.0 --set rewards.pushing.left_foot_out=0.09 --set rewards.pushing.right_foot_in=0.06
-         --set 'rewards.riding_posture_pushing=[0.7, 0.0]' --set rewards.only_positive_rewards=false
-         --set rewards.pushing_stroke.enabled=false)
-  for t in smoothness_action_rate smoothness_dof_vel smoothness_dof_acc smoothness_torque smoothness_power \
-      stabilization_body_acc stabilization_body_angvel stabilization_body_vz stabilization_deck_acc \
-      stabilization_deck_pitch_rate stabilization_deck_angacc safety_foot_force; do AIDS+=(--set "rewards.scales.$t=0.0"); done
+  source scripts/dense_recipe.sh
+  AIDS+=("${DENSE_RECIPE[@]}" --set rewards.pushing_stroke.enabled=false)
 fi
 if [ "${1:-}" = "ship" ]; then
   RUN=$(ls -d logs/papl/*_ride | tail -n 1)
