@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 
@@ -40,7 +41,7 @@ def main(argv=None):
     a = p.parse_args(argv)
     if a.num_envs < 1 or a.steps < 25:
         p.error("--num_envs must be >= 1 and --steps >= 25")
-    if not 1.2 * 3.14159 <= a.phase0 < 1.8 * 3.14159:
+    if not 1.2 * math.pi <= a.phase0 < 1.8 * math.pi:
         p.error(f"--phase0 {a.phase0} is not in PUSHING [1.2 pi, 1.8 pi): the probe starts in the PUSHING pose")
     import numpy as np
     from papl.envs.robot import LEFT_FEET
@@ -72,13 +73,12 @@ def main(argv=None):
     travel = env.state["board_pos"][:, 0] - start_x
     env.close()
     last = slice(a.steps - 25, a.steps)
-    ok = alive
     out = {"phase0": a.phase0, "steps": a.steps, "lift": ctl.lift, "press": a.press, "bushing_scale": a.bushing_scale, "domain": a.domain} | pose | {
-        "ends": ends, "survivors": int(ok.sum()), "first_end_phase_over_pi": [None if np.isnan(v) else round(float(v), 3) for v in first_end],
-        "feet_on_deck_end": float(np.mean(np.array(deck)[last][:, ok])) if ok.any() else None,
-        "left_feet_ground_end": float(np.mean(np.array(ground)[last][:, ok])) if ok.any() else None,
-        "max_abs_roll": float(np.array(roll)[:, ok].max()) if ok.any() else None,
-        "board_travel": [round(float(v), 3) for v in travel[ok]]}
+        "ends": ends, "survivors": int(alive.sum()), "first_end_phase_over_pi": [None if np.isnan(v) else round(float(v), 3) for v in first_end],
+        "feet_on_deck_end": float(np.mean(np.array(deck)[last][:, alive])) if alive.any() else None,
+        "left_feet_ground_end": float(np.mean(np.array(ground)[last][:, alive])) if alive.any() else None,
+        "max_abs_roll": float(np.array(roll)[:, alive].max()) if alive.any() else None,
+        "board_travel": [round(float(v), 3) for v in travel[alive]]}
     print(json.dumps(out))
 
 

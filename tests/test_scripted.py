@@ -58,14 +58,14 @@ def test_scripted_mounter_follows_the_transition_references_from_q_pushing_to_q0
     q0, and mid-mount the stepping left foot is lifted above the deck with the others in place."""
     from papl.assets.build_urdf import LEGS
     from papl.envs.references import FOOT_ON_DECK_Z, FOOT_ON_GROUND_Z
-    from papl.envs.robot import posture
+    from papl.envs.robot import postures
     from papl.envs.scripted import ScriptedMounter
     cfg = load_config("papl", {"domain_rand": {"mode": "nominal"},
                                "rewards": {"pushing": {"body_y": 0.0, "left_foot_out": 0.09, "right_foot_in": 0.06}}})
     e = SkateEnv(cfg, num_envs=1)
     try:
         m = ScriptedMounter(e, press=0.0)
-        q = lambda phase: posture({leg: tuple(m.targets(np.array([phase]))[0, i]) for i, leg in enumerate(LEGS)})  # noqa: E731
+        q = lambda phase: postures(m.targets(np.array([phase])))[0]  # noqa: E731
         np.testing.assert_allclose(q(1.5 * math.pi), e.refs.q_pushing, atol=1e-9)
         np.testing.assert_allclose(q(0.5 * math.pi), e.q0, atol=1e-9)
         t = m.targets(np.array([1.9 * math.pi, 0.1 * math.pi]))         # FL's step, then RL's

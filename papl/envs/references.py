@@ -98,6 +98,14 @@ def stroke_phase(phase: np.ndarray, strokes: float) -> np.ndarray:
     return strokes * (np.asarray(phase) - 1.2 * np.pi) / (0.6 * np.pi)
 
 
+def _feet_3d(refs: References) -> tuple:
+    """CARVING's and PUSHING's feet (4, 3) in S: their xy references at the height of a foot standing on
+    the deck (every CARVING foot, PUSHING's right feet) or on the ground (PUSHING's left feet)."""
+    carving = np.concatenate([refs.feet_carving, np.full((4, 1), FOOT_ON_DECK_Z)], 1)
+    pushing = np.concatenate([refs.feet_pushing, np.where(LEFT, FOOT_ON_GROUND_Z, FOOT_ON_DECK_Z)[:, None]], 1)
+    return carving, pushing
+
+
 def transition_references(phase: np.ndarray, refs: References, lift: float) -> tuple:
     """The transition aid's references (base.yaml: rewards.transition_refs): the body and the feet
     move from one mode's reference to the other's through TRANSITION (Sec. IV-A: the dismount on
@@ -120,10 +128,7 @@ def transition_references(phase: np.ndarray, refs: References, lift: float) -> t
     w_feet = np.where(LEFT, np.where(dismount[:, None], step, np.where(mount[:, None], 1.0 - step, 0.0)),
                       w_body[:, None])
     body = (1.0 - w_body)[:, None] * refs.body_carving + w_body[:, None] * refs.body_pushing
-    z_c = np.full(4, FOOT_ON_DECK_Z)
-    z_p = np.where(LEFT, FOOT_ON_GROUND_Z, FOOT_ON_DECK_Z)
-    carving = np.concatenate([refs.feet_carving, z_c[:, None]], 1)
-    pushing = np.concatenate([refs.feet_pushing, z_p[:, None]], 1)
+    carving, pushing = _feet_3d(refs)
     feet = (1.0 - w_feet)[..., None] * carving + w_feet[..., None] * pushing
     moving = LEFT & (step > 0.0) & (step < 1.0)
     feet[..., 2] += np.where(moving, lift * np.sin(np.pi * step), 0.0)
@@ -137,9 +142,7 @@ def mode_references(phase: np.ndarray, refs: References, lift: float) -> tuple:
     phase = np.mod(np.asarray(phase, float), 2 * np.pi)
     body, feet, window = transition_references(phase, refs, lift)
     pushing = (phase >= 1.2 * np.pi) & (phase < 1.8 * np.pi)
-    z_p = np.where(LEFT, FOOT_ON_GROUND_Z, FOOT_ON_DECK_Z)
-    feet_p = np.concatenate([refs.feet_pushing, z_p[:, None]], 1)
-    feet = np.where(pushing[:, None, None], feet_p, feet)                   # outside the windows: CARVING's
+    feet = np.where(pushing[:, None, None], _feet_3d(refs)[1], feet)        # outside the windows: CARVING's
     body = np.where(window[:, None], body, np.where(pushing[:, None], refs.body_pushing, refs.body_carving))
     return body, feet
 

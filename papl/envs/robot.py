@@ -57,6 +57,11 @@ def posture(feet: dict) -> np.ndarray:
     return q
 
 
+def postures(targets: np.ndarray) -> np.ndarray:
+    """q (N, 12) from (N, 4, 3) foot targets (forward, outward, down) from each hip, legs in LEGS order."""
+    return np.array([posture({leg: tuple(t[i]) for i, leg in enumerate(LEGS)}) for t in np.asarray(targets)])
+
+
 def crouch_posture(hip_to_foot: float, foot_inset: float) -> np.ndarray:
     """Nominal crouching posture q0 (paper Sec. IV-A), by closed-form leg IK (``leg_ik``).
 

@@ -23,7 +23,7 @@ import torch
 
 from papl.assets.build_urdf import LEGS
 from papl.envs.references import FOOT_ON_DECK_Z, FOOT_ON_GROUND_Z, hip_targets, mode_references, stroke_targets
-from papl.envs.robot import posture
+from papl.envs.robot import posture, postures
 from papl.envs.skateboard import roll_for_yaw_rate   # noqa: F401  (re-exported: tests, the carver)
 
 
@@ -127,9 +127,5 @@ class ScriptedMounter:
 
     def act(self) -> torch.Tensor:
         e = self.env
-        t = self.targets(e.phase)
-        actions = np.zeros((e.num_envs, 12))
-        for k in range(e.num_envs):
-            q = posture({leg: tuple(t[k, i]) for i, leg in enumerate(LEGS)})
-            actions[k] = (q - e.q0) / e.cfg.robot.action_scale
+        actions = (postures(self.targets(e.phase)) - e.q0) / e.cfg.robot.action_scale
         return torch.as_tensor(actions, dtype=torch.float32)

@@ -26,13 +26,13 @@ try:  # rsl-rl-lib is a dependency; the base class only declares the interface.
 except ImportError:  # pragma: no cover
     VecEnv = object
 
-from papl.assets.build_urdf import BOARD, LEGS
+from papl.assets.build_urdf import BOARD
 from papl.config import Config
 from papl.envs.curriculum import GridCurriculum, StiffnessCurriculum
 from papl.envs.domain_rand import DomainRandomizer
 from papl.envs.references import build_references, hip_targets, mode_references
 from papl.envs.rewards import CARVING, PUSHING, TRANSITION, RewardTerms  # noqa: F401  (the modes: imported from here too)
-from papl.envs.robot import LEFT_FEET, crouch_posture, posture
+from papl.envs.robot import LEFT_FEET, crouch_posture, postures
 from papl.envs.world import SkateWorld
 from papl.sensors.belly_camera import CameraSpec, FastDeckMasker, default_urdf, link_frames, robot_link_names
 from papl.utils.rotations import euler_to_quat, matrix_to_euler, to_frame, yaw_matrix
@@ -365,8 +365,7 @@ class SkateEnv(RewardTerms, VecEnv):
         """env.transition_start's pose at ``phase``: the body's reference in S (N, 3) and the joints (N, 12)
         that put the feet on their references with the trunk level there (robot.posture's leg IK)."""
         body, feet = mode_references(phase, self.refs, self.cfg.rewards.transition_refs.lift)
-        t = hip_targets(body, feet)
-        return body, np.array([posture({leg: tuple(t[k, i]) for i, leg in enumerate(LEGS)}) for k in range(len(phase))])
+        return body, postures(hip_targets(body, feet))
 
     def _apply_domain(self, env_ids: np.ndarray) -> None:
         """Write x_int into the simulator: Table I, one row per environment."""
