@@ -6,13 +6,19 @@ RL); no impulses.  Issue 11, docs/RESULTS.md session 9.
 
   python scripts/probe_mount.py                                  # the trunk over the deck (session 8's pose)
   python scripts/probe_mount.py --lift 0.12                      # a higher step
+  python scripts/probe_mount.py --board_speed 0.5               # the board rolling, as after a push
   python scripts/probe_mount.py --bushing_scale 5                # a deck 5x as stiff to tip (the kinematics alone)
   python scripts/probe_mount.py --body_y 0.06 --right_in 0 --left_out 0.03   # Table III's trunk at 0.06 m
+  python scripts/probe_mount.py --checkpoint resources/policies/papl_wip      # a policy mounts (its mean action)
+
+With --checkpoint a trained policy acts instead of the script, in its own training config (config.yaml
+beside it) set to the probe's start; --lift and --press are then unused.
 
 Prints one JSON line: ends (episodes that ended before the last step; an ended one restarts), where
 in phi each environment first ended (phi / pi: the mount steps FL on [1.8, 2.0), RL on [0, 0.2)), and over the environments
-that never ended: the feet on the deck (of 4) and the left feet on the ground (of 2) in the last
-0.5 s, the largest trunk roll, and the board's travel.
+that never ended: the feet on the deck (of 4), each foot's share of those 0.5 s on the deck
+(FR, FL, RR, RL) and the left feet on the ground (of 2) in the last 0.5 s, the largest trunk roll, and
+the board's travel.
 """
 from __future__ import annotations
 
@@ -34,10 +40,14 @@ def main(argv=None):
     p.add_argument("--body_y", type=float, default=0.0, help="m, the PUSHING trunk left of the board centre")
     p.add_argument("--right_in", type=float, default=0.06, help="m, right feet inside their thigh offset")
     p.add_argument("--left_out", type=float, default=0.09, help="m, left feet outside their thigh offset")
+    p.add_argument("--board_speed", type=float, default=0.0, help="m/s, the board rolling at the start (after a push)")
+    p.add_argument("--phase_period", type=float, default=10.0, help="s, T_phi (the protocol's 10 s)")
     p.add_argument("--press", type=float, default=0.01, help="m, a standing foot's target below its support")
     p.add_argument("--bushing_scale", type=float, default=1.0, help="the bushing K_P times this (domain_rand.bushing_kp_scale)")
     p.add_argument("--domain", default="nominal", choices=["nominal", "train", "test"])
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--checkpoint", help="a policy acts (run folder, model_N.pt or shipped folder) instead of the script")
+    p.add_argument("--command", default="0.5,0.0", help="c_v,c_omega held for the policy (default 0.5,0)")
     a = p.parse_args(argv)
     if a.num_envs < 1 or a.steps < 25:
         p.error("--num_envs must be >= 1 and --steps >= 25")
@@ -47,13 +57,20 @@ def main(argv=None):
     from papl.envs.robot import LEFT_FEET
     from papl.envs.scripted import ScriptedMounter, held_clock_env
     pose = {"body_y": a.body_y, "right_foot_in": a.right_in, "left_foot_out": a.left_out}
+    if a.board_speed < 0:
+        p.error("--board_speed must be >= 0")
+    start = {"env": {"pushing_start": {"enabled": True, "probability": 1.0, "phase": [3.77, 5.655],
+                                       "board_speed": [a.board_speed, a.board_speed]}},
+             "domain_rand": {"bushing_kp_scale": a.bushing_scale}, "rewards": {"pushing": pose}}
     try:
-        env = held_clock_env(a.phase0, a.num_envs, a.seed, a.domain,
-                             env={"pushing_start": {"enabled": True, "probability": 1.0, "phase": [3.77, 5.655]}},
-                             domain_rand={"bushing_kp_scale": a.bushing_scale}, rewards={"pushing": pose})
+        if a.checkpoint:
+            env, act = policy_env(a, start)
+        else:
+            env = held_clock_env(a.phase0, a.num_envs, a.seed, a.domain, period=a.phase_period, **start)
+            ctl = ScriptedMounter(env, a.lift, a.press)
+            ctl.act()                                                  # a reach beyond the joint limits: usage error
+            act = ctl.act
         env.set_phase_rate(np.arange(a.num_envs), 1.0)                # held_clock_env holds it: run it
-        ctl = ScriptedMounter(env, a.lift, a.press)
-        ctl.act()                                                      # a reach beyond the joint limits: usage error
     except ValueError as e:
         p.error(str(e))
     alive, ends = np.ones(a.num_envs, bool), 0
@@ -62,24 +79,69 @@ def main(argv=None):
     first_end = np.full(a.num_envs, np.nan)                            # phi / pi at each env's first end
     for _ in range(a.steps):
         phase = env.phase.copy()
-        _, _, done, _ = env.step(ctl.act())
+        _, _, done, _ = env.step(act())
         first_end = np.where(done.numpy() & np.isnan(first_end), phase / np.pi, first_end)
         alive &= ~done.numpy()
         ends += int(done.sum())
         f = env.frames
-        deck.append(f["foot_on_deck"].sum(1))
+        deck.append(f["foot_on_deck"].copy())
         ground.append((f["foot_contact"] & ~f["foot_on_deck"])[:, LEFT_FEET].sum(1))
         roll.append(np.abs(f["body_rpy_W"][:, 0]))
     travel = env.state["board_pos"][:, 0] - start_x
     env.close()
     last = slice(a.steps - 25, a.steps)
-    out = {"phase0": a.phase0, "steps": a.steps, "lift": ctl.lift, "press": a.press, "bushing_scale": a.bushing_scale, "domain": a.domain} | pose | {
+    deck = np.array(deck, float)                                       # (steps, N, 4)
+    lift = None if a.checkpoint else ctl.lift
+    out = {"checkpoint": a.checkpoint, "phase0": a.phase0, "phase_period": a.phase_period, "steps": a.steps, "board_speed": a.board_speed, "lift": lift, "press": a.press, "bushing_scale": a.bushing_scale, "domain": a.domain} | pose | {
         "ends": ends, "survivors": int(alive.sum()), "first_end_phase_over_pi": [None if np.isnan(v) else round(float(v), 3) for v in first_end],
-        "feet_on_deck_end": float(np.mean(np.array(deck)[last][:, alive])) if alive.any() else None,
+        "feet_on_deck_end": float(deck[last][:, alive].sum(-1).mean()) if alive.any() else None,
+        "foot_on_deck_end": [round(float(v), 3) for v in deck[last][:, alive].mean((0, 1))] if alive.any() else None,
         "left_feet_ground_end": float(np.mean(np.array(ground)[last][:, alive])) if alive.any() else None,
         "max_abs_roll": float(np.array(roll)[:, alive].max()) if alive.any() else None,
         "board_travel": [round(float(v), 3) for v in travel[alive]]}
     print(json.dumps(out))
+
+
+def policy_env(a, start: dict):
+    """The checkpoint's own training config set to the probe's start (the clock at --phase0, PUSHING's
+    pose, no impulses, no curriculum, the command held), and its mean action."""
+    import torch
+    from papl.config import ConfigError, set_by_path
+    from papl.envs.skate_env import SkateEnv
+    from papl.runners.papl_runner import CheckpointError, quiet_runner, resolve_policy
+    from papl.tasks import get_task_config, split_run_config, train_cfg
+    try:
+        ckpt, saved = resolve_policy(a.checkpoint)
+        task, saved = split_run_config(saved)
+        c_v, c_w = (float(x) for x in a.command.split(","))
+        over = {"env.seed": a.seed, "env.num_envs": a.num_envs, "env.num_workers": 0, "env.phase_rate": 1.0,
+                "env.init_phase": [a.phase0, a.phase0], "env.board_start_speed": [0.0, 0.0],
+                "env.transition_start.enabled": False, "domain_rand.mode": a.domain, "domain_rand.push_interval_s": 1e9,
+                "domain_rand.bushing_curriculum.enabled": False, "commands.curriculum.enabled": False,
+                "commands.lin_vel_x": [c_v, c_v], "commands.ang_vel_yaw": [c_w, c_w]}
+        over |= {f"env.pushing_start.{k}": v for k, v in start["env"]["pushing_start"].items()}
+        over |= {f"domain_rand.{k}": v for k, v in start["domain_rand"].items()}
+        over["phase.period_range"] = [a.phase_period, a.phase_period]
+        over |= {f"rewards.pushing.{k}": v for k, v in start["rewards"]["pushing"].items()}
+        cfg = get_task_config(task or "papl", saved)
+        for key, value in over.items():
+            set_by_path(cfg, key, value)
+    except (CheckpointError, ConfigError, KeyError, ValueError) as e:
+        raise ValueError(f"--checkpoint {a.checkpoint}: {e}") from None
+    env = SkateEnv(cfg)
+    runner = quiet_runner(env, train_cfg(cfg))
+    try:
+        runner.load(ckpt)
+    except CheckpointError as e:
+        env.close()
+        raise ValueError(str(e)) from None
+    actor = runner.alg.get_policy()
+    torch.manual_seed(a.seed)
+
+    def act():
+        with torch.inference_mode():
+            return actor(env.get_observations())
+    return env, act
 
 
 if __name__ == "__main__":

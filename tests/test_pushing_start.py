@@ -210,3 +210,39 @@ def test_a_transition_start_stands_on_the_mount_references_with_the_board_at_res
         env.close()
     with pytest.raises(ValueError, match="env.transition_start.probability"):
         SkateEnv(load_config("papl", {"env": {"transition_start": {"probability": 1.5}}}), num_envs=1)
+
+
+def test_transition_start_windows_and_board_speed():
+    """env.transition_start.windows picks the windows that take the pose (a dismount phi_0 with only
+    the mount named starts in rho_0); board_speed sets the board and the robot rolling at the start;
+    a window that does not exist and a negative speed are errors that name the key."""
+    over_deck = {"pushing": {"body_y": 0.0, "left_foot_out": 0.09, "right_foot_in": 0.06}}
+
+    def env_at(phase, **ts):
+        cfg = load_config("papl", {"env": {"seed": 5, "init_phase": [phase, phase], "board_start_speed": [0.0, 0.0],
+                                           "transition_start": {"enabled": True, **ts}}, "rewards": over_deck})
+        return SkateEnv(cfg, num_envs=3)
+
+    env = env_at(0.05 * math.pi, windows=["mount"], board_speed=[0.6, 0.8])
+    f = env._frames()
+    assert env.started_transition.all()
+    v = f["board_vel_S"][:, 0]
+    assert np.all((v > 0.55) & (v < 0.85)) and np.ptp(v) > 1e-3     # drawn per environment
+    assert np.all(np.abs(f["body_vel_S"][:, 0] - v) < 0.1)           # the robot rolls with it
+    env.close()
+    env = env_at(1.0 * math.pi, windows=["mount"])                    # mid-dismount, the dismount not named
+    assert not env.started_transition.any()
+    env.close()
+    for bad, match in (({"windows": ["landing"]}, "windows"), ({"windows": []}, "windows"),
+                       ({"board_speed": [-0.5, 1.0]}, "board_speed")):
+        with pytest.raises(ValueError, match=f"env.transition_start.{match}"):
+            env_at(0.05 * math.pi, **bad)
+    # pushing_start.board_speed: the PUSHING pose on a rolling board (default: at rest)
+    cfg = load_config("papl", {"env": {"seed": 5, "init_phase": [4.5, 4.5],
+                                       "pushing_start": {"enabled": True, "board_speed": [0.7, 0.7]}}})
+    env = SkateEnv(cfg, num_envs=2)
+    assert env.started_pushing.all()
+    assert np.all(np.abs(env._frames()["board_vel_S"][:, 0] - 0.7) < 0.05)
+    env.close()
+    with pytest.raises(ValueError, match="env.pushing_start.board_speed"):
+        SkateEnv(load_config("papl", {"env": {"pushing_start": {"board_speed": [1.0, 0.5]}}}), num_envs=1)

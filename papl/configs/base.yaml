@@ -16,13 +16,16 @@ env:
                                # evaluate.py --hold_phase tests them: pushing alone at 4.712, carving alone at 1.571)
   pushing_start:               # training aid (issue 11): an episode whose phi_0 falls in `phase` starts in the
                                # PUSHING reference pose of Table III (q^pushing, the body at p^pushing_B: right
-                               # feet on the deck, left feet on the ground beside it) with the board at rest;
-                               # the others start in rho_0 (the crouch q0 on the deck) at board_start_speed.
+                               # feet on the deck, left feet on the ground beside it) with the board rolling at
+                               # `board_speed` (default at rest); the others start in rho_0 (the crouch q0 on
+                               # the deck) at board_start_speed.
                                # Off: rho_0 for every episode (the paper)
     enabled: false
     phase: [3.1416, 5.6549]    # rad [low, high]: the phi_0 window (pi to the end of PUSHING at 1.8 pi)
     probability: 1.0           # share of the episodes starting in the window that take the pose (the
                                # others start in rho_0, as the evaluation does)
+    board_speed: [0.0, 0.0]    # m/s [low, high]: the board and the robot's forward speed at a pushing start
+                               # (the left feet land sliding on the ground, as mid-push)
   transition_start:            # training aid (issue 11, session 9): reference state initialisation of the
                                # transitions.  An episode whose phi_0 falls in a TRANSITION window (and that
                                # pushing_start did not take) starts in the transition references' pose at phi_0
@@ -31,6 +34,10 @@ env:
                                # one left foot may start in the air.  Off: rho_0 (the paper)
     enabled: false
     probability: 1.0           # share of the episodes starting in a window that take the pose
+    windows: [dismount, mount] # the windows that take it: dismount [0.8 pi, 1.2 pi], mount [1.8 pi, 0.2 pi]
+    board_speed: [0.0, 0.0]    # m/s [low, high]: the board and the robot start rolling forward at a speed drawn
+                               # from this (0: at rest).  After a push the board rolls at about c_v, and a rolling
+                               # board steers under a leaning rider (Eq. 1), where a still one cannot
   seed: 0                      # seed of every random draw of the environment (numpy Generator)
   device: cpu                  # torch device of the tensors handed to the learner
   num_workers: 0               # simulator worker processes (papl/envs/workers.py); 0: in-process

@@ -47,16 +47,18 @@ class ScriptedCarver:
 
 
 def held_clock_env(phase: float, num_envs: int, seed: int, domain: str, env: dict | None = None,
-                   domain_rand: dict | None = None, rewards: dict | None = None):
+                   domain_rand: dict | None = None, rewards: dict | None = None, period: float | None = None):
     """A ``papl`` SkateEnv for the probes (scripts/probe_*.py): every episode starts at ``phase`` with
     the clock held there, no random impulses, no command curriculum; ``env``, ``domain_rand`` and
-    ``rewards`` add keys to those sections.  Call ``hold_phase`` after every step: a reset restarts the clock."""
+    ``rewards`` add keys to those sections; ``period``: T_phi fixed (default: the task's U(4, 12) s).
+    Call ``hold_phase`` after every step: a reset restarts the clock."""
     from papl.envs.skate_env import SkateEnv
     from papl.tasks import get_task_config
     cfg = get_task_config("papl", {
         "env": {"seed": seed, "num_envs": num_envs, "init_phase": [phase, phase], **(env or {})},
         "domain_rand": {"mode": domain, "push_interval_s": 1e9, **(domain_rand or {})},
-        "commands": {"curriculum": {"enabled": False}}, **({"rewards": rewards} if rewards else {})})
+        "commands": {"curriculum": {"enabled": False}}, **({"rewards": rewards} if rewards else {}),
+        **({"phase": {"period_range": [period, period]}} if period is not None else {})})
     e = SkateEnv(cfg)
     e.hold_phase(np.arange(num_envs), phase)
     return e

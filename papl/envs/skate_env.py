@@ -156,6 +156,12 @@ class SkateEnv(RewardTerms, VecEnv):
         ts = cfg.env.transition_start
         if not 0.0 <= ts.probability <= 1.0:
             raise ValueError(f"env.transition_start.probability must be in [0, 1], got {ts.probability}")
+        unknown = sorted(set(ts.windows) - {"dismount", "mount"})
+        if unknown or not ts.windows:
+            raise ValueError(f"env.transition_start.windows must name dismount and/or mount, got {list(ts.windows)}")
+        for key, r in (("pushing_start", cfg.env.pushing_start.board_speed), ("transition_start", ts.board_speed)):
+            if len(r) != 2 or not 0.0 <= r[0] <= r[1]:
+                raise ValueError(f"env.{key}.board_speed must be [low, high] with 0 <= low <= high, got {list(r)}")
         if ts.enabled:                                # every pose of both windows must be within the joint limits
             grid = np.concatenate([np.linspace(0.8, 1.2, 41), np.linspace(1.8, 2.2, 41)]) * math.pi
             try:
@@ -331,13 +337,21 @@ class SkateEnv(RewardTerms, VecEnv):
                    & (self._draw(rngs, 0.0, 1.0, 1)[:, 0] < ps.probability))
         self.started_pushing[env_ids] = pushing
         ts = cfg.env.transition_start
-        transition = (np.zeros(len(env_ids), bool) if not ts.enabled
-                      else (motion_mode(phi0) == TRANSITION) & ~pushing
-                      & (self._draw(rngs, 0.0, 1.0, 1)[:, 0] < ts.probability))
+        if ts.enabled:
+            mount = (phi0 >= 1.8 * math.pi) | (phi0 < 0.2 * math.pi)
+            window = np.where(mount, "mount" in ts.windows, "dismount" in ts.windows)
+            transition = ((motion_mode(phi0) == TRANSITION) & window & ~pushing
+                          & (self._draw(rngs, 0.0, 1.0, 1)[:, 0] < ts.probability))
+        else:
+            transition = np.zeros(len(env_ids), bool)
         self.started_transition[env_ids] = transition
         v_lo, v_hi = cfg.env.board_start_speed
         v0 = self._draw(rngs, v_lo, v_hi, 1)[:, 0] if v_hi > v_lo else np.full(len(env_ids), float(v_lo))
-        v0[pushing | transition] = 0.0                                   # a pushing or transition start: the board at rest
+        for start, which in ((ps, pushing), (ts, transition)):           # a pushing or transition start: its board_speed
+            if which.any():
+                s_lo, s_hi = start.board_speed
+                v_s = self._draw(rngs, s_lo, s_hi, 1)[:, 0] if s_hi > s_lo else np.full(len(env_ids), float(s_lo))
+                v0[which] = v_s[which]
         for i, k in enumerate(env_ids):
             origin = w.origins[k]
             w.reset_board(k, origin + [0.0, 0.0, BOARD["wheel_radius"]], [0.0, 0.0, 0.0, 1.0], [v0[i], 0.0, 0.0],
