@@ -105,6 +105,28 @@ def test_skill_figures_of_an_episode_held_in_the_pushing_pose():
     assert "Episode_Skill/feet_on_deck_carving" not in log                    # no CARVING step was seen
 
 
+def test_feet_on_deck_after_mount_is_read_where_the_mount_window_ends():
+    """Episode_Skill/feet_on_deck_after_mount: the feet on the deck at the first CARVING step after the
+    mount window; an episode that never left the window for CARVING has none."""
+    env = _env((0.15 * math.pi, 0.15 * math.pi), enabled=False, n=2, speed=(0.5, 0.5))   # rho_0, mid-mount
+    env.phase_period[:] = 4.0                  # 0.05 pi of phase: 0.1 s, five steps
+    from papl.envs.skate_env import CARVING
+    hold = _hold(env, env.q0)
+    first = None
+    for _ in range(10):
+        env.step(hold)
+        if first is None and np.all(env.mode == CARVING):
+            first = env.frames["foot_on_deck"].sum(1).astype(float)
+    assert first is not None
+    assert np.all(env._skill["n_mount"] == 1)
+    log = env._skill_log(np.arange(2))
+    np.testing.assert_allclose(log["Episode_Skill/feet_on_deck_after_mount"], first.mean())
+    assert first.mean() > 3.5                  # the crouch on the deck: on it
+    env.reset_idx(np.arange(2))
+    assert "Episode_Skill/feet_on_deck_after_mount" not in env._skill_log(np.arange(2))
+    env.close()
+
+
 def test_left_feet_pushing_back_on_the_ground_propel_the_board_forward():
     """PUSHING is physically possible: from the pushing pose, the left feet planted and drawn back
     0.12 m relative to their hips (right feet on the deck) roll the board forward, the feet staying put."""

@@ -75,9 +75,12 @@ class SkateEnv(RewardTerms, VecEnv):
     with_board = True         # a subclass on flat ground (walk_env.py: WalkEnv) sets False
     num_commands = 2          # c = (c_v, c_omega)
     # per-episode skill figures (tensorboard, Episode_Skill/...): the evaluation's criteria (Sec. V-B,
-    # issue 11) measured on the training episodes, each averaged over the episode's steps in its mode
+    # issue 11) measured on the training episodes, each averaged over the episode's steps in its mode;
+    # feet_on_deck_after_mount: the feet on the deck at the first CARVING step after the mount window
+    # [1.8 pi, 0.2 pi] (4: mounted), averaged over the episode's mounts
     skill_log_keys = ("Episode_Skill/left_feet_ground_pushing", "Episode_Skill/speed_error_pushing",
-                      "Episode_Skill/feet_on_deck_carving", "Episode_Skill/yaw_rate_error_carving")
+                      "Episode_Skill/feet_on_deck_carving", "Episode_Skill/yaw_rate_error_carving",
+                      "Episode_Skill/feet_on_deck_after_mount")
 
     def __init__(self, cfg: Config, num_envs: int | None = None, device: str | None = None,
                  env_ids: Sequence[int] | None = None):
@@ -178,7 +181,9 @@ class SkateEnv(RewardTerms, VecEnv):
         if self.command_scale.shape != (self.num_commands,):
             raise ValueError(f"normalization.command_scale must have {self.num_commands} values, got {cs}")
         self._init_rewards()
-        self._skill = {k: np.zeros(n) for k in ("n_push", "left_ground", "speed_err", "n_carve", "on_deck", "yaw_err")}
+        self._skill = {k: np.zeros(n) for k in ("n_push", "left_ground", "speed_err", "n_carve", "on_deck", "yaw_err",
+                                                "n_mount", "mount_feet")}
+        self._prev_phase = np.zeros(n)        # the phase of the step before (the mount's end, _accumulate_skills)
         self.extras: dict = {}
         self.log_constants: dict = {}          # scalars logged every step (the runner adds the rank layout)
         self._prev = None
@@ -315,6 +320,7 @@ class SkateEnv(RewardTerms, VecEnv):
         self.x_int[env_ids] = self.domain.sample(rngs)
         self._apply_domain(env_ids)
         self._place(env_ids, rngs)
+        self._prev_phase[env_ids] = self.phase[env_ids]
         self.actions[env_ids] = 0.0; self.last_actions[env_ids] = 0.0
         self.foot_deck_force_W[env_ids] = 0.0; self.foot_ground_force_W[env_ids] = 0.0
         self.episode_length_buf[torch.as_tensor(env_ids)] = 0
@@ -421,7 +427,8 @@ class SkateEnv(RewardTerms, VecEnv):
 
     def _accumulate_skills(self) -> None:
         """Per-episode sums behind ``skill_log_keys``: left feet on the ground and |c_v - v_D,x| in
-        PUSHING, feet on the deck and |c_omega - omega_D,z| in CARVING (the evaluation's terms)."""
+        PUSHING, feet on the deck and |c_omega - omega_D,z| in CARVING (the evaluation's terms), and the
+        feet on the deck where a mount ends."""
         f, k, c = self.frames, self._skill, self.commands
         push, carve = self._mode_now == PUSHING, self._mode_now == CARVING
         k["n_push"] += push; k["n_carve"] += carve
@@ -429,12 +436,16 @@ class SkateEnv(RewardTerms, VecEnv):
         k["speed_err"] += push * np.abs(c[:, 0] - f["deck_vel_S"][:, 0])
         k["on_deck"] += carve * f["foot_on_deck"].sum(1)
         k["yaw_err"] += carve * np.abs(c[:, 1] - f["deck_angvel_S"][:, 2])
+        p = self._prev_phase
+        mounted = carve & ((p >= 1.8 * math.pi) | (p < 0.2 * math.pi))   # the mount window just ended
+        k["n_mount"] += mounted; k["mount_feet"] += mounted * f["foot_on_deck"].sum(1)
+        self._prev_phase = self.phase.copy()
 
     def _skill_log(self, env_ids: np.ndarray) -> dict:
         """Means over the ended episodes that had steps in the mode; a figure no such episode had is left out."""
         k, out = self._skill, {}
-        for key, total, count in zip(self.skill_log_keys, ("left_ground", "speed_err", "on_deck", "yaw_err"),
-                                     ("n_push", "n_push", "n_carve", "n_carve")):
+        for key, total, count in zip(self.skill_log_keys, ("left_ground", "speed_err", "on_deck", "yaw_err", "mount_feet"),
+                                     ("n_push", "n_push", "n_carve", "n_carve", "n_mount")):
             n = k[count][env_ids]
             seen = n > 0
             if seen.any():
