@@ -14,7 +14,8 @@ RL); no impulses.  Issue 11, docs/RESULTS.md session 9.
 With --checkpoint a trained policy acts instead of the script, in its own training config (config.yaml
 beside it) set to the probe's start; --lift and --press are then unused.
 
-Prints one JSON line: ends (episodes that ended before the last step; an ended one restarts), where
+Prints one JSON line: ends (episodes that ended before the last step; an ended one restarts) and
+their causes, where
 in phi each environment first ended (phi / pi: the mount steps FL on [1.8, 2.0), RL on [0, 0.2)), and over the environments
 that never ended: the feet on the deck (of 4), each foot's share of those 0.5 s on the deck
 (FR, FL, RR, RL) and the left feet on the ground (of 2) in the last 0.5 s, the largest trunk roll, and
@@ -76,6 +77,7 @@ def main(argv=None):
     alive, ends = np.ones(a.num_envs, bool), 0
     deck, ground, roll = [], [], []
     start_x = env.state["board_pos"][:, 0].copy()
+    causes = {}
     first_end = np.full(a.num_envs, np.nan)                            # phi / pi at each env's first end
     for _ in range(a.steps):
         phase = env.phase.copy()
@@ -83,6 +85,8 @@ def main(argv=None):
         first_end = np.where(done.numpy() & np.isnan(first_end), phase / np.pi, first_end)
         alive &= ~done.numpy()
         ends += int(done.sum())
+        for cause, hit in env.term_causes.items():                    # why they ended (skate_env's causes)
+            causes[cause] = causes.get(cause, 0) + int((hit & done.numpy()).sum())
         f = env.frames
         deck.append(f["foot_on_deck"].copy())
         ground.append((f["foot_contact"] & ~f["foot_on_deck"])[:, LEFT_FEET].sum(1))
@@ -93,7 +97,7 @@ def main(argv=None):
     deck = np.array(deck, float)                                       # (steps, N, 4)
     lift = None if a.checkpoint else ctl.lift
     out = {"checkpoint": a.checkpoint, "phase0": a.phase0, "phase_period": a.phase_period, "steps": a.steps, "board_speed": a.board_speed, "lift": lift, "press": a.press, "bushing_scale": a.bushing_scale, "domain": a.domain} | pose | {
-        "ends": ends, "survivors": int(alive.sum()), "first_end_phase_over_pi": [None if np.isnan(v) else round(float(v), 3) for v in first_end],
+        "ends": ends, "end_causes": {k: v for k, v in causes.items() if v}, "survivors": int(alive.sum()), "first_end_phase_over_pi": [None if np.isnan(v) else round(float(v), 3) for v in first_end],
         "feet_on_deck_end": float(deck[last][:, alive].sum(-1).mean()) if alive.any() else None,
         "foot_on_deck_end": [round(float(v), 3) for v in deck[last][:, alive].mean((0, 1))] if alive.any() else None,
         "left_feet_ground_end": float(np.mean(np.array(ground)[last][:, alive])) if alive.any() else None,
