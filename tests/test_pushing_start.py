@@ -255,8 +255,16 @@ def test_transition_start_windows_and_board_speed():
     env = env_at(1.0 * math.pi, windows=["mount"])                    # mid-dismount, the dismount not named
     assert not env.started_transition.any()
     env.close()
+    env = env_at(1.85 * math.pi, windows=["mount"], progress=[0.8, 0.8])  # phi_0 drawn again at u = 0.8
+    assert env.started_transition.all()
+    np.testing.assert_allclose(env.phase, 0.12 * math.pi, atol=1e-9)
+    from papl.envs.references import FOOT_ON_DECK_Z
+    f = env._frames()
+    assert np.all(np.abs(f["foot_pos_S"][:, 1, 2] - FOOT_ON_DECK_Z) < 0.02)          # FL on the deck
+    assert np.all(f["foot_pos_S"][:, 3, 2] > FOOT_ON_DECK_Z)                          # RL above it, stepping
+    env.close()
     for bad, match in (({"windows": ["landing"]}, "windows"), ({"windows": []}, "windows"),
-                       ({"board_speed": [-0.5, 1.0]}, "board_speed")):
+                       ({"board_speed": [-0.5, 1.0]}, "board_speed"), ({"progress": [0.5, 1.2]}, "progress")):
         with pytest.raises(ValueError, match=f"env.transition_start.{match}"):
             env_at(0.05 * math.pi, **bad)
     # pushing_start.board_speed: the PUSHING pose on a rolling board (default: at rest)

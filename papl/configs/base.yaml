@@ -35,6 +35,10 @@ env:
     enabled: false
     probability: 1.0           # share of the episodes starting in a window that take the pose
     windows: [dismount, mount] # the windows that take it: dismount [0.8 pi, 1.2 pi], mount [1.8 pi, 0.2 pi]
+    progress: [0.0, 1.0]       # [low, high] of the progress u through its window (0: its start, 1: its end) at
+                               # which a transition start begins: phi_0 is drawn again there.  [0.75, 1.0] starts
+                               # the mount with FL on the deck and RL on its way (a reverse curriculum's first
+                               # stage); [0, 1] keeps phi_0 as init_phase drew it
     board_speed: [0.0, 0.0]    # m/s [low, high]: the board and the robot start rolling forward at a speed drawn
                                # from this (0: at rest).  After a push the board rolls at about c_v, and a rolling
                                # board steers under a leaning rider (Eq. 1), where a still one cannot

@@ -162,6 +162,9 @@ class SkateEnv(RewardTerms, VecEnv):
         unknown = sorted(set(ts.windows) - {"dismount", "mount"})
         if unknown or not ts.windows:
             raise ValueError(f"env.transition_start.windows must name dismount and/or mount, got {list(ts.windows)}")
+        if len(ts.progress) != 2 or not 0.0 <= ts.progress[0] <= ts.progress[1] <= 1.0:
+            raise ValueError(f"env.transition_start.progress must be [low, high] with 0 <= low <= high <= 1, "
+                             f"got {list(ts.progress)}")
         for key, r in (("pushing_start", cfg.env.pushing_start.board_speed), ("transition_start", ts.board_speed)):
             if len(r) != 2 or not 0.0 <= r[0] <= r[1]:
                 raise ValueError(f"env.{key}.board_speed must be [low, high] with 0 <= low <= high, got {list(r)}")
@@ -348,6 +351,10 @@ class SkateEnv(RewardTerms, VecEnv):
             window = np.where(mount, "mount" in ts.windows, "dismount" in ts.windows)
             transition = ((motion_mode(phi0) == TRANSITION) & window & ~pushing
                           & (self._draw(rngs, 0.0, 1.0, 1)[:, 0] < ts.probability))
+            if transition.any() and list(ts.progress) != [0.0, 1.0]:    # phi_0 again, at progress u in its window
+                u = self._draw(rngs, ts.progress[0], ts.progress[1], 1)[:, 0]
+                start = np.where(mount, 1.8 * math.pi, 0.8 * math.pi)
+                phi0 = np.where(transition, np.mod(start + 0.4 * math.pi * u, TWO_PI), phi0)
         else:
             transition = np.zeros(len(env_ids), bool)
         self.started_transition[env_ids] = transition
