@@ -1,25 +1,27 @@
 """Can a Go1 step from the PUSHING pose onto the deck here?  A scripted mount (no learning,
-papl/envs/scripted.py: ScriptedMounter): from the PUSHING pose with the board at rest, the clock
-running from phi_0 (default 1.7 pi) through the mount window [1.8 pi, 0.2 pi] into CARVING, the
-joints following the transition aid's references (left feet lifted over the deck's edge, FL then
-RL); no impulses.  Issue 11, docs/RESULTS.md session 9.
+papl/envs/scripted.py: ScriptedMounter): from the PUSHING pose (the board at rest, or rolling at
+--board_speed), the clock running from phi_0 (default 1.7 pi, T_phi 10 s) through the mount window
+[1.8 pi, 0.2 pi] into CARVING, the joints following the transition aid's references (left feet lifted
+over the deck's edge, FL then RL); no impulses.  Issue 11, docs/RESULTS.md sessions 9 and 10.
 
   python scripts/probe_mount.py                                  # the trunk over the deck (session 8's pose)
   python scripts/probe_mount.py --lift 0.12                      # a higher step
-  python scripts/probe_mount.py --board_speed 0.5               # the board rolling, as after a push
+  python scripts/probe_mount.py --board_speed 0.5                # the board rolling, as after a push
   python scripts/probe_mount.py --bushing_scale 5                # a deck 5x as stiff to tip (the kinematics alone)
   python scripts/probe_mount.py --body_y 0.06 --right_in 0 --left_out 0.03   # Table III's trunk at 0.06 m
   python scripts/probe_mount.py --checkpoint resources/policies/papl_wip      # a policy mounts (its mean action)
+  python scripts/probe_mount.py --checkpoint <ckpt> --progress 0.5 --board_speed 0.6 --steps 150   # from mid-mount
 
 With --checkpoint a trained policy acts instead of the script, in its own training config (config.yaml
-beside it) set to the probe's start; --lift and --press are then unused.
+beside it) set to the probe's start; --lift and --press are then unused.  With --progress the start is
+the transition references at that progress u of the mount window (env.transition_start: u = 0.5 has FL
+on the deck and RL on the ground, about to step), not the PUSHING pose.
 
-Prints one JSON line: ends (episodes that ended before the last step; an ended one restarts) and
-their causes, where
-in phi each environment first ended (phi / pi: the mount steps FL on [1.8, 2.0), RL on [0, 0.2)), and over the environments
-that never ended: the feet on the deck (of 4), each foot's share of those 0.5 s on the deck
-(FR, FL, RR, RL) and the left feet on the ground (of 2) in the last 0.5 s, the largest trunk roll, and
-the board's travel.
+Prints one JSON line: ends (episodes that ended before the last step; an ended one restarts) and their
+causes, where in phi each environment first ended (phi / pi: the mount steps FL on [1.8, 2.0), RL on
+[0, 0.2)), and over the environments that never ended: the feet on the deck (of 4), each foot's share
+of the last 0.5 s on the deck (FR, FL, RR, RL), the left feet on the ground (of 2) in the last 0.5 s,
+the largest trunk roll, and the board's travel.
 """
 from __future__ import annotations
 
@@ -49,10 +51,17 @@ def main(argv=None):
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--checkpoint", help="a policy acts (run folder, model_N.pt or shipped folder) instead of the script")
     p.add_argument("--command", default="0.5,0.0", help="c_v,c_omega held for the policy (default 0.5,0)")
+    p.add_argument("--progress", type=float, help="start mid-mount instead, on the transition references at this "
+                                                  "progress u in [0, 1] of the mount window (env.transition_start; "
+                                                  "0.5: FL on the deck, RL about to step); --phase0 is then unused")
     a = p.parse_args(argv)
     if a.num_envs < 1 or a.steps < 25:
         p.error("--num_envs must be >= 1 and --steps >= 25")
-    if not 1.2 * math.pi <= a.phase0 < 1.8 * math.pi:
+    if a.progress is not None:
+        if not 0.0 <= a.progress <= 1.0:
+            p.error(f"--progress {a.progress} is not in [0, 1]")
+        a.phase0 = round(math.fmod(1.8 * math.pi + 0.4 * math.pi * a.progress, 2 * math.pi), 6)
+    elif not 1.2 * math.pi <= a.phase0 < 1.8 * math.pi:
         p.error(f"--phase0 {a.phase0} is not in PUSHING [1.2 pi, 1.8 pi): the probe starts in the PUSHING pose")
     import numpy as np
     from papl.envs.robot import LEFT_FEET
@@ -60,9 +69,15 @@ def main(argv=None):
     pose = {"body_y": a.body_y, "right_foot_in": a.right_in, "left_foot_out": a.left_out}
     if a.board_speed < 0:
         p.error("--board_speed must be >= 0")
-    start = {"env": {"pushing_start": {"enabled": True, "probability": 1.0, "phase": [3.77, 5.655],
-                                       "board_speed": [a.board_speed, a.board_speed]}},
-             "domain_rand": {"bushing_kp_scale": a.bushing_scale}, "rewards": {"pushing": pose}}
+    speed = [a.board_speed, a.board_speed]
+    if a.progress is None:                                             # the PUSHING pose
+        starts = {"pushing_start": {"enabled": True, "probability": 1.0, "phase": [3.77, 5.655], "board_speed": speed},
+                  "transition_start": {"enabled": False}}
+    else:                                                              # mid-mount, on the transition references
+        starts = {"pushing_start": {"enabled": False},
+                  "transition_start": {"enabled": True, "probability": 1.0, "windows": ["mount"],
+                                       "progress": [a.progress, a.progress], "board_speed": speed}}
+    start = {"env": starts, "domain_rand": {"bushing_kp_scale": a.bushing_scale}, "rewards": {"pushing": pose}}
     try:
         if a.checkpoint:
             env, act = policy_env(a, start)
@@ -96,7 +111,7 @@ def main(argv=None):
     last = slice(a.steps - 25, a.steps)
     deck = np.array(deck, float)                                       # (steps, N, 4)
     lift = None if a.checkpoint else ctl.lift
-    out = {"checkpoint": a.checkpoint, "phase0": a.phase0, "phase_period": a.phase_period, "steps": a.steps, "board_speed": a.board_speed, "lift": lift, "press": a.press, "bushing_scale": a.bushing_scale, "domain": a.domain} | pose | {
+    out = {"checkpoint": a.checkpoint, "progress": a.progress, "phase0": a.phase0, "phase_period": a.phase_period, "steps": a.steps, "board_speed": a.board_speed, "lift": lift, "press": a.press, "bushing_scale": a.bushing_scale, "domain": a.domain} | pose | {
         "ends": ends, "end_causes": {k: v for k, v in causes.items() if v}, "survivors": int(alive.sum()), "first_end_phase_over_pi": [None if np.isnan(v) else round(float(v), 3) for v in first_end],
         "feet_on_deck_end": float(deck[last][:, alive].sum(-1).mean()) if alive.any() else None,
         "foot_on_deck_end": [round(float(v), 3) for v in deck[last][:, alive].mean((0, 1))] if alive.any() else None,
@@ -120,10 +135,10 @@ def policy_env(a, start: dict):
         c_v, c_w = (float(x) for x in a.command.split(","))
         over = {"env.seed": a.seed, "env.num_envs": a.num_envs, "env.num_workers": 0, "env.phase_rate": 1.0,
                 "env.init_phase": [a.phase0, a.phase0], "env.board_start_speed": [0.0, 0.0],
-                "env.transition_start.enabled": False, "domain_rand.mode": a.domain, "domain_rand.push_interval_s": 1e9,
+                "domain_rand.mode": a.domain, "domain_rand.push_interval_s": 1e9,
                 "domain_rand.bushing_curriculum.enabled": False, "commands.curriculum.enabled": False,
                 "commands.lin_vel_x": [c_v, c_v], "commands.ang_vel_yaw": [c_w, c_w]}
-        over |= {f"env.pushing_start.{k}": v for k, v in start["env"]["pushing_start"].items()}
+        over |= {f"env.{sec}.{k}": v for sec, keys in start["env"].items() for k, v in keys.items()}
         over |= {f"domain_rand.{k}": v for k, v in start["domain_rand"].items()}
         over["phase.period_range"] = [a.phase_period, a.phase_period]
         over |= {f"rewards.pushing.{k}": v for k, v in start["rewards"]["pushing"].items()}

@@ -1,5 +1,6 @@
 """The diagnostic probes of docs/RESULTS.md (session 5) run and report what they claim."""
 import json
+import math
 import os
 import subprocess
 import sys
@@ -81,3 +82,19 @@ def test_probe_mount_reports_where_the_scripted_mount_ends():
     r = subprocess.run([sys.executable, "scripts/probe_mount.py", "--phase0", "1.0"], capture_output=True, text=True,
                        cwd=ROOT, timeout=120)
     assert r.returncode != 0 and "is not in PUSHING" in r.stderr
+
+
+def test_probe_mount_with_a_policy_from_mid_mount():
+    """--checkpoint: the shipped policy acts; --progress starts on the mount's references (u = 0.75: FL on
+    the deck, RL stepping) with the board rolling; the per-foot figures and the causes of the ends come
+    back; a progress outside [0, 1] is a usage error."""
+    out = run("scripts/probe_mount.py", "--checkpoint", "resources/policies/papl_wip", "--progress", "0.75",
+              "--board_speed", "0.5", "--num_envs", "2", "--steps", "30")
+    assert out["progress"] == 0.75 and abs(out["phase0"] - 0.1 * math.pi) < 1e-5 and out["lift"] is None
+    assert isinstance(out["end_causes"], dict) and 0 <= out["survivors"] <= 2
+    if out["survivors"]:
+        assert len(out["foot_on_deck_end"]) == 4 and all(0.0 <= v <= 1.0 for v in out["foot_on_deck_end"])
+        assert abs(sum(out["foot_on_deck_end"]) - out["feet_on_deck_end"]) < 1e-6
+    r = subprocess.run([sys.executable, "scripts/probe_mount.py", "--progress", "1.5"], capture_output=True, text=True,
+                       cwd=ROOT, timeout=120)
+    assert r.returncode != 0 and "--progress 1.5 is not in [0, 1]" in r.stderr
