@@ -143,6 +143,7 @@ def policy_env(a, start: dict):
         over["phase.period_range"] = [a.phase_period, a.phase_period]
         over |= {f"rewards.pushing.{k}": v for k, v in start["rewards"]["pushing"].items()}
         cfg = get_task_config(task or "papl", saved)
+        over["env.episode_length_s"] = a.steps * cfg.sim.dt * cfg.sim.substeps + 1.0   # no time-out (a stage's are short)
         for key, value in over.items():
             set_by_path(cfg, key, value)
     except (CheckpointError, ConfigError, KeyError, ValueError) as e:
