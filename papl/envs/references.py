@@ -106,6 +106,12 @@ def _feet_3d(refs: References) -> tuple:
     return carving, pushing
 
 
+def in_mount_window(phase) -> np.ndarray:
+    """Whether ``phase`` (any real; taken mod 2 pi) is in the mount window [1.8 pi, 0.2 pi) of Sec. IV-A."""
+    phase = np.mod(np.asarray(phase, float), 2 * np.pi)
+    return (phase >= 1.8 * np.pi) | (phase < 0.2 * np.pi)
+
+
 def transition_references(phase: np.ndarray, refs: References, lift: float) -> tuple:
     """The transition aid's references (base.yaml: rewards.transition_refs): the body and the feet
     move from one mode's reference to the other's through TRANSITION (Sec. IV-A: the dismount on
@@ -117,7 +123,7 @@ def transition_references(phase: np.ndarray, refs: References, lift: float) -> t
     the nearest mode's references (unused: the aid only judges TRANSITION)."""
     phase = np.mod(np.asarray(phase, float), 2 * np.pi)
     dismount = (phase >= 0.8 * np.pi) & (phase < 1.2 * np.pi)
-    mount = (phase >= 1.8 * np.pi) | (phase < 0.2 * np.pi)
+    mount = in_mount_window(phase)
     u = np.where(dismount, (phase - 0.8 * np.pi) / (0.4 * np.pi),
                  np.where(mount, np.mod(phase - 1.8 * np.pi, 2 * np.pi) / (0.4 * np.pi), 0.0))
     u = np.clip(u, 0.0, 1.0)

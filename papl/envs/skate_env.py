@@ -30,7 +30,7 @@ from papl.assets.build_urdf import BOARD
 from papl.config import Config
 from papl.envs.curriculum import GridCurriculum, StiffnessCurriculum
 from papl.envs.domain_rand import DomainRandomizer
-from papl.envs.references import build_references, hip_targets, mode_references
+from papl.envs.references import build_references, hip_targets, in_mount_window, mode_references
 from papl.envs.rewards import CARVING, PUSHING, TRANSITION, RewardTerms  # noqa: F401  (the modes: imported from here too)
 from papl.envs.robot import LEFT_FEET, crouch_posture, postures
 from papl.envs.world import SkateWorld
@@ -347,14 +347,14 @@ class SkateEnv(RewardTerms, VecEnv):
         self.started_pushing[env_ids] = pushing
         ts = cfg.env.transition_start
         if ts.enabled:
-            mount = (phi0 >= 1.8 * math.pi) | (phi0 < 0.2 * math.pi)
+            mount = in_mount_window(phi0)
             window = np.where(mount, "mount" in ts.windows, "dismount" in ts.windows)
             transition = ((motion_mode(phi0) == TRANSITION) & window & ~pushing
                           & (self._draw(rngs, 0.0, 1.0, 1)[:, 0] < ts.probability))
             if transition.any() and list(ts.progress) != [0.0, 1.0]:    # phi_0 again, at progress u in its window
                 u = self._draw(rngs, ts.progress[0], ts.progress[1], 1)[:, 0]
-                start = np.where(mount, 1.8 * math.pi, 0.8 * math.pi)
-                phi0 = np.where(transition, np.mod(start + 0.4 * math.pi * u, TWO_PI), phi0)
+                window_start = np.where(mount, 1.8 * math.pi, 0.8 * math.pi)
+                phi0 = np.where(transition, np.mod(window_start + 0.4 * math.pi * u, TWO_PI), phi0)
         else:
             transition = np.zeros(len(env_ids), bool)
         self.started_transition[env_ids] = transition
@@ -443,8 +443,7 @@ class SkateEnv(RewardTerms, VecEnv):
         k["speed_err"] += push * np.abs(c[:, 0] - f["deck_vel_S"][:, 0])
         k["on_deck"] += carve * f["foot_on_deck"].sum(1)
         k["yaw_err"] += carve * np.abs(c[:, 1] - f["deck_angvel_S"][:, 2])
-        p = self._prev_phase
-        mounted = carve & ((p >= 1.8 * math.pi) | (p < 0.2 * math.pi))   # the mount window just ended
+        mounted = carve & in_mount_window(self._prev_phase)             # the mount window just ended
         k["n_mount"] += mounted; k["mount_feet"] += mounted * f["foot_on_deck"].sum(1)
         self._prev_phase = self.phase.copy()
 
