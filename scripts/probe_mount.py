@@ -57,6 +57,10 @@ def main(argv=None):
     a = p.parse_args(argv)
     if a.num_envs < 1 or a.steps < 25:
         p.error("--num_envs must be >= 1 and --steps >= 25")
+    try:
+        a.c_v, a.c_w = (float(x) for x in a.command.split(","))
+    except ValueError:
+        p.error(f"--command must be c_v,c_omega (two numbers), got {a.command!r}")
     if a.progress is not None:
         if not 0.0 <= a.progress <= 1.0:
             p.error(f"--progress {a.progress} is not in [0, 1]")
@@ -132,12 +136,11 @@ def policy_env(a, start: dict):
     try:
         ckpt, saved = resolve_policy(a.checkpoint)
         task, saved = split_run_config(saved)
-        c_v, c_w = (float(x) for x in a.command.split(","))
         over = {"env.seed": a.seed, "env.num_envs": a.num_envs, "env.num_workers": 0, "env.phase_rate": 1.0,
                 "env.init_phase": [a.phase0, a.phase0], "env.board_start_speed": [0.0, 0.0],
                 "domain_rand.mode": a.domain, "domain_rand.push_interval_s": 1e9,
                 "domain_rand.bushing_curriculum.enabled": False, "commands.curriculum.enabled": False,
-                "commands.lin_vel_x": [c_v, c_v], "commands.ang_vel_yaw": [c_w, c_w]}
+                "commands.lin_vel_x": [a.c_v, a.c_v], "commands.ang_vel_yaw": [a.c_w, a.c_w]}
         over |= {f"env.{sec}.{k}": v for sec, keys in start["env"].items() for k, v in keys.items()}
         over |= {f"domain_rand.{k}": v for k, v in start["domain_rand"].items()}
         over["phase.period_range"] = [a.phase_period, a.phase_period]

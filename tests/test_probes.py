@@ -98,3 +98,6 @@ def test_probe_mount_with_a_policy_from_mid_mount():
     r = subprocess.run([sys.executable, "scripts/probe_mount.py", "--progress", "1.5"], capture_output=True, text=True,
                        cwd=ROOT, timeout=120)
     assert r.returncode != 0 and "--progress 1.5 is not in [0, 1]" in r.stderr
+    r = subprocess.run([sys.executable, "scripts/probe_mount.py", "--command", "1.0"], capture_output=True, text=True,
+                       cwd=ROOT, timeout=120)
+    assert r.returncode != 0 and "--command must be c_v,c_omega" in r.stderr
