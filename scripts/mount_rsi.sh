@@ -12,17 +12,14 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=.venv/bin/python
 PROGRESS=${PROGRESS:-0.5,1.0}
+source scripts/stage_common.sh                                          # STAGE_COMMANDS, BUSHING, LEARNER
 STAGE=(--set 'env.init_phase=[5.655, 6.912]' --set env.episode_length_s=4.0     # phi_0 in the mount window
        --set env.pushing_start.enabled=false --set env.transition_start.enabled=true
        --set env.transition_start.probability=1.0 --set 'env.transition_start.windows=[mount]'
        --set "env.transition_start.progress=[$PROGRESS]" --set 'env.transition_start.board_speed=[0.3, 1.2]'
-       --set commands.curriculum.enabled=false --set 'commands.lin_vel_x=[0.3, 1.2]'
-       --set domain_rand.bushing_curriculum.enabled=true --set domain_rand.bushing_curriculum.start=3.0
-       --set domain_rand.bushing_curriculum.advance_survival_s=3.0
+       "${STAGE_COMMANDS[@]}" "${BUSHING[@]}" --set domain_rand.bushing_curriculum.advance_survival_s=3.0
        --set runner.actor.distribution_cfg.init_std=0.3 --set 'runner.actor.distribution_cfg.std_range=[0.05, 0.3]'
-       --set runner.algorithm.schedule=fixed --set runner.algorithm.learning_rate=1.0e-4 --set runner.algorithm.entropy_coef=0.001
-       --set 'normalization.command_scale=[2.0, 1.0]'                  # as the main line (ride.sh): the same network input
-       --set rewards.transition_refs.enabled=true --set rewards.scales.carving_deck_roll=3.0)
+       "${LEARNER[@]}" --set rewards.transition_refs.enabled=true --set rewards.scales.carving_deck_roll=3.0)
 source scripts/dense_recipe.sh
 STAGE+=("${DENSE_RECIPE[@]}")
 ITERS=${1:-2000}

@@ -9,14 +9,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=.venv/bin/python
+source scripts/stage_common.sh                                          # STAGE_COMMANDS, BUSHING, LEARNER
 STAGE=(--set 'env.init_phase=[4.712, 4.712]' --set env.phase_rate=0.0 --set env.episode_length_s=10.0
        --set env.pushing_start.enabled=true --set env.pushing_start.probability=0.5 --set 'env.board_start_speed=[0.0, 0.0]'
-       --set commands.curriculum.enabled=false --set 'commands.lin_vel_x=[0.3, 1.2]'
-       --set domain_rand.bushing_curriculum.enabled=true --set domain_rand.bushing_curriculum.start=3.0
-       --set domain_rand.bushing_curriculum.advance_survival_s=5.0
+       "${STAGE_COMMANDS[@]}" "${BUSHING[@]}" --set domain_rand.bushing_curriculum.advance_survival_s=5.0
        --set runner.actor.distribution_cfg.init_std=0.4 --set 'runner.actor.distribution_cfg.std_range=[0.4, 0.4]'
-       --set runner.algorithm.schedule=fixed --set runner.algorithm.learning_rate=1.0e-4 --set runner.algorithm.entropy_coef=0.001
-       --set 'normalization.command_scale=[2.0, 1.0]')                 # as the main line (ride.sh): the same network input
+       "${LEARNER[@]}")
 source scripts/dense_recipe.sh
 STAGE+=("${DENSE_RECIPE[@]}")
 ITERS=${1:-2000}

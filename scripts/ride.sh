@@ -9,13 +9,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=.venv/bin/python
+source scripts/stage_common.sh                          # LEARNER, BUSHING (the c_omega input 4x larger since run 6c)
 AIDS=(--set 'env.init_phase=[0.0, 6.2832]' --set 'env.board_start_speed=[0.0, 1.5]' --set env.pushing_start.enabled=true --set env.pushing_start.probability=0.5
-      --set domain_rand.bushing_curriculum.enabled=true --set domain_rand.bushing_curriculum.start=3.0
-      --set domain_rand.bushing_curriculum.advance_survival_s=5.0
+      "${BUSHING[@]}" --set domain_rand.bushing_curriculum.advance_survival_s=5.0
       --set runner.actor.distribution_cfg.init_std=0.2 --set 'runner.actor.distribution_cfg.std_range=[0.05, 0.2]'
-      --set runner.algorithm.schedule=fixed
-      --set runner.algorithm.learning_rate=1.0e-4 --set runner.algorithm.entropy_coef=0.001
-      --set 'normalization.command_scale=[2.0, 1.0]'    # since run 6c (session 5): the c_omega input 4x larger
+      "${LEARNER[@]}"
       --set rewards.pushing_stroke.enabled=true --set rewards.scales.carving_deck_roll=3.0
       --set rewards.transition_refs.enabled=true       # since runs 7b, 7c (session 6): the reward aids
       --set rewards.pushing_stroke.two_sided=true --set rewards.pushing_stroke.amplitude=0.07)  # since 8c, 8e (session 7)
