@@ -201,17 +201,24 @@ def test_over_the_deck_the_pushing_pose_stands_on_three_feet(lifted):
     env.close()
 
 
+def _transition_env(phase, board_start_speed=0.0, enabled=True, **ts):
+    """Three environments at phi_0 = ``phase`` with env.transition_start (and its keys ``ts``), the
+    PUSHING trunk over the deck, rho_0's board at ``board_start_speed``."""
+    cfg = load_config("papl", {"env": {"seed": 5, "init_phase": [phase, phase],
+                                       "board_start_speed": [board_start_speed, board_start_speed],
+                                       "transition_start": {"enabled": enabled, **ts}},
+                               "rewards": {"pushing": OVER_THE_DECK}})
+    return SkateEnv(cfg, num_envs=3)
+
+
 def test_a_transition_start_stands_on_the_mount_references_with_the_board_at_rest():
     """env.transition_start: phi_0 mid-mount (RL's step) puts the feet and the body on the transition
     references there (FL already on the deck, RL in the air), the board at rest; outside the windows
     and with the aid off, rho_0 as before."""
     from papl.envs.references import mode_references
-    over_deck = {"pushing": {"body_y": 0.0, "left_foot_out": 0.09, "right_foot_in": 0.06}}
 
     def env_at(phase, enabled=True):
-        cfg = load_config("papl", {"env": {"seed": 5, "init_phase": [phase, phase], "board_start_speed": [1.0, 1.0],
-                                           "transition_start": {"enabled": enabled}}, "rewards": over_deck})
-        return SkateEnv(cfg, num_envs=3)
+        return _transition_env(phase, board_start_speed=1.0, enabled=enabled)
 
     phase = 0.05 * math.pi                                             # mount, RL a quarter through its step
     env = env_at(phase)
@@ -238,24 +245,18 @@ def test_transition_start_windows_and_board_speed():
     """env.transition_start.windows picks the windows that take the pose (a dismount phi_0 with only
     the mount named starts in rho_0); board_speed sets the board and the robot rolling at the start;
     a window that does not exist and a negative speed are errors that name the key."""
-    over_deck = {"pushing": {"body_y": 0.0, "left_foot_out": 0.09, "right_foot_in": 0.06}}
 
-    def env_at(phase, **ts):
-        cfg = load_config("papl", {"env": {"seed": 5, "init_phase": [phase, phase], "board_start_speed": [0.0, 0.0],
-                                           "transition_start": {"enabled": True, **ts}}, "rewards": over_deck})
-        return SkateEnv(cfg, num_envs=3)
-
-    env = env_at(0.05 * math.pi, windows=["mount"], board_speed=[0.6, 0.8])
+    env = _transition_env(0.05 * math.pi, windows=["mount"], board_speed=[0.6, 0.8])
     f = env._frames()
     assert env.started_transition.all()
     v = f["board_vel_S"][:, 0]
     assert np.all((v > 0.55) & (v < 0.85)) and np.ptp(v) > 1e-3     # drawn per environment
     assert np.all(np.abs(f["body_vel_S"][:, 0] - v) < 0.1)           # the robot rolls with it
     env.close()
-    env = env_at(1.0 * math.pi, windows=["mount"])                    # mid-dismount, the dismount not named
+    env = _transition_env(1.0 * math.pi, windows=["mount"])                    # mid-dismount, the dismount not named
     assert not env.started_transition.any()
     env.close()
-    env = env_at(1.85 * math.pi, windows=["mount"], progress=[0.8, 0.8])  # phi_0 drawn again at u = 0.8
+    env = _transition_env(1.85 * math.pi, windows=["mount"], progress=[0.8, 0.8])  # phi_0 drawn again at u = 0.8
     assert env.started_transition.all()
     np.testing.assert_allclose(env.phase, 0.12 * math.pi, atol=1e-9)
     from papl.envs.references import FOOT_ON_DECK_Z
@@ -266,7 +267,7 @@ def test_transition_start_windows_and_board_speed():
     for bad, match in (({"windows": ["landing"]}, "windows"), ({"windows": []}, "windows"),
                        ({"board_speed": [-0.5, 1.0]}, "board_speed"), ({"progress": [0.5, 1.2]}, "progress")):
         with pytest.raises(ValueError, match=f"env.transition_start.{match}"):
-            env_at(0.05 * math.pi, **bad)
+            _transition_env(0.05 * math.pi, **bad)
     # pushing_start.board_speed: the PUSHING pose on a rolling board (default: at rest)
     cfg = load_config("papl", {"env": {"seed": 5, "init_phase": [4.5, 4.5],
                                        "pushing_start": {"enabled": True, "board_speed": [0.7, 0.7]}}})
