@@ -61,8 +61,7 @@ def main(argv=None):
     from papl.config import set_by_path
     from papl.envs.skate_env import SkateEnv
     from papl.eval.tracking import Protocol, protocol_config
-    from papl.runners.papl_runner import CheckpointError, quiet_runner, resolve_policy
-    from papl.tasks import train_cfg
+    from papl.runners.papl_runner import CheckpointError, loaded_runner, resolve_policy
     try:
         ckpt, saved = resolve_policy(a.checkpoint)
         protocol = Protocol(trials=1, duration_s=a.duration_s, phase_period=a.phase_period, perturb_every_s=0.0,
@@ -71,8 +70,7 @@ def main(argv=None):
         set_by_path(cfg, "commands.resampling_time_s", float(a.resample_s))   # resampled, not held (Sec. V-A)
         set_by_path(cfg, "env.num_envs", a.num_envs)
         env = SkateEnv(cfg)
-        runner = quiet_runner(env, train_cfg(cfg))
-        runner.load(ckpt)
+        runner = loaded_runner(env, cfg, ckpt)
     except (CheckpointError, ConfigError, ValueError) as e:
         sys.exit(f"error: {e}")
     torch.manual_seed(a.seed)

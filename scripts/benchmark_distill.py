@@ -24,7 +24,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
 
-from papl.config import ConfigError, set_by_path  # noqa: E402
+from papl.config import ConfigError  # noqa: E402
 
 
 def parse(argv=None):
@@ -107,18 +107,12 @@ def main(argv=None):
     a = parse(argv)
     import numpy as np
     from papl.runners.dagger_runner import load_student_checkpoint
-    from papl.runners.papl_runner import CheckpointError, resolve_policy
-    from papl.tasks import get_task_config, split_run_config
+    from papl.runners.papl_runner import CheckpointError, policy_config
     try:
-        path, saved = resolve_policy(a.checkpoint)
+        path, _, cfg = policy_config(a.checkpoint, {"env.num_envs": a.num_envs, "env.seed": a.seed,
+                                                    "camera.augment.p_noise": 0.0, "camera.augment.p_blank": 0.0},
+                                     default_task="papl_distill")
         stored = load_student_checkpoint(path)
-        task, saved = split_run_config(saved)
-        task = task or "papl_distill"
-        cfg = get_task_config(task, saved)
-        set_by_path(cfg, "env.num_envs", a.num_envs)
-        set_by_path(cfg, "env.seed", a.seed)
-        for k in ("p_noise", "p_blank"):
-            set_by_path(cfg, f"camera.augment.{k}", 0.0)
     except (CheckpointError, ConfigError, ValueError) as e:
         sys.exit(f"error: {e}")
     s_ret, s_len, rec = rollout(cfg, stored, path, a.steps, use_student=True)

@@ -151,7 +151,7 @@ def main(argv=None):
     import torch
     from papl.envs.registry import env_class
     from papl.envs.skate_env import CARVING, PUSHING
-    from papl.runners.papl_runner import CheckpointError, find_checkpoint, quiet_runner, resolve_policy
+    from papl.runners.papl_runner import CheckpointError, find_checkpoint, loaded_runner, resolve_policy
     from papl.utils.device import check_device
     try:
         check_device(a.device)
@@ -193,9 +193,8 @@ def main(argv=None):
         def act(obs):
             return jit(torch.from_numpy(runner.obs_hist), torch.from_numpy(runner.mask_hist))[1]
     else:
-        runner = quiet_runner(env, train_cfg(cfg), a.device)
         try:
-            runner.load(path)
+            runner = loaded_runner(env, cfg, path, a.device)
         except CheckpointError as e:
             sys.exit(f"error: {e}")
         runner.export_policy_to_jit(export_dir, "policy.pt")

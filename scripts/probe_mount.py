@@ -131,11 +131,8 @@ def policy_env(a, start: dict):
     import torch
     from papl.config import ConfigError, set_by_path
     from papl.envs.skate_env import SkateEnv
-    from papl.runners.papl_runner import CheckpointError, quiet_runner, resolve_policy
-    from papl.tasks import get_task_config, split_run_config, train_cfg
+    from papl.runners.papl_runner import CheckpointError, loaded_runner, policy_config
     try:
-        ckpt, saved = resolve_policy(a.checkpoint)
-        task, saved = split_run_config(saved)
         over = {"env.seed": a.seed, "env.num_envs": a.num_envs, "env.num_workers": 0, "env.phase_rate": 1.0,
                 "env.init_phase": [a.phase0, a.phase0], "env.board_start_speed": [0.0, 0.0],
                 "domain_rand.mode": a.domain, "domain_rand.push_interval_s": 1e9,
@@ -145,16 +142,14 @@ def policy_env(a, start: dict):
         over |= {f"domain_rand.{k}": v for k, v in start["domain_rand"].items()}
         over["phase.period_range"] = [a.phase_period, a.phase_period]
         over |= {f"rewards.pushing.{k}": v for k, v in start["rewards"]["pushing"].items()}
-        cfg = get_task_config(task or "papl", saved)
-        over["env.episode_length_s"] = a.steps * cfg.sim.dt * cfg.sim.substeps + 1.0   # no time-out (a stage's are short)
-        for key, value in over.items():
-            set_by_path(cfg, key, value)
+        ckpt, _, cfg = policy_config(a.checkpoint, over)
+        set_by_path(cfg, "env.episode_length_s",                  # no time-out (a stage's episodes are short)
+                    a.steps * cfg.sim.dt * cfg.sim.substeps + 1.0)
     except (CheckpointError, ConfigError, KeyError, ValueError) as e:
         raise ValueError(f"--checkpoint {a.checkpoint}: {e}") from None
     env = SkateEnv(cfg)
-    runner = quiet_runner(env, train_cfg(cfg))
     try:
-        runner.load(ckpt)
+        runner = loaded_runner(env, cfg, ckpt)
     except CheckpointError as e:
         env.close()
         raise ValueError(str(e)) from None

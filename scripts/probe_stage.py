@@ -53,8 +53,8 @@ def main(argv=None):
     from papl.config import ConfigError, set_by_path
     from papl.envs.robot import LEFT_FEET
     from papl.envs.skate_env import CARVING, PUSHING, TRANSITION, SkateEnv
-    from papl.runners.papl_runner import CheckpointError, quiet_runner
-    from papl.tasks import get_task_config, split_run_config, train_cfg
+    from papl.runners.papl_runner import CheckpointError, loaded_runner
+    from papl.tasks import get_task_config, split_run_config
 
     torch.set_num_threads(1)
     with open(a.config) as fh:
@@ -71,9 +71,8 @@ def main(argv=None):
         sys.exit(f"error: {e}")
     env = SkateEnv(cfg)
     try:
-        runner = quiet_runner(env, train_cfg(cfg))
         try:
-            runner.load(a.checkpoint)
+            runner = loaded_runner(env, cfg, a.checkpoint)
         except CheckpointError as e:
             sys.exit(f"error: {e}")
         actor = runner.alg.get_policy()

@@ -166,3 +166,15 @@ def test_ablation_teachers_distil_where_they_have_privileged_inputs(tmp_path):
     r = run("train.py", "--task", "papl_distill", "--teacher", str(nopriv), "--max_iterations", "1",
             "--log_root", str(tmp_path / "logs"), *FAST, check=False)
     assert r.returncode != 0 and "nothing to distil" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_benchmark_distill_reports_the_estimators_and_both_rollouts(distilled, tmp_path):
+    root, teacher, run_dir, _ = distilled
+    r = run("benchmark_distill.py", "--checkpoint", run_dir, "--num_envs", "2", "--steps", "10",
+            "--out", str(tmp_path))
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert out["iteration"] == 1 and out["steps"] == 10 and out["num_envs"] == 2
+    assert 0.0 <= out["x_ext"]["contact_accuracy"] <= 1.0 and out["x_ext"]["deck_position_error_m"] >= 0.0
+    assert os.path.isfile(tmp_path / "benchmark.json")
+    r = run("benchmark_distill.py", "--checkpoint", str(tmp_path / "none"), check=False)
+    assert r.returncode != 0 and "not found" in r.stderr and "Traceback" not in r.stderr

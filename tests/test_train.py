@@ -260,3 +260,29 @@ def test_resuming_with_other_observation_scales_is_refused_unless_asked(trained,
     r = train(tmp_path, "--task", "papl", "--max_iterations", "1", "--resume_from", str(ck / "model_2.pt"), *SMALL,
               "--set", "normalization.command_scale=[2.0, 1.0]")
     assert "at iteration 3" in r.stdout
+
+
+def test_policy_config_and_loaded_runner_take_the_runs_own_config_and_weights(trained, tmp_path):
+    from papl.config import ConfigError
+    from papl.envs.skate_env import SkateEnv
+    from papl.runners.papl_runner import CheckpointError, loaded_runner, policy_config
+    from papl.tasks import get_task_config
+    root, run = trained
+    ckpt, task, cfg = policy_config(run, {"env.num_envs": 1, "env.num_workers": 0})
+    assert task == "papl" and os.path.basename(ckpt) == "model_2.pt" and cfg.env.num_envs == 1
+    assert list(cfg.runner.actor.hidden_dims) == [64, 32]         # the run's networks, not the task's default
+    env = SkateEnv(cfg)
+    try:
+        runner = loaded_runner(env, cfg, ckpt)
+        stored = torch.load(ckpt, weights_only=False)["actor_state_dict"]
+        live = runner.alg._raw_actor.state_dict()
+        assert stored.keys() == live.keys() and all(torch.equal(stored[k], live[k]) for k in stored)
+        assert runner.current_learning_iteration == 3
+        with pytest.raises(CheckpointError, match="does not match the network"):   # the task's default networks
+            loaded_runner(env, get_task_config("papl", {"env": {"num_envs": 1}}), ckpt)
+    finally:
+        env.close()
+    with pytest.raises(ConfigError, match="env.typo"):
+        policy_config(run, {"env.typo": 1})
+    with pytest.raises(CheckpointError, match="not found"):
+        policy_config(str(tmp_path / "none"))

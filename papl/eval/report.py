@@ -111,12 +111,11 @@ def check_loadable(cfg, ckpt: str) -> None:
     import copy
     from papl.config import _wrap, set_by_path
     from papl.envs.skate_env import SkateEnv
-    from papl.runners.papl_runner import quiet_runner
-    from papl.tasks import train_cfg
+    from papl.runners.papl_runner import loaded_runner
     c = _wrap(copy.deepcopy(cfg.to_dict()))
     set_by_path(c, "env.num_envs", 1)
     env = SkateEnv(c)
     try:
-        quiet_runner(env, train_cfg(c)).load(ckpt)
+        loaded_runner(env, c, ckpt)
     finally:
         env.close()

@@ -305,8 +305,7 @@ def run_trials(cfg_dict: dict, checkpoint: str, commands: np.ndarray, first_comm
     import torch
     from papl.config import _wrap
     from papl.envs.skate_env import SkateEnv
-    from papl.runners.papl_runner import quiet_runner
-    from papl.tasks import train_cfg
+    from papl.runners.papl_runner import loaded_runner
 
     torch.set_num_threads(1)
     cfg = _wrap(cfg_dict)
@@ -316,8 +315,7 @@ def run_trials(cfg_dict: dict, checkpoint: str, commands: np.ndarray, first_comm
     ids = first_command * num_trials + np.arange(n)
     env = SkateEnv(cfg, env_ids=ids, device=device)
     try:
-        runner = quiet_runner(env, train_cfg(cfg), device)
-        runner.load(checkpoint)
+        runner = loaded_runner(env, cfg, checkpoint, device)
         policy = runner.get_inference_policy(device)
         if stochastic:
             policy = NoisyPolicy(runner.alg.get_policy(), noise_seed, ids)

@@ -252,6 +252,32 @@ def quiet_runner(env, train_cfg: dict, device: str = "cpu") -> "PaplRunner":
         return PaplRunner(env, train_cfg, log_dir=None, device=device)
 
 
+def loaded_runner(env, cfg, checkpoint: str, device: str = "cpu") -> "PaplRunner":
+    """A ``quiet_runner`` with the task's networks (``cfg.runner``) and ``checkpoint`` loaded into them:
+    the policy that rides, is probed, evaluated or teaches.  A file that does not match the network is a
+    ``CheckpointError`` naming the mismatch; the caller owns ``env`` (and closes it)."""
+    from papl.tasks import train_cfg
+    runner = quiet_runner(env, train_cfg(cfg), device)
+    runner.load(checkpoint)
+    return runner
+
+
+def policy_config(path: str, overrides: dict | None = None, default_task: str = "papl"):
+    """A policy named on the command line and the config it was trained with: the checkpoint
+    (``resolve_policy``), the task its ``config.yaml`` stores (``default_task`` where it stores none), and
+    that task's config with the stored keys and then ``overrides`` (dotted keys) set.  Returns
+    ``(checkpoint, task, cfg)``; an unknown key is a ``ConfigError``, a missing file a ``CheckpointError``."""
+    from papl.config import set_by_path
+    from papl.tasks import get_task_config, split_run_config
+    ckpt, saved = resolve_policy(path)
+    task, saved = split_run_config(saved)
+    task = task or default_task
+    cfg = get_task_config(task, saved)
+    for key, value in (overrides or {}).items():
+        set_by_path(cfg, key, value)
+    return ckpt, task, cfg
+
+
 def resolve_policy(path: str) -> tuple[str, dict]:
     """A policy given on the command line: a run folder (its newest ``model_N.pt``), a ``model_N.pt``
     file, or a shipped policy folder (``resources/policies/<name>/`` with ``model.pt``).  Returns the
