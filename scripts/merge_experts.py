@@ -1,0 +1,158 @@
+#!/usr/bin/env python
+"""One actor from experts that each ride a part of the phase cycle (papl/runners/merge_runner.py).
+
+Each --expert names the phase windows (Sec. IV-A) where a checkpoint acts: carving [0.2, 0.8) pi,
+dismount [0.8, 1.2) pi, pushing [1.2, 1.8) pi, mount [1.8, 2.2) pi; every window needs exactly one.
+The student is the task's network started from --init (default: the expert of the pushing window),
+trained by DAgger on the composed teacher's mean actions.  The environment is --init's own training
+config (its config.yaml) with --set applied; it runs in-process.
+
+Writes logs/<task>/<date_time>_merge/ like train.py: config.yaml, git.txt (the experts), tensorboard
+events and model_<it>.pt, ordinary PPO checkpoints (evaluate.py, play.py, train.py --resume_from).
+
+  python scripts/merge_experts.py --expert pushing,dismount=resources/policies/papl_wip \\
+      --expert carving,mount=resources/policies/papl_mount_wip --iterations 200 --num_envs 32
+
+--ride_only: no learning; ride the composed teacher itself for --iterations rollouts and print its
+figures (does the composition ride, before distilling it?).
+"""
+import argparse
+import datetime
+import json
+import os
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+
+import yaml  # noqa: E402
+
+from papl.config import ConfigError, apply_overrides, set_by_path  # noqa: E402
+
+
+def parse(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--expert", action="append", default=[], metavar="WINDOW[,WINDOW...]=CHECKPOINT",
+                   help="phase windows (carving, dismount, pushing, mount) and the checkpoint that acts there: a run "
+                        "folder, a model_N.pt or a shipped policy folder")
+    p.add_argument("--init", help="the expert the student starts from (weights, critic, environment config, "
+                                  "curriculum states); default: the pushing window's")
+    p.add_argument("--iterations", type=int, default=200, help="DAgger iterations")
+    p.add_argument("--num_envs", type=int, default=32)
+    p.add_argument("--num_steps_per_env", type=int, default=24, help="rollout steps per environment per iteration")
+    p.add_argument("--beta_iterations", type=int, default=20,
+                   help="iterations over which the teacher's share of the actions falls from 1 to 0")
+    p.add_argument("--action_noise", type=float, default=0.05, help="std of the noise on the student's actions "
+                                                                     "(action units; DART)")
+    p.add_argument("--num_updates", type=int, default=40, help="Adam steps per iteration")
+    p.add_argument("--batch_size", type=int, default=1024)
+    p.add_argument("--buffer_size", type=int, default=200_000, help="newest samples kept (the aggregated dataset)")
+    p.add_argument("--learning_rate", type=float, default=3e-4)
+    p.add_argument("--save_interval", type=int, default=25)
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--ride_only", action="store_true", help="ride the composed teacher; no student, no log folder")
+    p.add_argument("--log_root", default=os.path.join(ROOT, "logs"))
+    p.add_argument("--run_name", default="merge", help="suffix of the log directory")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a config key")
+    a = p.parse_args(argv)
+    from papl.runners.merge_runner import parse_assignment
+    try:
+        a.assignment = parse_assignment(a.expert)
+    except ValueError as e:
+        p.error(str(e))
+    if a.init is None:
+        a.init = a.assignment["pushing"]
+    if a.init not in a.assignment.values():
+        p.error(f"--init {a.init} is not one of the experts: {sorted(set(a.assignment.values()))}")
+    if a.iterations < 1 or a.num_envs < 1:
+        p.error("--iterations and --num_envs must be >= 1")
+    return a
+
+
+def expert_config(a):
+    """--init's training config with --set, the other experts' observation scales checked against it."""
+    from papl.runners.papl_runner import CheckpointError, resolve_policy
+    from papl.tasks import get_task_config, split_run_config
+    stored = {}
+    for path in sorted(set(a.assignment.values())):
+        _, saved = resolve_policy(path)
+        stored[path] = split_run_config(saved)
+    task, saved = stored[a.init]
+    task = task or "papl"
+    for path, (t, s) in stored.items():
+        if (t or "papl") != task:
+            raise CheckpointError(f"expert {path} is task {t!r}, --init {a.init} is {task!r}")
+        if s.get("normalization") != saved.get("normalization"):
+            raise CheckpointError(f"expert {path} reads its observations at other scales than --init {a.init} "
+                                  f"(normalization {s.get('normalization')} vs {saved.get('normalization')})")
+    cfg = get_task_config(task, saved)
+    set_by_path(cfg, "env.num_envs", a.num_envs)
+    set_by_path(cfg, "env.num_workers", 0)
+    set_by_path(cfg, "env.seed", a.seed)
+    apply_overrides(cfg, a.set)
+    return task, cfg
+
+
+def main(argv=None):
+    a = parse(argv)
+    import torch
+    from papl.envs.skate_env import SkateEnv
+    from papl.runners.merge_runner import MergeRunner, PhaseExperts, phase_window
+    from papl.runners.papl_runner import CheckpointError
+    try:
+        task, cfg = expert_config(a)
+    except (CheckpointError, ConfigError, ValueError) as e:
+        sys.exit(f"error: {e}")
+    torch.set_num_threads(1)
+    torch.manual_seed(a.seed)
+    env = SkateEnv(cfg)
+    try:
+        if a.ride_only:
+            return ride(a, env, cfg, PhaseExperts(env, cfg, a.assignment), phase_window)
+        runner = MergeRunner(env, cfg, a.assignment, a.init, num_steps_per_env=a.num_steps_per_env,
+                             beta_iterations=a.beta_iterations, action_noise=a.action_noise,
+                             buffer_size=a.buffer_size, num_updates=a.num_updates, batch_size=a.batch_size,
+                             learning_rate=a.learning_rate, save_interval=a.save_interval, seed=a.seed)
+    except (CheckpointError, ValueError) as e:
+        env.close()
+        sys.exit(f"error: {e}")
+    from papl.utils.gitinfo import git_state
+    stamp = datetime.datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
+    log_dir = os.path.join(a.log_root, task, stamp + (f"_{a.run_name}" if a.run_name else ""))
+    os.makedirs(log_dir, exist_ok=True)
+    with open(os.path.join(log_dir, "config.yaml"), "w") as fh:
+        yaml.safe_dump({"task": task, "world_size": 1, **cfg.to_dict()}, fh, sort_keys=False)
+    with open(os.path.join(log_dir, "git.txt"), "w") as fh:
+        fh.write(git_state() + "merge_experts.py: " + " ".join(
+            f"{w}={os.path.abspath(p)}" for w, p in a.assignment.items()) + f" init={os.path.abspath(a.init)}\n")
+    runner.log_dir = log_dir
+    runner.learn(a.iterations)
+    env.close()
+    print(json.dumps({"log_dir": log_dir, "iterations": a.iterations, "last": runner.last_scalars}))
+
+
+def ride(a, env, cfg, teacher, phase_window):
+    """The composed teacher's rollouts: mean episode length and the environment's skill figures."""
+    import numpy as np
+    n = env.num_envs
+    ret, length, ended, logs = np.zeros(n), np.zeros(n), [], []
+    obs = env.get_observations()
+    for _ in range(a.iterations * a.num_steps_per_env):
+        obs, rew, done, extras = env.step(teacher(obs, phase_window(env.phase)))
+        done = done.cpu().numpy().astype(bool)
+        ret += rew.cpu().numpy(); length += 1
+        ended += [(ret[k], length[k]) for k in np.nonzero(done)[0]]
+        ret[done] = 0.0; length[done] = 0
+        if extras.get("log"):
+            logs.append(extras["log"])
+    env.close()
+    out = {"steps": a.iterations * a.num_steps_per_env, "episodes_ended": len(ended),
+           "mean_episode_length": float(np.mean([e[1] for e in ended])) if ended else None}
+    for k in sorted({k for d in logs for k in d if k.startswith("Episode_Skill/")}):
+        vals = [float(d[k]) for d in logs if k in d and np.isfinite(float(d[k]))]
+        out[k] = float(np.mean(vals)) if vals else None
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,154 @@
+"""Merging experts by phase window (papl/runners/merge_runner.py, scripts/merge_experts.py)."""
+import glob
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import torch
+
+from conftest import untrained_policy
+from papl.runners.merge_runner import WINDOW_NAMES, parse_assignment, phase_window
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+PI = math.pi
+
+
+def test_phase_windows_are_sec_iv_a_and_wrap_through_zero():
+    phases = np.array([0.0, 0.19, 0.2, 0.79, 0.8, 1.19, 1.2, 1.79, 1.8, 1.99, 2.0, 2.1, -0.1]) * PI
+    names = [WINDOW_NAMES[i] for i in phase_window(phases)]
+    assert names == ["mount", "mount", "carving", "carving", "dismount", "dismount", "pushing", "pushing",
+                     "mount", "mount", "mount", "mount", "mount"]
+
+
+def test_assignment_names_every_window_once():
+    a = parse_assignment(["pushing,dismount=A", "carving,mount=B"])
+    assert a == {"pushing": "A", "dismount": "A", "carving": "B", "mount": "B"}
+    for specs, msg in ((["pushing,dismount=A"], "without an expert"), (["pushing=A", "pushing,carving,mount,dismount=B"],
+                       "two experts"), (["push=A"], "unknown phase window"), (["A"], "WINDOW")):
+        with pytest.raises(ValueError, match=msg):
+            parse_assignment(specs)
+
+
+@pytest.fixture(scope="module")
+def experts(tmp_path_factory):
+    root = tmp_path_factory.mktemp("experts")
+    torch.manual_seed(0)
+    a = untrained_policy("papl", root / "a")
+    torch.manual_seed(1)
+    b = untrained_policy("papl", root / "b")
+    return root, a, b
+
+
+def _env(expert, n=4, phase=(0.0, 2 * PI)):
+    from papl.runners.papl_runner import policy_config
+    from papl.envs.skate_env import SkateEnv
+    _, _, cfg = policy_config(str(expert), {"env.num_envs": n, "env.num_workers": 0, "env.init_phase": list(phase)})
+    return cfg, SkateEnv(cfg)
+
+
+def test_the_composed_teacher_acts_with_each_windows_expert(experts):
+    from papl.runners.merge_runner import PhaseExperts
+    from papl.runners.papl_runner import loaded_runner
+    _, a, b = experts
+    cfg, env = _env(a)
+    try:
+        teacher = PhaseExperts(env, cfg, {"pushing": str(a), "dismount": str(a), "carving": str(b), "mount": str(b)})
+        obs = env.get_observations()
+        act_a = loaded_runner(env, cfg, str(a / "model_0.pt")).alg.get_policy()(obs)
+        act_b = loaded_runner(env, cfg, str(b / "model_0.pt")).alg.get_policy()(obs)
+        assert not torch.allclose(act_a, act_b)
+        window = np.array([WINDOW_NAMES.index(w) for w in ("pushing", "carving", "dismount", "mount")])
+        got = teacher(obs, window)
+        for i, want in enumerate((act_a, act_b, act_a, act_b)):
+            assert torch.allclose(got[i], want[i]), i
+    finally:
+        env.close()
+
+
+def test_the_student_learns_the_other_experts_window(experts, tmp_path):
+    """Started from a, the student comes to act like b where b acts (CARVING, where every episode starts);
+    its checkpoint is a PPO checkpoint with a's critic."""
+    from papl.runners.merge_runner import MergeRunner
+    from papl.runners.papl_runner import loaded_runner
+    _, a, b = experts
+    cfg, env = _env(a, n=8, phase=(0.25 * PI, 0.5 * PI))
+    carving = WINDOW_NAMES.index("carving")
+
+    def error_where_b_acts(runner):
+        obs = env.get_observations()
+        rows = torch.from_numpy(phase_window(env.phase) == carving)
+        with torch.no_grad():
+            e = ((runner.student(obs) - runner.teacher(obs, phase_window(env.phase))) ** 2).mean(-1)
+        return float(e[rows].mean())
+    try:
+        runner = MergeRunner(env, cfg, {"pushing": str(a), "dismount": str(a), "carving": str(b), "mount": str(b)},
+                             init=str(a), log_dir=str(tmp_path), num_steps_per_env=8, beta_iterations=2,
+                             num_updates=30, batch_size=128, learning_rate=1e-3, save_interval=100)
+        before = error_where_b_acts(runner)
+        runner.learn(6)
+        after = error_where_b_acts(runner)
+        assert before > 0 and after < 0.3 * before, (before, after)
+        assert runner.last_scalars["Merge/beta"] == 0.0 and np.isfinite(runner.last_scalars["Loss/bc"])
+        ckpt = os.path.join(tmp_path, "model_5.pt")
+        assert os.path.isfile(ckpt) and os.path.isfile(os.path.join(tmp_path, "model_0.pt"))
+        loaded = loaded_runner(env, cfg, ckpt)
+        stored = torch.load(a / "model_0.pt", weights_only=False)
+        assert all(torch.equal(v, stored["critic_state_dict"][k]) for k, v in loaded.alg._raw_critic.state_dict().items())
+        student = loaded.alg._raw_actor.state_dict()
+        assert all(torch.equal(v, runner.student.state_dict()[k]) for k, v in student.items())
+        assert not all(torch.equal(v, stored["actor_state_dict"][k]) for k, v in student.items())
+    finally:
+        env.close()
+
+
+def run(*args, check=True):
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "merge_experts.py"), *args],
+                       capture_output=True, text=True, cwd=ROOT, timeout=300)
+    if check and r.returncode != 0:
+        raise AssertionError(r.stdout[-2000:] + r.stderr[-3000:])
+    return r
+
+
+def test_merge_experts_writes_a_run_that_train_resumes(experts, tmp_path):
+    _, a, b = experts
+    r = run("--expert", f"pushing,dismount={a}", "--expert", f"carving,mount={b}", "--iterations", "2",
+            "--num_envs", "2", "--num_steps_per_env", "4", "--num_updates", "2", "--batch_size", "8",
+            "--log_root", str(tmp_path))
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    run_dir = out["log_dir"]
+    assert sorted(os.path.basename(p) for p in glob.glob(os.path.join(run_dir, "model_*.pt"))) == \
+        ["model_0.pt", "model_1.pt"]
+    assert "merge_experts.py" in open(os.path.join(run_dir, "git.txt")).read()
+    t = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "train.py"), "--task", "papl", "--resume_from",
+                        run_dir, "--max_iterations", "1", "--num_envs", "2", "--log_root", str(tmp_path / "ppo"),
+                        "--set", "runner.num_steps_per_env=4", "--set", "runner.actor.hidden_dims=[32,32]",
+                        "--set", "runner.critic.hidden_dims=[32,32]"], capture_output=True, text=True, cwd=ROOT,
+                       timeout=300)
+    assert t.returncode == 0, t.stderr[-3000:]
+    assert f"resumed from {os.path.join(run_dir, 'model_1.pt')} at iteration 2" in t.stdout
+    ride = json.loads(run("--expert", f"pushing,dismount,carving,mount={a}", "--ride_only", "--iterations", "1",
+                          "--num_envs", "2", "--num_steps_per_env", "5").stdout.strip().splitlines()[-1])
+    assert ride["steps"] == 5
+
+
+def test_merge_experts_errors_are_one_line(experts, tmp_path):
+    _, a, b = experts
+    r = run("--expert", f"pushing,dismount={a}", check=False)
+    assert r.returncode != 0 and "without an expert" in r.stderr and "Traceback" not in r.stderr
+    r = run("--expert", f"pushing,dismount={a}", "--expert", f"carving,mount={tmp_path / 'none'}", check=False)
+    assert r.returncode != 0 and "not found" in r.stderr and "Traceback" not in r.stderr
+    r = run("--expert", f"pushing,dismount,carving,mount={a}", "--init", str(b), check=False)
+    assert r.returncode != 0 and "is not one of the experts" in r.stderr
+    import yaml
+    odd = tmp_path / "odd"
+    odd.mkdir()
+    cfg = yaml.safe_load(open(b / "config.yaml"))
+    cfg["normalization"]["command_scale"] = [9.0, 9.0]
+    yaml.safe_dump(cfg, open(odd / "config.yaml", "w"))
+    os.symlink(b / "model_0.pt", odd / "model_0.pt")
+    r = run("--expert", f"pushing,dismount={a}", "--expert", f"carving,mount={odd}", check=False)
+    assert r.returncode != 0 and "other scales" in r.stderr and "Traceback" not in r.stderr
