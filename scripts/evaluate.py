@@ -7,7 +7,9 @@
       --duration_s 20 --commands "1.0,0.3;1.0,-0.3"                      # carving alone
 
 --checkpoint: a run folder (its newest model_N.pt), a model_N.pt, or a shipped policy folder
-(model.pt + config.yaml).  The defaults are the paper's: 10 trials per command with x_int from
+(model.pt + config.yaml).  --expert WINDOWS=CHECKPOINT (repeated, every phase window once) rides the
+composition of experts by phase window instead, in --checkpoint's config (scripts/merge_experts.py:
+does it ride, before it is distilled into one network?).  The defaults are the paper's: 10 trials per command with x_int from
 Table I's testing column, T_phi = 10 s, 40 s, a random body perturbation every 4 s, commands held
 fixed, the clock starting at phi_0 = pi with the board at rest (each trial pushes off, then
 carves), the paper's bushing whatever training used (papl/eval/tracking.py).  Writes
@@ -37,6 +39,9 @@ def parse(argv=None):
     p.add_argument("--checkpoint", required=True, help="run folder, model_N.pt, or shipped policy folder")
     p.add_argument("--task", help=f"one of {task_names()} (default: the task stored with the checkpoint)")
     p.add_argument("--out", help="output folder (default: <checkpoint folder>/eval/<timestamp>/)")
+    p.add_argument("--expert", action="append", default=[], metavar="WINDOW[,WINDOW...]=CHECKPOINT",
+                   help="ride a composition of experts by phase window instead (carving, dismount, pushing, mount; "
+                        "each window one expert; papl/runners/merge_runner.py) in --checkpoint's config")
     add_protocol_args(p)
     a = p.parse_args(argv)
     if a.task is not None and a.task not in task_names():
@@ -49,7 +54,11 @@ def main(argv=None):
     try:
         check_device(a.device)
         ckpt, saved = resolve_policy(a.checkpoint)
-        ev = Evaluation(ckpt, saved, a.task, protocol_from_args(a), a.commands, a.grid)
+        experts = None
+        if a.expert:
+            from papl.runners.merge_runner import parse_assignment
+            experts = {w: resolve_policy(path)[0] for w, path in parse_assignment(a.expert).items()}
+        ev = Evaluation(ckpt, saved, a.task, protocol_from_args(a), a.commands, a.grid, experts)
     except (CheckpointError, ConfigError, ValueError) as e:
         sys.exit(f"error: {e}")
     out = a.out or os.path.join(os.path.dirname(os.path.abspath(ckpt)), "eval",

@@ -152,3 +152,34 @@ def test_merge_experts_errors_are_one_line(experts, tmp_path):
     os.symlink(b / "model_0.pt", odd / "model_0.pt")
     r = run("--expert", f"pushing,dismount={a}", "--expert", f"carving,mount={odd}", check=False)
     assert r.returncode != 0 and "other scales" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_evaluate_rides_a_composition_of_experts(experts, tmp_path):
+    """One expert in every window is that expert (the same figures); two experts ride and are recorded."""
+    _, a, b = experts
+
+    def evaluate(*args):
+        r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "evaluate.py"), "--checkpoint", str(a),
+                            "--commands", "0.5,0.0;1.0,0.3", "--trials", "2", "--duration_s", "1.0", *args],
+                           capture_output=True, text=True, cwd=ROOT, timeout=300)
+        assert r.returncode == 0, r.stderr[-3000:]
+        return json.loads(r.stdout.strip().splitlines()[-1])
+    plain = evaluate("--out", str(tmp_path / "plain"))
+    same = evaluate("--out", str(tmp_path / "same"), "--expert", f"pushing,dismount,carving,mount={a}")
+    rec = lambda s: json.load(open(os.path.join(s["out"], "summary.json")))["commands"]  # noqa: E731
+    for x, y in zip(rec(plain), rec(same), strict=True):                 # the same, to float32's last bits
+        assert x.keys() == y.keys()
+        for k in x:
+            assert (x[k] == y[k]) if not isinstance(x[k], float) else (x[k] == pytest.approx(y[k], rel=1e-6)), k
+    assert "experts" not in plain and set(same["experts"]) == set(WINDOW_NAMES)
+    # from phi_0 = 0.4 pi (CARVING: b acts) b's figures, not a's
+    carve = evaluate("--out", str(tmp_path / "carve"), "--phase0", "1.2566")
+    two = evaluate("--out", str(tmp_path / "two"), "--phase0", "1.2566", "--expert", f"pushing,dismount={a}",
+                   "--expert", f"carving,mount={b}")
+    assert two["experts"]["carving"].endswith(os.path.join("b", "model_0.pt"))
+    only_b = evaluate("--out", str(tmp_path / "b"), "--phase0", "1.2566", "--expert", f"pushing,dismount,carving,mount={b}")
+    assert [x["distance_m"] for x in rec(two)] == pytest.approx([x["distance_m"] for x in rec(only_b)], rel=1e-6)
+    assert any(x["distance_m"] != pytest.approx(y["distance_m"], rel=1e-3) for x, y in zip(rec(two), rec(carve)))
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "evaluate.py"), "--checkpoint", str(a),
+                        "--commands", "0.5,0.0", "--expert", f"pushing={a}"], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode != 0 and "without an expert" in r.stderr and "Traceback" not in r.stderr

@@ -55,8 +55,12 @@ class Evaluation:
     """A checkpoint set to a protocol, checked (config, commands, networks) before any trial runs."""
 
     def __init__(self, ckpt: str, saved: dict, task: str | None, protocol: Protocol, commands: str | None,
-                 grid: str | None):
-        self.ckpt, self.protocol = ckpt, protocol
+                 grid: str | None, experts: dict | None = None):
+        """``experts``: {phase window: checkpoint file} rides the composition of experts by phase window
+        (papl/runners/merge_runner.py) in ``ckpt``'s config instead of ``ckpt``'s own policy."""
+        self.ckpt, self.protocol, self.experts = ckpt, protocol, experts
+        if experts and protocol.stochastic:
+            raise ValueError("--stochastic needs one policy: a composition of experts acts with their mean actions")
         self.task, self.cfg = protocol_config(saved, task, protocol)
         self.v_values = self.w_values = None
         if commands:
@@ -66,7 +70,8 @@ class Evaluation:
             self.grid = grid or "coarse"
             c, self.v_values, self.w_values = grid_commands(self.grid, self.cfg)
         self.commands = check_commands(c, self.cfg)
-        check_loadable(self.cfg, ckpt)
+        for path in sorted(set((experts or {}).values())) or [ckpt]:
+            check_loadable(self.cfg, path)
 
     def run(self, out: str, num_workers: int = 0, device: str = "cpu", label: str | None = None) -> tuple[dict, list]:
         from tqdm import tqdm
@@ -75,7 +80,7 @@ class Evaluation:
         steps_per_trial = int(round(p.duration_s / (self.cfg.sim.dt * self.cfg.sim.substeps)))
         bar = tqdm(total=len(self.commands), unit="cmd", desc=label or "evaluate", file=sys.stderr)
         t0 = time.monotonic()
-        trials = evaluate(self.cfg, self.ckpt, self.commands, p, num_workers=num_workers, device=device,
+        trials = evaluate(self.cfg, self.experts or self.ckpt, self.commands, p, num_workers=num_workers, device=device,
                           progress=bar.update)
         bar.close()
         wall = time.monotonic() - t0
@@ -87,6 +92,8 @@ class Evaluation:
                    "num_workers": num_workers, "wall_time_s": round(wall, 1), "env_steps": total_steps,
                    "env_steps_simulated": simulated, "env_steps_per_s": round(simulated / max(wall, 1e-9), 1),
                    "out": os.path.abspath(out)}
+        if self.experts:
+            summary["experts"] = {w: os.path.abspath(c) for w, c in self.experts.items()}
         write_outputs(out, summary, records, self.v_values, self.w_values, label or self.task)
         return summary, records
 

@@ -293,7 +293,7 @@ def area(records: list[dict], threshold: float) -> float:
 
 
 # ---------------------------------------------------------------------- running trials
-def run_trials(cfg_dict: dict, checkpoint: str, commands: np.ndarray, first_command: int, num_trials: int,
+def run_trials(cfg_dict: dict, checkpoint: str | dict, commands: np.ndarray, first_command: int, num_trials: int,
                hold_phase: float | None, total_trials: int, duration_s: float, device: str = "cpu",
                hook=None, stochastic: bool = False, noise_seed: int = 0) -> dict:
     """Ride ``commands`` (rows ``first_command``.. of the whole set) with ``num_trials`` environments
@@ -301,7 +301,9 @@ def run_trials(cfg_dict: dict, checkpoint: str, commands: np.ndarray, first_comm
     + j, so its random stream does not depend on how the commands are batched.  ``stochastic``: the
     actions are the policy's mean plus its std times noise drawn from the trial's own generator
     (seeded by ``noise_seed`` and the global environment), batch-independent too.  ``hook(env, t)``
-    (tests) runs after every step.  Returns the per-trial arrays of ``TrialAccumulator``."""
+    (tests) runs after every step.  ``checkpoint`` may be a composition of experts instead, {phase window:
+    checkpoint file} (``merge_runner.PhaseExperts``; mean actions only).  Returns the per-trial arrays of
+    ``TrialAccumulator``."""
     import torch
     from papl.config import _wrap
     from papl.envs.skate_env import SkateEnv
@@ -315,10 +317,17 @@ def run_trials(cfg_dict: dict, checkpoint: str, commands: np.ndarray, first_comm
     ids = first_command * num_trials + np.arange(n)
     env = SkateEnv(cfg, env_ids=ids, device=device)
     try:
-        runner = loaded_runner(env, cfg, checkpoint, device)
-        policy = runner.get_inference_policy(device)
-        if stochastic:
-            policy = NoisyPolicy(runner.alg.get_policy(), noise_seed, ids)
+        if isinstance(checkpoint, dict):              # experts by phase window (papl/runners/merge_runner.py)
+            from papl.runners.merge_runner import PhaseExperts, phase_window
+            teacher = PhaseExperts(env, cfg, checkpoint, device)
+
+            def policy(obs):
+                return teacher(obs, phase_window(env.phase))
+        else:
+            runner = loaded_runner(env, cfg, checkpoint, device)
+            policy = runner.get_inference_policy(device)
+            if stochastic:
+                policy = NoisyPolicy(runner.alg.get_policy(), noise_seed, ids)
         everyone = np.arange(n)
         env.commands[:] = cmds
         if hold_phase is not None:
@@ -371,7 +380,7 @@ def _run_chunk(args):
     return args[3], run_trials(*args)      # -> (first_command, per-trial arrays)
 
 
-def evaluate(cfg: Config, checkpoint: str, commands: np.ndarray, protocol: Protocol, num_workers: int = 0,
+def evaluate(cfg: Config, checkpoint: str | dict, commands: np.ndarray, protocol: Protocol, num_workers: int = 0,
              device: str = "cpu", progress=None) -> dict:
     """All trials of ``commands``; ``num_workers`` > 0 runs batches of commands in that many processes.
     Returns the per-trial arrays of all commands, in command order."""
