@@ -9,10 +9,11 @@
 --checkpoint: a run folder (its newest model_N.pt), a model_N.pt, or a shipped policy folder
 (model.pt + config.yaml).  --expert WINDOWS=CHECKPOINT (repeated, every phase window once) rides the
 composition of experts by phase window instead, in --checkpoint's config (scripts/merge_experts.py:
-does it ride, before it is distilled into one network?).  The defaults are the paper's: 10 trials per command with x_int from
-Table I's testing column, T_phi = 10 s, 40 s, a random body perturbation every 4 s, commands held
-fixed, the clock starting at phi_0 = pi with the board at rest (each trial pushes off, then
-carves), the paper's bushing whatever training used (papl/eval/tracking.py).  Writes
+does it ride, before it is distilled into one network?).  The defaults are the paper's: 10 trials
+per command with x_int from Table I's testing column, T_phi = 10 s, 40 s, a random body
+perturbation every 4 s, commands held fixed, the clock starting at phi_0 = pi with the board at
+rest (each trial pushes off, then carves), the paper's bushing whatever training used
+(papl/eval/tracking.py).  Writes
 summary.json, commands.csv, heatmap.png and command_area.png to --out (default
 <checkpoint folder>/eval/<timestamp>/); the last line of stdout is the summary as one JSON
 object; progress goes to stderr.
