@@ -42,6 +42,14 @@ env:
     board_speed: [0.0, 0.0]    # m/s [low, high]: the board and the robot start rolling forward at a speed drawn
                                # from this (0: at rest).  After a push the board rolls at about c_v, and a rolling
                                # board steers under a leaning rider (Eq. 1), where a still one cannot
+  snapshot_start:              # training aid (issue 11, session 11; papl/envs/snapshots.py): an episode starts in a
+                               # state recorded from a policy's own rollouts (scripts/record_starts.py: the trunk
+                               # relative to the board, the joints, the board's speed, the clock's phase), e.g.
+                               # the mount from where the push leaves the robot.  Takes precedence over
+                               # pushing_start and transition_start.  Off: rho_0 (the paper)
+    enabled: false
+    file: ""                   # the .npz of states (relative to the repository root or absolute)
+    probability: 1.0           # share of the episodes that start in a recorded state (one drawn uniformly)
   seed: 0                      # seed of every random draw of the environment (numpy Generator)
   device: cpu                  # torch device of the tensors handed to the learner
   num_workers: 0               # simulator worker processes (papl/envs/workers.py); 0: in-process

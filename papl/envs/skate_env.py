@@ -33,6 +33,7 @@ from papl.envs.domain_rand import DomainRandomizer
 from papl.envs.references import build_references, hip_targets, in_mount_window, mode_references
 from papl.envs.rewards import CARVING, PUSHING, TRANSITION, RewardTerms  # noqa: F401  (the modes: imported from here too)
 from papl.envs.robot import LEFT_FEET, crouch_posture, postures
+from papl.envs.snapshots import load_snapshots, resolve_snapshot_file
 from papl.envs.world import SkateWorld
 from papl.sensors.belly_camera import CameraSpec, FastDeckMasker, default_urdf, link_frames, robot_link_names
 from papl.utils.rotations import euler_to_quat, matrix_to_euler, to_frame, yaw_matrix
@@ -175,6 +176,11 @@ class SkateEnv(RewardTerms, VecEnv):
             except ValueError as e:
                 raise ValueError(f"env.transition_start: a transition reference pose cannot be reached: {e}") from None
         self.started_transition = np.zeros(n, bool)  # which environments' current episode began mid-transition
+        ss = cfg.env.snapshot_start
+        if not 0.0 <= ss.probability <= 1.0:
+            raise ValueError(f"env.snapshot_start.probability must be in [0, 1], got {ss.probability}")
+        self.snapshots = load_snapshots(resolve_snapshot_file(ss.file)) if ss.enabled else None
+        self.started_snapshot = np.zeros(n, bool)    # which environments' current episode began in a recorded state
         self.blowups_total = 0
         self.terminated = np.zeros(n, bool); self.time_outs = np.zeros(n, bool)
         self.term_causes = {k: np.zeros(n, bool) for k in ("overturn", "off_board", "board_flip", "trunk_contact",
@@ -357,6 +363,15 @@ class SkateEnv(RewardTerms, VecEnv):
                 phi0 = np.where(transition, np.mod(window_start + 0.4 * math.pi * u, TWO_PI), phi0)
         else:
             transition = np.zeros(len(env_ids), bool)
+        snap = np.zeros(len(env_ids), bool)
+        if self.snapshots is not None:                                   # env.snapshot_start: a recorded state
+            m = len(self.snapshots["phase"])
+            snap = self._draw(rngs, 0.0, 1.0, 1)[:, 0] < cfg.env.snapshot_start.probability
+            row = np.minimum((self._draw(rngs, 0.0, 1.0, 1)[:, 0] * m).astype(int), m - 1)
+            pushing &= ~snap; transition &= ~snap
+            self.started_pushing[env_ids] = pushing
+            phi0 = np.where(snap, np.mod(self.snapshots["phase"][row], TWO_PI), phi0)
+        self.started_snapshot[env_ids] = snap
         self.started_transition[env_ids] = transition
         v_lo, v_hi = cfg.env.board_start_speed
         v0 = self._draw(rngs, v_lo, v_hi, 1)[:, 0] if v_hi > v_lo else np.full(len(env_ids), float(v_lo))
@@ -365,6 +380,8 @@ class SkateEnv(RewardTerms, VecEnv):
                 s_lo, s_hi = start.board_speed
                 v_s = self._draw(rngs, s_lo, s_hi, 1)[:, 0] if s_hi > s_lo else np.full(len(env_ids), float(s_lo))
                 v0[which] = v_s[which]
+        if snap.any():
+            v0[snap] = self.snapshots["board_speed"][row[snap]]
         for i, k in enumerate(env_ids):
             origin = w.origins[k]
             w.reset_board(k, origin + [0.0, 0.0, BOARD["wheel_radius"]], [0.0, 0.0, 0.0, 1.0], [v0[i], 0.0, 0.0],
@@ -380,9 +397,18 @@ class SkateEnv(RewardTerms, VecEnv):
             body_t, q_t = self._transition_pose(phi0[transition])
             body[transition] = body_t + [0.0, 0.0, BOARD["wheel_radius"]]
             q[transition] += q_t - self.q0                               # the same joint noise, about the pose
+        rpy = np.stack([np.zeros(len(env_ids)), np.zeros(len(env_ids)), yaw], 1)
+        vel = np.stack([v0, np.zeros(len(env_ids)), np.zeros(len(env_ids))], 1)
+        if snap.any():                                                   # as recorded: no pose noise
+            r = row[snap]
+            body[snap] = self.snapshots["body_pos_S"][r] + [0.0, 0.0, BOARD["wheel_radius"]]
+            dxy[snap] = 0.0
+            rpy[snap] = self.snapshots["body_rpy_S"][r]
+            vel[snap] = self.snapshots["body_vel_S"][r]
+            q[snap] = self.snapshots["q"][r]
         for i, k in enumerate(env_ids):
             pos = w.origins[k] + body[i] + [dxy[i, 0], dxy[i, 1], 0.0]
-            w.reset_robot(k, pos, euler_to_quat([0.0, 0.0, yaw[i]]), [v0[i], 0.0, 0.0], q[i])
+            w.reset_robot(k, pos, euler_to_quat(rpy[i]), vel[i], q[i])
         self.phase[env_ids] = phi0
         self.phase_rate[env_ids] = cfg.env.phase_rate                    # 1: the paper's clock; 0: held at phi_0
         lo, hi = cfg.phase.period_range

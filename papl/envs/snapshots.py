@@ -1,0 +1,67 @@
+"""Recorded start states (``env.snapshot_start``; issue 11): where one policy leaves the robot, as the
+start of the next skill's training (the mount from where the push ends, not from a reference pose).
+
+A file holds N states, each relative to the board's frame S at that moment (``SkateEnv.frames``):
+the trunk's position and roll-pitch-yaw in S, its velocity in S, the 12 joint angles, the board's
+forward speed and the clock's phase.  A start puts the board level at the environment's origin with
+that speed and the robot on it as recorded; the joint and angular velocities start at 0, the deck's
+roll and the trucks at rest (PyBullet's reset), so a start is the recorded pose, not its dynamics.
+Written by ``scripts/record_starts.py`` (numpy ``.npz``).
+"""
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+
+SNAPSHOT_SHAPES = {"body_pos_S": 3, "body_rpy_S": 3, "body_vel_S": 3, "q": 12, "board_speed": 0, "phase": 0}
+
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def resolve_snapshot_file(path: str) -> str:
+    """``path`` as given where it exists (or is absolute), else relative to the repository root."""
+    if not path or os.path.isabs(path) or os.path.exists(path):
+        return path
+    return os.path.join(ROOT, path)
+
+
+def save_snapshots(path: str, states: dict, meta: dict | None = None) -> None:
+    """Write ``states`` (SNAPSHOT_SHAPES' arrays, one row per state) and ``meta`` (JSON) atomically."""
+    check_snapshots(states, path)
+    tmp = f"{path}.tmp.npz"
+    np.savez(tmp, meta=np.array(json.dumps(meta or {})), **{k: np.asarray(states[k], np.float64) for k in SNAPSHOT_SHAPES})
+    os.replace(tmp, path)
+
+
+def load_snapshots(path: str) -> dict:
+    """The states of a snapshot file, checked; a clear error naming the file and what is wrong."""
+    if not path:
+        raise ValueError("env.snapshot_start.file is empty: name a file written by scripts/record_starts.py")
+    if not os.path.isfile(path):
+        raise ValueError(f"env.snapshot_start.file {path!r} not found (scripts/record_starts.py writes one)")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            states = {k: np.array(z[k]) for k in z.files if k != "meta"}
+    except Exception as e:  # not an npz, truncated
+        raise ValueError(f"env.snapshot_start.file {path!r} cannot be read: {e}") from None
+    check_snapshots(states, path)
+    return states
+
+
+def check_snapshots(states: dict, where: str) -> None:
+    missing = [k for k in SNAPSHOT_SHAPES if k not in states]
+    if missing:
+        raise ValueError(f"snapshot states {where!r} lack {missing} (need {list(SNAPSHOT_SHAPES)})")
+    n = len(np.asarray(states["phase"]))
+    if n == 0:
+        raise ValueError(f"snapshot states {where!r} hold no state")
+    for k, d in SNAPSHOT_SHAPES.items():
+        a = np.asarray(states[k])
+        want = (n, d) if d else (n,)
+        if a.shape != want:
+            raise ValueError(f"snapshot states {where!r}: {k} has shape {a.shape}, expected {want}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"snapshot states {where!r}: {k} holds NaN or inf")

@@ -1,0 +1,106 @@
+#!/usr/bin/env python
+"""Record where a policy leaves the robot at a phase of the clock: start states for the next skill's
+training (``env.snapshot_start``, papl/envs/snapshots.py; issue 11).
+
+The policy rides its own training config (its config.yaml) with --set applied; every time an
+environment's clock crosses --at (rad) in an episode that has not ended, its state is recorded: the
+trunk relative to the board (position, roll-pitch-yaw, velocity in S), the joints, the board's speed
+and the phase.  Stops at --count states or --max_steps policy steps.  The last line of stdout is a
+JSON summary (the states' board speed, feet on the deck and on the ground at the crossing).
+
+  python scripts/record_starts.py --checkpoint resources/policies/papl_wip --at 5.655 --count 256 \\
+      --out resources/starts/push_end.npz --set 'env.init_phase=[4.0, 5.4]' --set env.pushing_start.probability=1.0
+"""
+import argparse
+import json
+import math
+import os
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+
+from papl.config import ConfigError, apply_overrides  # noqa: E402
+
+
+def parse(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--checkpoint", required=True, help="run folder, model_N.pt, or shipped policy folder")
+    p.add_argument("--at", type=float, required=True, help="record when the clock crosses this phase (rad)")
+    p.add_argument("--count", type=int, default=256, help="states to record")
+    p.add_argument("--out", required=True, help="the .npz to write")
+    p.add_argument("--num_envs", type=int, default=16)
+    p.add_argument("--max_steps", type=int, default=20000, help="policy steps at most")
+    p.add_argument("--seed", type=int, default=7)
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override")
+    a = p.parse_args(argv)
+    if a.count < 1 or a.num_envs < 1 or a.max_steps < 1:
+        p.error("--count, --num_envs and --max_steps must be >= 1")
+    a.at = a.at % (2 * math.pi)
+    return a
+
+
+def main(argv=None):
+    a = parse(argv)
+    import numpy as np
+    import torch
+    from papl.envs.robot import LEFT_FEET
+    from papl.envs.skate_env import SkateEnv
+    from papl.envs.snapshots import SNAPSHOT_SHAPES, save_snapshots
+    from papl.runners.papl_runner import CheckpointError, loaded_runner, policy_config
+    torch.set_num_threads(1)
+    try:
+        ckpt, _, cfg = policy_config(a.checkpoint, {"env.num_envs": a.num_envs, "env.num_workers": 0,
+                                                    "env.seed": a.seed})
+        apply_overrides(cfg, a.set)
+        if cfg.env.snapshot_start.enabled:
+            raise ValueError("the recording policy's own episodes start from snapshots: pass "
+                             "--set env.snapshot_start.enabled=false")
+        env = SkateEnv(cfg)
+    except (CheckpointError, ConfigError, ValueError) as e:
+        sys.exit(f"error: {e}")
+    try:
+        policy = loaded_runner(env, cfg, ckpt).get_inference_policy()
+    except CheckpointError as e:
+        env.close()
+        sys.exit(f"error: {e}")
+    torch.manual_seed(a.seed)
+    rows = {k: [] for k in SNAPSHOT_SHAPES}
+    extra = {"feet_on_deck": [], "left_feet_ground": []}
+    obs, steps, ends = env.get_observations(), 0, 0
+    two_pi = 2 * math.pi
+    while len(rows["phase"]) < a.count and steps < a.max_steps:
+        before = env.phase.copy()
+        with torch.inference_mode():
+            obs, _, done, _ = env.step(policy(obs))
+        steps += 1
+        done = done.cpu().numpy().astype(bool)
+        ends += int(done.sum())
+        after = env.phase
+        crossed = (np.mod(a.at - before, two_pi) < np.mod(after - before, two_pi)) & ~done   # before < at <= after
+        if crossed.any():
+            f = env.frames
+            for k, v in (("body_pos_S", f["body_pos_S"]), ("body_rpy_S", f["body_rpy_S"]),
+                         ("body_vel_S", f["body_vel_S"]), ("q", env.world.q), ("board_speed", f["board_vel_S"][:, 0]),
+                         ("phase", after)):
+                rows[k].extend(np.array(v, float)[crossed])
+            extra["feet_on_deck"].extend(f["foot_on_deck"][crossed].sum(1))
+            extra["left_feet_ground"].extend(f["foot_on_ground"][crossed][:, LEFT_FEET].sum(1))
+    env.close()
+    if not rows["phase"]:
+        sys.exit(f"error: no environment's clock crossed {a.at:.3f} rad alive in {steps} steps")
+    states = {k: np.array(v[:a.count]) for k, v in rows.items()}
+    meta = {"checkpoint": os.path.abspath(ckpt), "at": a.at, "seed": a.seed, "overrides": a.set, "steps": steps}
+    os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
+    save_snapshots(a.out, states, meta)
+    n = len(states["phase"])
+    print(json.dumps({"out": a.out, "states": n, "steps": steps, "episodes_ended": ends,
+                      "board_speed_mean": float(states["board_speed"].mean()),
+                      "board_speed_range": [float(states["board_speed"].min()), float(states["board_speed"].max())],
+                      "feet_on_deck_mean": float(np.mean(extra["feet_on_deck"][:n])),
+                      "left_feet_ground_mean": float(np.mean(extra["left_feet_ground"][:n])),
+                      "body_pos_S_mean": [round(float(x), 4) for x in states["body_pos_S"].mean(0)]}))
+
+
+if __name__ == "__main__":
+    main()

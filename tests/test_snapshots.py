@@ -1,0 +1,99 @@
+"""Recorded start states (env.snapshot_start, papl/envs/snapshots.py; scripts/record_starts.py)."""
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import torch
+
+from conftest import untrained_policy
+from papl.config import load_config
+from papl.envs.skate_env import SkateEnv
+from papl.envs.snapshots import SNAPSHOT_SHAPES, load_snapshots, save_snapshots
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _recorded(tmp_path, n=4):
+    """States of n environments 0.4 s after a pushing start on a rolling board, zero actions."""
+    cfg = load_config("papl", {"env": {"seed": 3, "init_phase": [4.5, 4.9], "pushing_start": {"enabled": True,
+                                       "board_speed": [0.4, 0.8]}}})
+    env = SkateEnv(cfg, num_envs=n)
+    for _ in range(20):
+        env.step(torch.zeros(n, 12))
+    f = env.frames
+    states = {"body_pos_S": f["body_pos_S"], "body_rpy_S": f["body_rpy_S"], "body_vel_S": f["body_vel_S"],
+              "q": env.world.q.copy(), "board_speed": f["board_vel_S"][:, 0], "phase": env.phase.copy()}
+    states = {k: np.array(v, float) for k, v in states.items()}
+    env.close()
+    path = str(tmp_path / "starts.npz")
+    save_snapshots(path, states, {"test": True})
+    return path, states
+
+
+def test_a_snapshot_start_is_the_recorded_state(tmp_path):
+    path, states = _recorded(tmp_path)
+    assert states["board_speed"].min() > 0.1 and not np.allclose(states["q"], states["q"][0])
+    cfg = load_config("papl", {"env": {"seed": 11, "snapshot_start": {"enabled": True, "file": path}}})
+    env = SkateEnv(cfg, num_envs=6)
+    try:
+        f = env.frames
+        assert env.started_snapshot.all() and not env.started_pushing.any() and not env.started_transition.any()
+        for i in range(6):
+            j = int(np.argmin(np.abs(states["phase"] - env.phase[i])))     # which state it drew
+            assert env.phase[i] == pytest.approx(states["phase"][j] % (2 * math.pi))
+            np.testing.assert_allclose(f["body_pos_S"][i], states["body_pos_S"][j], atol=1e-6)
+            np.testing.assert_allclose(f["body_rpy_S"][i], states["body_rpy_S"][j], atol=1e-6)
+            np.testing.assert_allclose(f["body_vel_S"][i], states["body_vel_S"][j], atol=1e-6)
+            np.testing.assert_allclose(env.world.q[i], states["q"][j], atol=1e-9)
+            assert f["board_vel_S"][i, 0] == pytest.approx(states["board_speed"][j], abs=1e-6)
+        # and it goes on from there: a few steps later every environment is still alive and finite
+        for _ in range(5):
+            obs, rew, done, _ = env.step(torch.zeros(6, 12))
+        assert torch.isfinite(obs["o"]).all() and torch.isfinite(rew).all()
+    finally:
+        env.close()
+
+
+def test_snapshot_probability_and_clear_errors(tmp_path):
+    path, states = _recorded(tmp_path)
+    cfg = load_config("papl", {"env": {"seed": 11, "snapshot_start": {"enabled": True, "file": path, "probability": 0.0}}})
+    env = SkateEnv(cfg, num_envs=3)
+    assert not env.started_snapshot.any()
+    env.close()
+    for bad, msg in (({"file": ""}, "is empty"), ({"file": str(tmp_path / "none.npz")}, "not found"),
+                     ({"file": path, "probability": 1.5}, "probability must be in")):
+        cfg = load_config("papl", {"env": {"snapshot_start": {"enabled": True, **bad}}})
+        with pytest.raises(ValueError, match=msg):
+            SkateEnv(cfg, num_envs=1)
+    short = dict(states, q=states["q"][:, :6])
+    with pytest.raises(ValueError, match="q has shape"):
+        save_snapshots(str(tmp_path / "bad.npz"), short)
+    np.savez(str(tmp_path / "nan.npz"), **dict(states, phase=np.full(len(states["phase"]), np.nan)))
+    with pytest.raises(ValueError, match="NaN"):
+        load_snapshots(str(tmp_path / "nan.npz"))
+    (tmp_path / "junk.npz").write_text("not a zip")
+    with pytest.raises(ValueError, match="cannot be read"):
+        load_snapshots(str(tmp_path / "junk.npz"))
+    assert set(load_snapshots(path)) == set(SNAPSHOT_SHAPES)
+
+
+def test_record_starts_writes_states_at_the_phase(tmp_path):
+    pol = untrained_policy("papl", tmp_path / "pol")
+    out = tmp_path / "rec.npz"
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "record_starts.py"), "--checkpoint", str(pol),
+                        "--at", "4.8", "--count", "3", "--num_envs", "3", "--max_steps", "200", "--out", str(out),
+                        "--set", "env.init_phase=[4.6, 4.7]", "--set", "phase.period_range=[10.0, 10.0]"],
+                       capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    summary = json.loads(r.stdout.strip().splitlines()[-1])
+    s = load_snapshots(str(out))
+    assert summary["states"] == len(s["phase"]) >= 1
+    assert np.all(np.abs(s["phase"] - 4.8) < 2 * math.pi * 0.02 / 10.0 + 1e-9)   # within one step of --at
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "record_starts.py"), "--checkpoint",
+                        str(tmp_path / "none"), "--at", "1", "--out", str(out)], capture_output=True, text=True,
+                       cwd=ROOT, timeout=120)
+    assert r.returncode != 0 and "not found" in r.stderr and "Traceback" not in r.stderr
