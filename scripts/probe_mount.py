@@ -76,11 +76,12 @@ def main(argv=None):
     speed = [a.board_speed, a.board_speed]
     if a.progress is None:                                             # the PUSHING pose
         starts = {"pushing_start": {"enabled": True, "probability": 1.0, "phase": [3.77, 5.655], "board_speed": speed},
-                  "transition_start": {"enabled": False}}
+                  "transition_start": {"enabled": False}, "snapshot_start": {"enabled": False}}
     else:                                                              # mid-mount, on the transition references
         starts = {"pushing_start": {"enabled": False},
                   "transition_start": {"enabled": True, "probability": 1.0, "windows": ["mount"],
-                                       "progress": [a.progress, a.progress], "board_speed": speed}}
+                                       "progress": [a.progress, a.progress], "board_speed": speed},
+                  "snapshot_start": {"enabled": False}}
     start = {"env": starts, "domain_rand": {"bushing_kp_scale": a.bushing_scale}, "rewards": {"pushing": pose}}
     try:
         if a.checkpoint:

@@ -97,3 +97,12 @@ def test_record_starts_writes_states_at_the_phase(tmp_path):
                         str(tmp_path / "none"), "--at", "1", "--out", str(out)], capture_output=True, text=True,
                        cwd=ROOT, timeout=120)
     assert r.returncode != 0 and "not found" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_the_protocol_starts_in_rho_0_whatever_start_training_used(tmp_path):
+    from papl.eval.tracking import Protocol, protocol_config
+    path, _ = _recorded(tmp_path, n=2)
+    saved = {"task": "papl", "env": {"snapshot_start": {"enabled": True, "file": path},
+                                     "transition_start": {"enabled": True}, "pushing_start": {"enabled": True}}}
+    _, cfg = protocol_config(saved, None, Protocol(trials=1, duration_s=1.0))
+    assert not (cfg.env.snapshot_start.enabled or cfg.env.transition_start.enabled or cfg.env.pushing_start.enabled)

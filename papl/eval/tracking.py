@@ -82,7 +82,9 @@ def protocol_config(saved: dict, task: str | None, protocol: Protocol) -> tuple[
         ("env.init_phase", [float(phi0), float(phi0)]),
         ("env.phase_rate", 1.0),                                        # the running clock (hold_phase: held)
         ("env.board_start_speed", [float(p.board_speed), float(p.board_speed)]),
-        ("env.pushing_start.enabled", False),                           # rho_0 of the paper
+        ("env.pushing_start.enabled", False),                           # rho_0 of the paper, whatever
+        ("env.transition_start.enabled", False),                        # start training used
+        ("env.snapshot_start.enabled", False),
         ("phase.period_range", [float(p.phase_period), float(p.phase_period)]),
         ("commands.curriculum.enabled", False),
         ("commands.resampling_time_s", float(p.duration_s) + 10.0),     # commands held fixed
