@@ -11,11 +11,14 @@ over the deck's edge, FL then RL); no impulses.  Issue 11, docs/RESULTS.md sessi
   python scripts/probe_mount.py --body_y 0.06 --right_in 0 --left_out 0.03   # Table III's trunk at 0.06 m
   python scripts/probe_mount.py --checkpoint resources/policies/papl_wip      # a policy mounts (its mean action)
   python scripts/probe_mount.py --checkpoint <ckpt> --progress 0.5 --board_speed 0.6 --steps 150   # from mid-mount
+  python scripts/probe_mount.py --checkpoint <ckpt> --snapshots resources/starts/push_end_16150.npz --steps 150
 
 With --checkpoint a trained policy acts instead of the script, in its own training config (config.yaml
 beside it) set to the probe's start; --lift and --press are then unused.  With --progress the start is
 the transition references at that progress u of the mount window (env.transition_start: u = 0.5 has FL
-on the deck and RL on the ground, about to step), not the PUSHING pose.
+on the deck and RL on the ground, about to step), not the PUSHING pose.  With --snapshots the start is
+a state recorded where another policy left the robot (env.snapshot_start, scripts/record_starts.py; its
+phase and board speed as recorded; --phase0 and --board_speed unused).
 
 Prints one JSON line: ends (episodes that ended before the last step; an ended one restarts) and their
 causes, where in phi each environment first ended (phi / pi: the mount steps FL on [1.8, 2.0), RL on
@@ -54,6 +57,8 @@ def main(argv=None):
     p.add_argument("--progress", type=float, help="start mid-mount instead, on the transition references at this "
                                                   "progress u in [0, 1] of the mount window (env.transition_start; "
                                                   "0.5: FL on the deck, RL about to step); --phase0 is then unused")
+    p.add_argument("--snapshots", help="start in states recorded by scripts/record_starts.py instead (a .npz; "
+                                       "env.snapshot_start); needs --checkpoint")
     a = p.parse_args(argv)
     if a.num_envs < 1 or a.steps < 25:
         p.error("--num_envs must be >= 1 and --steps >= 25")
@@ -61,7 +66,11 @@ def main(argv=None):
         a.c_v, a.c_w = (float(x) for x in a.command.split(","))
     except ValueError:
         p.error(f"--command must be c_v,c_omega (two numbers), got {a.command!r}")
-    if a.progress is not None:
+    if a.snapshots is not None:
+        if a.checkpoint is None or a.progress is not None:
+            p.error("--snapshots needs --checkpoint and excludes --progress")
+        a.phase0 = 5.655                                               # unused: the states carry their phase
+    elif a.progress is not None:
         if not 0.0 <= a.progress <= 1.0:
             p.error(f"--progress {a.progress} is not in [0, 1]")
         a.phase0 = round(math.fmod(1.8 * math.pi + 0.4 * math.pi * a.progress, 2 * math.pi), 6)
@@ -74,7 +83,10 @@ def main(argv=None):
     if a.board_speed < 0:
         p.error("--board_speed must be >= 0")
     speed = [a.board_speed, a.board_speed]
-    if a.progress is None:                                             # the PUSHING pose
+    if a.snapshots is not None:                                        # recorded states
+        starts = {"pushing_start": {"enabled": False}, "transition_start": {"enabled": False},
+                  "snapshot_start": {"enabled": True, "file": a.snapshots, "probability": 1.0}}
+    elif a.progress is None:                                           # the PUSHING pose
         starts = {"pushing_start": {"enabled": True, "probability": 1.0, "phase": [3.77, 5.655], "board_speed": speed},
                   "transition_start": {"enabled": False}, "snapshot_start": {"enabled": False}}
     else:                                                              # mid-mount, on the transition references
@@ -116,7 +128,7 @@ def main(argv=None):
     last = slice(a.steps - 25, a.steps)
     deck = np.array(deck, float)                                       # (steps, N, 4)
     lift = None if a.checkpoint else ctl.lift
-    out = {"checkpoint": a.checkpoint, "progress": a.progress, "phase0": a.phase0, "phase_period": a.phase_period, "steps": a.steps, "board_speed": a.board_speed, "lift": lift, "press": a.press, "bushing_scale": a.bushing_scale, "domain": a.domain} | pose | {
+    out = {"checkpoint": a.checkpoint, "progress": a.progress, "snapshots": a.snapshots, "phase0": a.phase0, "phase_period": a.phase_period, "steps": a.steps, "board_speed": a.board_speed, "lift": lift, "press": a.press, "bushing_scale": a.bushing_scale, "domain": a.domain} | pose | {
         "ends": ends, "end_causes": {k: v for k, v in causes.items() if v}, "survivors": int(alive.sum()), "first_end_phase_over_pi": [None if np.isnan(v) else round(float(v), 3) for v in first_end],
         "feet_on_deck_end": float(deck[last][:, alive].sum(-1).mean()) if alive.any() else None,
         "foot_on_deck_end": [round(float(v), 3) for v in deck[last][:, alive].mean((0, 1))] if alive.any() else None,

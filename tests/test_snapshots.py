@@ -106,3 +106,16 @@ def test_the_protocol_starts_in_rho_0_whatever_start_training_used(tmp_path):
                                      "transition_start": {"enabled": True}, "pushing_start": {"enabled": True}}}
     _, cfg = protocol_config(saved, None, Protocol(trials=1, duration_s=1.0))
     assert not (cfg.env.snapshot_start.enabled or cfg.env.transition_start.enabled or cfg.env.pushing_start.enabled)
+
+
+def test_probe_mount_starts_a_policy_in_recorded_states(tmp_path):
+    path, _ = _recorded(tmp_path, n=2)
+    pol = untrained_policy("papl", tmp_path / "pol")
+    cmd = [sys.executable, os.path.join(ROOT, "scripts", "probe_mount.py"), "--snapshots", path, "--steps", "25",
+           "--num_envs", "2"]
+    r = subprocess.run(cmd + ["--checkpoint", str(pol)], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert out["snapshots"] == path and out["ends"] + out["survivors"] >= 2
+    r = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=120)        # the script cannot
+    assert r.returncode != 0 and "--snapshots needs --checkpoint" in r.stderr
