@@ -59,6 +59,8 @@ def main(argv=None):
                                                   "0.5: FL on the deck, RL about to step); --phase0 is then unused")
     p.add_argument("--snapshots", help="start in states recorded by scripts/record_starts.py instead (a .npz; "
                                        "env.snapshot_start); needs --checkpoint")
+    p.add_argument("--blend", type=float, default=1.0, help="with --snapshots: alpha of env.snapshot_start.blend "
+                                                            "(0: the references at the recorded phase, 1: as recorded)")
     a = p.parse_args(argv)
     if a.num_envs < 1 or a.steps < 25:
         p.error("--num_envs must be >= 1 and --steps >= 25")
@@ -69,6 +71,8 @@ def main(argv=None):
     if a.snapshots is not None:
         if a.checkpoint is None or a.progress is not None:
             p.error("--snapshots needs --checkpoint and excludes --progress")
+        if not 0.0 <= a.blend <= 1.0:
+            p.error(f"--blend {a.blend} is not in [0, 1]")
         a.phase0 = 5.655                                               # unused: the states carry their phase
     elif a.progress is not None:
         if not 0.0 <= a.progress <= 1.0:
@@ -85,7 +89,8 @@ def main(argv=None):
     speed = [a.board_speed, a.board_speed]
     if a.snapshots is not None:                                        # recorded states
         starts = {"pushing_start": {"enabled": False}, "transition_start": {"enabled": False},
-                  "snapshot_start": {"enabled": True, "file": a.snapshots, "probability": 1.0}}
+                  "snapshot_start": {"enabled": True, "file": a.snapshots, "probability": 1.0,
+                                     "blend": [a.blend, a.blend]}}
     elif a.progress is None:                                           # the PUSHING pose
         starts = {"pushing_start": {"enabled": True, "probability": 1.0, "phase": [3.77, 5.655], "board_speed": speed},
                   "transition_start": {"enabled": False}, "snapshot_start": {"enabled": False}}
@@ -128,7 +133,7 @@ def main(argv=None):
     last = slice(a.steps - 25, a.steps)
     deck = np.array(deck, float)                                       # (steps, N, 4)
     lift = None if a.checkpoint else ctl.lift
-    out = {"checkpoint": a.checkpoint, "progress": a.progress, "snapshots": a.snapshots, "phase0": a.phase0, "phase_period": a.phase_period, "steps": a.steps, "board_speed": a.board_speed, "lift": lift, "press": a.press, "bushing_scale": a.bushing_scale, "domain": a.domain} | pose | {
+    out = {"checkpoint": a.checkpoint, "progress": a.progress, "snapshots": a.snapshots, "blend": a.blend if a.snapshots else None, "phase0": a.phase0, "phase_period": a.phase_period, "steps": a.steps, "board_speed": a.board_speed, "lift": lift, "press": a.press, "bushing_scale": a.bushing_scale, "domain": a.domain} | pose | {
         "ends": ends, "end_causes": {k: v for k, v in causes.items() if v}, "survivors": int(alive.sum()), "first_end_phase_over_pi": [None if np.isnan(v) else round(float(v), 3) for v in first_end],
         "feet_on_deck_end": float(deck[last][:, alive].sum(-1).mean()) if alive.any() else None,
         "foot_on_deck_end": [round(float(v), 3) for v in deck[last][:, alive].mean((0, 1))] if alive.any() else None,

@@ -119,3 +119,28 @@ def test_probe_mount_starts_a_policy_in_recorded_states(tmp_path):
     assert out["snapshots"] == path and out["ends"] + out["survivors"] >= 2
     r = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=120)        # the script cannot
     assert r.returncode != 0 and "--snapshots needs --checkpoint" in r.stderr
+
+
+def test_blend_moves_the_start_from_the_references_toward_the_recorded_state(tmp_path):
+    """alpha 0: the transition references' pose at the recorded phase and the references' board speed;
+    0.5: half way, joints, trunk and board speed alike."""
+    path, states = _recorded(tmp_path)
+    for alpha in (0.0, 0.5):
+        cfg = load_config("papl", {"env": {"seed": 11, "snapshot_start": {"enabled": True, "file": path,
+                                                                            "blend": [alpha, alpha]},
+                                           "transition_start": {"board_speed": [1.0, 1.0]}}})
+        env = SkateEnv(cfg, num_envs=4)
+        try:
+            f = env.frames
+            body_t, q_t = env._transition_pose(env.phase)
+            for i in range(4):
+                j = int(np.argmin(np.abs(states["phase"] - env.phase[i])))
+                np.testing.assert_allclose(env.world.q[i], q_t[i] + alpha * (states["q"][j] - q_t[i]), atol=1e-9)
+                np.testing.assert_allclose(f["body_pos_S"][i], body_t[i] + alpha * (states["body_pos_S"][j] - body_t[i]),
+                                           atol=1e-6)
+                assert f["board_vel_S"][i, 0] == pytest.approx(1.0 + alpha * (states["board_speed"][j] - 1.0), abs=1e-6)
+        finally:
+            env.close()
+    cfg = load_config("papl", {"env": {"snapshot_start": {"enabled": True, "file": path, "blend": [0.6, 0.2]}}})
+    with pytest.raises(ValueError, match="blend must be"):
+        SkateEnv(cfg, num_envs=1)

@@ -179,6 +179,8 @@ class SkateEnv(RewardTerms, VecEnv):
         ss = cfg.env.snapshot_start
         if not 0.0 <= ss.probability <= 1.0:
             raise ValueError(f"env.snapshot_start.probability must be in [0, 1], got {ss.probability}")
+        if len(ss.blend) != 2 or not 0.0 <= ss.blend[0] <= ss.blend[1] <= 1.0:
+            raise ValueError(f"env.snapshot_start.blend must be [low, high] with 0 <= low <= high <= 1, got {list(ss.blend)}")
         self.snapshots = load_snapshots(resolve_snapshot_file(ss.file)) if ss.enabled else None
         self.started_snapshot = np.zeros(n, bool)    # which environments' current episode began in a recorded state
         self.blowups_total = 0
@@ -380,8 +382,15 @@ class SkateEnv(RewardTerms, VecEnv):
                 s_lo, s_hi = start.board_speed
                 v_s = self._draw(rngs, s_lo, s_hi, 1)[:, 0] if s_hi > s_lo else np.full(len(env_ids), float(s_lo))
                 v0[which] = v_s[which]
-        if snap.any():
-            v0[snap] = self.snapshots["board_speed"][row[snap]]
+        if snap.any():                                   # alpha of snapshot_start.blend: the board speed now, the pose below
+            b_lo, b_hi = cfg.env.snapshot_start.blend
+            alpha = (self._draw(rngs, b_lo, b_hi, 1)[:, 0] if b_hi > b_lo else np.full(len(env_ids), float(b_lo)))[snap]
+            if (alpha < 1.0).any():                      # the references' speed: transition_start.board_speed
+                s_lo, s_hi = ts.board_speed
+                v_ref = (self._draw(rngs, s_lo, s_hi, 1)[:, 0] if s_hi > s_lo else np.full(len(env_ids), float(s_lo)))[snap]
+            else:
+                v_ref = 0.0
+            v0[snap] = v_ref + alpha * (self.snapshots["board_speed"][row[snap]] - v_ref)
         for i, k in enumerate(env_ids):
             origin = w.origins[k]
             w.reset_board(k, origin + [0.0, 0.0, BOARD["wheel_radius"]], [0.0, 0.0, 0.0, 1.0], [v0[i], 0.0, 0.0],
@@ -399,13 +408,20 @@ class SkateEnv(RewardTerms, VecEnv):
             q[transition] += q_t - self.q0                               # the same joint noise, about the pose
         rpy = np.stack([np.zeros(len(env_ids)), np.zeros(len(env_ids)), yaw], 1)
         vel = np.stack([v0, np.zeros(len(env_ids)), np.zeros(len(env_ids))], 1)
-        if snap.any():                                                   # as recorded: no pose noise
-            r = row[snap]
-            body[snap] = self.snapshots["body_pos_S"][r] + [0.0, 0.0, BOARD["wheel_radius"]]
+        if snap.any():                                                   # as recorded (alpha 1): no pose noise
+            r, s, a = row[snap], self.snapshots, alpha[:, None]
+            if (alpha < 1.0).any():                                      # from the references at the recorded phase
+                body_t, q_t = self._transition_pose(phi0[snap])
+                body_t = body_t + [0.0, 0.0, BOARD["wheel_radius"]]
+                rpy_t = np.zeros((len(r), 3))
+                vel_t = np.stack([v_ref, np.zeros(len(r)), np.zeros(len(r))], 1)
+            else:
+                body_t = q_t = rpy_t = vel_t = 0.0
+            body[snap] = body_t + a * (s["body_pos_S"][r] + [0.0, 0.0, BOARD["wheel_radius"]] - body_t)
             dxy[snap] = 0.0
-            rpy[snap] = self.snapshots["body_rpy_S"][r]
-            vel[snap] = self.snapshots["body_vel_S"][r]
-            q[snap] = self.snapshots["q"][r]
+            rpy[snap] = rpy_t + a * (s["body_rpy_S"][r] - rpy_t)
+            vel[snap] = vel_t + a * (s["body_vel_S"][r] - vel_t)
+            q[snap] = q_t + a * (s["q"][r] - q_t)
         for i, k in enumerate(env_ids):
             pos = w.origins[k] + body[i] + [dxy[i, 0], dxy[i, 1], 0.0]
             w.reset_robot(k, pos, euler_to_quat(rpy[i]), vel[i], q[i])
