@@ -28,10 +28,17 @@ env:
     - mount
     progress:
     - 0.0
-    - 0.7
+    - 0.15
     board_speed:
-    - 0.3
+    - 0.0
     - 1.2
+  snapshot_start:
+    enabled: true
+    file: resources/starts/push_end_16150.npz
+    probability: 0.5
+    blend:
+    - 0.0
+    - 0.4
   seed: 1
   device: cpu
   num_workers: 0
