@@ -97,7 +97,7 @@ def main(argv=None):
     a = parse(argv)
     import torch
     from papl.envs.skate_env import SkateEnv
-    from papl.runners.merge_runner import MergeRunner, PhaseExperts, phase_window
+    from papl.runners.merge_runner import MergeRunner, PhaseExperts
     from papl.runners.papl_runner import CheckpointError
     try:
         task, cfg = expert_config(a)
@@ -108,7 +108,7 @@ def main(argv=None):
     env = SkateEnv(cfg)
     try:
         if a.ride_only:
-            return ride(a, env, cfg, PhaseExperts(env, cfg, a.assignment), phase_window)
+            return ride(a, env, PhaseExperts(env, cfg, a.assignment))
         runner = MergeRunner(env, cfg, a.assignment, a.init, num_steps_per_env=a.num_steps_per_env,
                              beta_iterations=a.beta_iterations, action_noise=a.action_noise,
                              buffer_size=a.buffer_size, num_updates=a.num_updates, batch_size=a.batch_size,
@@ -131,26 +131,19 @@ def main(argv=None):
     print(json.dumps({"log_dir": log_dir, "iterations": a.iterations, "last": runner.last_scalars}))
 
 
-def ride(a, env, cfg, teacher, phase_window):
+def ride(a, env, teacher):
     """The composed teacher's rollouts: mean episode length and the environment's skill figures."""
     import numpy as np
-    n = env.num_envs
-    ret, length, ended, logs = np.zeros(n), np.zeros(n), [], []
+    from papl.runners.merge_runner import EpisodeTally, phase_window
+    tally = EpisodeTally(env.num_envs)
     obs = env.get_observations()
     for _ in range(a.iterations * a.num_steps_per_env):
         obs, rew, done, extras = env.step(teacher(obs, phase_window(env.phase)))
-        done = done.cpu().numpy().astype(bool)
-        ret += rew.cpu().numpy(); length += 1
-        ended += [(ret[k], length[k]) for k in np.nonzero(done)[0]]
-        ret[done] = 0.0; length[done] = 0
-        if extras.get("log"):
-            logs.append(extras["log"])
+        tally.record(rew, done, extras)
     env.close()
-    out = {"steps": a.iterations * a.num_steps_per_env, "episodes_ended": len(ended),
-           "mean_episode_length": float(np.mean([e[1] for e in ended])) if ended else None}
-    for k in sorted({k for d in logs for k in d if k.startswith("Episode_Skill/")}):
-        vals = [float(d[k]) for d in logs if k in d and np.isfinite(float(d[k]))]
-        out[k] = float(np.mean(vals)) if vals else None
+    out = {"steps": a.iterations * a.num_steps_per_env, "episodes_ended": len(tally.ended),
+           "mean_episode_length": float(np.mean([e[1] for e in tally.ended])) if tally.ended else None}
+    out |= {k: v for k, v in tally.log_means().items() if k.startswith("Episode_Skill/")}
     print(json.dumps(out))
 
 

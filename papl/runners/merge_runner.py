@@ -98,6 +98,34 @@ class PhaseExperts:
         return out
 
 
+class EpisodeTally:
+    """The episodes that end while a policy rides (return, length) and the environment's per-step
+    ``extras["log"]`` figures, since the last ``clear``: one report's worth (a DAgger iteration, a ride)."""
+
+    def __init__(self, num_envs: int):
+        self.ret, self.length = np.zeros(num_envs), np.zeros(num_envs)
+        self.clear()
+
+    def clear(self) -> None:
+        self.ended, self.logs = [], []
+
+    def record(self, rew, done, extras) -> None:
+        done = done.cpu().numpy().astype(bool)
+        self.ret += rew.cpu().numpy(); self.length += 1
+        self.ended += [(self.ret[k], self.length[k]) for k in np.nonzero(done)[0]]
+        self.ret[done] = 0.0; self.length[done] = 0
+        if extras.get("log"):
+            self.logs.append(extras["log"])
+
+    def log_means(self) -> dict:
+        """Each logged key's mean over the recorded steps, of its finite values (None where it has none)."""
+        out = {}
+        for k in sorted({k for d in self.logs for k in d}):
+            vals = [float(d[k]) for d in self.logs if k in d and np.isfinite(float(d[k]))]
+            out[k] = float(np.mean(vals)) if vals else None
+        return out
+
+
 class MergeDataset:
     """A ring buffer of (actor observation groups, teacher action, window)."""
 
@@ -165,12 +193,12 @@ class MergeRunner:
             from torch.utils.tensorboard import SummaryWriter
             self.writer = SummaryWriter(self.log_dir)
         env, n = self.env, self.env.num_envs
-        ret, length = np.zeros(n), np.zeros(n)
+        tally = EpisodeTally(n)
         start = self.current_iteration
         for it in range(start, start + num_iterations):
             t0 = time.monotonic()
             beta = self.beta(it)
-            ended, logs = [], []
+            tally.clear()
             obs = env.get_observations()
             for _ in range(self.num_steps_per_env):
                 window = phase_window(env.phase)
@@ -183,17 +211,12 @@ class MergeRunner:
                 use_teacher = torch.from_numpy(self.rng.random(n) < beta).to(a_student.device)[:, None]
                 self.dataset.add({g: obs[g].cpu().numpy() for g in self.groups}, a_teacher.cpu().numpy(), window)
                 obs, rew, done, extras = env.step(torch.where(use_teacher, a_teacher, a_student))
-                done = done.cpu().numpy().astype(bool)
-                ret += rew.cpu().numpy(); length += 1
-                ended += [(ret[k], length[k]) for k in np.nonzero(done)[0]]
-                ret[done] = 0.0; length[done] = 0
-                if extras.get("log"):
-                    logs.append(extras["log"])
+                tally.record(rew, done, extras)
             t1 = time.monotonic()
             losses = self.update()
             t2 = time.monotonic()
             self.current_iteration = it
-            self._log(it, beta, losses, ended, logs, t1 - t0, t2 - t1)
+            self._log(it, beta, losses, tally, t1 - t0, t2 - t1)
             if self.log_dir is not None and ((it - start) % self.save_interval == 0 or it == start + num_iterations - 1):
                 self.save(os.path.join(self.log_dir, f"model_{it}.pt"))
         if self.writer is not None:
@@ -219,17 +242,17 @@ class MergeRunner:
         out |= {f"bc_{w}": sums[i] / counts[i] for i, w in enumerate(WINDOW_NAMES) if counts[i] > 0}
         return out
 
-    def _log(self, it, beta, losses, ended, logs, t_collect, t_learn) -> None:
+    def _log(self, it, beta, losses, tally, t_collect, t_learn) -> None:
+        ended = tally.ended
         scalars = {"Merge/beta": beta, "Merge/dataset_size": self.dataset.size,
                    "Perf/collection_time": t_collect, "Perf/learning_time": t_learn}
         scalars |= {f"Loss/{k}": v for k, v in losses.items()}
         if ended:
             scalars["Train/mean_reward"] = float(np.mean([e[0] for e in ended]))
             scalars["Train/mean_episode_length"] = float(np.mean([e[1] for e in ended]))
-        for k in sorted({k for d in logs for k in d}):
-            vals = [float(d[k]) for d in logs if k in d and np.isfinite(float(d[k]))]
-            if vals:
-                scalars[k if "/" in k else f"Episode/{k}"] = float(np.mean(vals))
+        for k, v in tally.log_means().items():
+            if v is not None:
+                scalars[k if "/" in k else f"Episode/{k}"] = v
         self.last_scalars = scalars
         if self.writer is not None:
             for k, v in scalars.items():
