@@ -10,6 +10,14 @@ JSON summary (the states' board speed, feet on the deck and on the ground at the
 
   python scripts/record_starts.py --checkpoint resources/policies/papl_wip --at 5.655 --count 256 \\
       --out resources/starts/push_end.npz --set 'env.init_phase=[4.0, 5.4]' --set env.pushing_start.probability=1.0
+
+--protocol rides the evaluation protocol's conditions instead (papl/eval/tracking.py: Table I's test
+ranges, T_phi = 10 s, the clock from phi_0 = pi with the board at rest, a body perturbation every 4 s,
+the commands curriculum off so commands are drawn from the task's whole ranges); --set still applies
+after it, e.g. ``--set env.episode_length_s=4.5`` to record only each episode's first hand-off:
+
+  python scripts/record_starts.py --checkpoint resources/policies/papl_wip --protocol --at 5.655 \\
+      --count 384 --num_envs 64 --out resources/starts/push_end_protocol.npz --set env.episode_length_s=4.5
 """
 import argparse
 import json
@@ -20,7 +28,7 @@ import sys
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
-from papl.config import ConfigError, apply_overrides  # noqa: E402
+from papl.config import ConfigError, apply_overrides, set_by_path  # noqa: E402
 
 
 def parse(argv=None):
@@ -32,6 +40,8 @@ def parse(argv=None):
     p.add_argument("--num_envs", type=int, default=16)
     p.add_argument("--max_steps", type=int, default=20000, help="policy steps at most")
     p.add_argument("--seed", type=int, default=7)
+    p.add_argument("--protocol", action="store_true",
+                   help="ride the evaluation protocol's conditions (test domain, T_phi 10 s, phi_0 = pi, impulses)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override")
     a = p.parse_args(argv)
     if a.count < 1 or a.num_envs < 1 or a.max_steps < 1:
@@ -52,6 +62,11 @@ def main(argv=None):
     try:
         ckpt, _, cfg = policy_config(a.checkpoint, {"env.num_envs": a.num_envs, "env.num_workers": 0,
                                                     "env.seed": a.seed})
+        if a.protocol:
+            from papl.eval.tracking import Protocol, protocol_config
+            from papl.runners.papl_runner import resolve_policy
+            _, cfg = protocol_config(resolve_policy(ckpt)[1], None, Protocol(seed=a.seed))
+            set_by_path(cfg, "env.num_envs", a.num_envs)
         apply_overrides(cfg, a.set)
         if cfg.env.snapshot_start.enabled:
             raise ValueError("the recording policy's own episodes start from snapshots: pass "
@@ -90,7 +105,8 @@ def main(argv=None):
     if not rows["phase"]:
         sys.exit(f"error: no environment's clock crossed {a.at:.3f} rad alive in {steps} steps")
     states = {k: np.array(v[:a.count]) for k, v in rows.items()}
-    meta = {"checkpoint": os.path.abspath(ckpt), "at": a.at, "seed": a.seed, "overrides": a.set, "steps": steps}
+    meta = {"checkpoint": os.path.abspath(ckpt), "at": a.at, "seed": a.seed, "protocol": a.protocol,
+            "overrides": a.set, "steps": steps}
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
     save_snapshots(a.out, states, meta)
     n = len(states["phase"])

@@ -230,14 +230,9 @@ def test_script_writes_parsable_outputs_and_is_reproducible(policy_dir, tmp_path
     assert s1["num_commands"] == 6 and s1["trials"] == 12 and "area_0.3" in s1
     full = [json.load(open(tmp_path / d / "summary.json")) for d in ("a", "b", "c")]
     assert full[0]["commands"] == full[1]["commands"]              # same seed, same summary
-    # batched differently across processes: the same trials; PyBullet worlds holding other bodies
-    # differ in the last bits (distance_m ~1e-9), nothing else
-    for x, y in zip(full[0]["commands"], full[2]["commands"]):
-        for k in x:
-            if isinstance(x[k], float):
-                assert y[k] == pytest.approx(x[k], rel=1e-6, abs=1e-9), k
-            else:
-                assert y[k] == x[k], k
+    # batched differently across processes (one batch of 12 trials; three of 4): the same trials to the
+    # last bit (each trial's random streams and grid place are its own; the policy runs in fixed blocks)
+    assert full[0]["commands"] == full[2]["commands"]
     for d in ("a", "c"):
         for f in ("heatmap.png", "command_area.png"):
             assert (tmp_path / d / f).stat().st_size > 1000
@@ -320,3 +315,19 @@ def test_criteria_summary_reads_the_three_folders(tmp_path):
     assert r.returncode == 2 and "no evaluation under" in r.stderr
     r = subprocess.run(["bash", "scripts/eval_criteria.sh"], capture_output=True, text=True, cwd=root, timeout=60)
     assert r.returncode == 2 and "usage" in r.stderr
+
+
+def test_in_blocks_makes_each_row_independent_of_its_batch():
+    import torch
+    from papl.eval.tracking import in_blocks
+    torch.manual_seed(0)
+    net = torch.nn.Sequential(torch.nn.Linear(48, 256), torch.nn.ELU(), torch.nn.Linear(256, 12))
+    x = torch.randn(37, 48)
+    whole = in_blocks(net, x, block=8)
+    assert whole.shape == (37, 12)
+    assert torch.allclose(whole, net(x), atol=1e-5)                   # the same function
+    for idx in (torch.arange(5), torch.arange(13, 37), torch.randperm(37)[:11]):
+        assert torch.equal(in_blocks(net, x[idx], block=8), whole[idx])  # to the bit, whatever the batch
+    tag = np.arange(37) % 3                                            # row arguments split alongside
+    mean, std = in_blocks(lambda o, t: (net(o), torch.as_tensor(t)[:, None] * 1.0), x, tag, block=8)
+    assert torch.equal(mean, whole) and torch.equal(std[:, 0], torch.as_tensor(tag) * 1.0)

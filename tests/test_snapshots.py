@@ -99,6 +99,20 @@ def test_record_starts_writes_states_at_the_phase(tmp_path):
     assert r.returncode != 0 and "not found" in r.stderr and "Traceback" not in r.stderr
 
 
+def test_record_starts_under_the_protocol_starts_at_pi(tmp_path):
+    pol = untrained_policy("papl", tmp_path / "pol")
+    out = tmp_path / "rec.npz"
+    # the protocol's clock starts at pi with T_phi = 10 s: 3.3 rad is crossed in the 13th step (0.26 s)
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "record_starts.py"), "--checkpoint", str(pol),
+                        "--protocol", "--at", "3.3", "--count", "2", "--num_envs", "2", "--max_steps", "40",
+                        "--out", str(out)], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    summary = json.loads(r.stdout.strip().splitlines()[-1])
+    assert summary["steps"] == math.ceil((3.3 - math.pi) / (2 * math.pi) * 10.0 / 0.02)     # the first crossing
+    s = np.load(out)
+    assert json.loads(str(s["meta"]))["protocol"] is True and len(s["phase"]) == 2
+
+
 def test_the_protocol_starts_in_rho_0_whatever_start_training_used(tmp_path):
     from papl.eval.tracking import Protocol, protocol_config
     path, _ = _recorded(tmp_path, n=2)

@@ -324,12 +324,16 @@ def run_trials(cfg_dict: dict, checkpoint: str | dict, commands: np.ndarray, fir
             teacher = PhaseExperts(env, cfg, checkpoint, device)
 
             def policy(obs):
-                return teacher(obs, phase_window(env.phase))
+                return in_blocks(teacher, obs, phase_window(env.phase))
         else:
             runner = loaded_runner(env, cfg, checkpoint, device)
-            policy = runner.get_inference_policy(device)
             if stochastic:
                 policy = NoisyPolicy(runner.alg.get_policy(), noise_seed, ids)
+            else:
+                mean_policy = runner.get_inference_policy(device)
+
+                def policy(obs):
+                    return in_blocks(mean_policy, obs)
         everyone = np.arange(n)
         env.commands[:] = cmds
         if hold_phase is not None:
@@ -361,6 +365,35 @@ def run_trials(cfg_dict: dict, checkpoint: str | dict, commands: np.ndarray, fir
         env.close()
 
 
+POLICY_BLOCK = 16     # rows per policy call in the evaluation (in_blocks)
+
+
+def in_blocks(fn, obs, *rows, block: int = POLICY_BLOCK):
+    """``fn(obs, *rows)`` evaluated on consecutive blocks of exactly ``block`` rows (the last padded by
+    repeating its final row, the padding's outputs dropped), joined back in order.  A float32 matmul's
+    summation order depends on its batch size, so the same observation gives an action a few ulp apart
+    in a batch of 12 and in one of 4; a ride amplifies that, and an evaluation would then depend on how
+    its trials are split over processes (``num_workers``).  Fixed-size blocks make every trial's
+    actions depend on its own observations only.  ``rows``: numpy arrays with one row per environment
+    (e.g. phase windows), split alongside.  ``fn`` returns a tensor or a tuple of tensors."""
+    import torch
+    n = obs.shape[0]
+    pad = (-n) % block
+
+    def padded(x):
+        if not pad:
+            return x
+        if isinstance(x, np.ndarray):
+            return np.concatenate([x, np.repeat(x[-1:], pad, axis=0)])
+        return torch.cat([x, x[-1:].expand(pad, *x.shape[1:])])
+
+    obs, rows = padded(obs), [padded(r) for r in rows]
+    outs = [fn(obs[i:i + block], *(r[i:i + block] for r in rows)) for i in range(0, n + pad, block)]
+    if isinstance(outs[0], tuple):
+        return tuple(torch.cat(parts)[:n] for parts in zip(*outs))
+    return torch.cat(outs)[:n]
+
+
 class NoisyPolicy:
     """The training-time policy of an rsl-rl actor: mean + std * eps, eps from one numpy generator per
     trial (its global environment id), so that a trial's noise does not depend on its batch."""
@@ -369,10 +402,13 @@ class NoisyPolicy:
         self.actor = actor
         self.gens = [np.random.default_rng([int(seed), 0x5EED, int(i)]) for i in env_ids]
 
+    def _mean_std(self, obs):
+        self.actor(obs, stochastic_output=True)          # sets the distribution to this observation
+        return self.actor.output_mean, self.actor.output_std
+
     def __call__(self, obs):
         import torch
-        self.actor(obs, stochastic_output=True)          # sets the distribution to this observation
-        mean, std = self.actor.output_mean, self.actor.output_std
+        mean, std = in_blocks(self._mean_std, obs)
         # one generator call per trial: an evaluation loop, not the training hot loop
         eps = np.stack([g.standard_normal(mean.shape[1]) for g in self.gens])
         return mean + std * torch.as_tensor(eps, dtype=mean.dtype, device=mean.device)
