@@ -17,7 +17,6 @@ events and model_<it>.pt, ordinary PPO checkpoints (evaluate.py, play.py, train.
 figures (does the composition ride, before distilling it?).
 """
 import argparse
-import datetime
 import json
 import os
 import sys
@@ -25,9 +24,8 @@ import sys
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
-import yaml  # noqa: E402
-
 from papl.config import ConfigError, apply_overrides, set_by_path  # noqa: E402
+from papl.utils.run_dir import new_run_dir  # noqa: E402
 
 
 def parse(argv=None):
@@ -116,15 +114,9 @@ def main(argv=None):
     except (CheckpointError, ValueError) as e:
         env.close()
         sys.exit(f"error: {e}")
-    from papl.utils.gitinfo import git_state
-    stamp = datetime.datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
-    log_dir = os.path.join(a.log_root, task, stamp + (f"_{a.run_name}" if a.run_name else ""))
-    os.makedirs(log_dir, exist_ok=True)
-    with open(os.path.join(log_dir, "config.yaml"), "w") as fh:
-        yaml.safe_dump({"task": task, "world_size": 1, **cfg.to_dict()}, fh, sort_keys=False)
-    with open(os.path.join(log_dir, "git.txt"), "w") as fh:
-        fh.write(git_state() + "merge_experts.py: " + " ".join(
-            f"{w}={os.path.abspath(p)}" for w, p in a.assignment.items()) + f" init={os.path.abspath(a.init)}\n")
+    note = "merge_experts.py: " + " ".join(f"{w}={os.path.abspath(p)}" for w, p in a.assignment.items()) \
+        + f" init={os.path.abspath(a.init)}\n"
+    log_dir = new_run_dir(a.log_root, task, a.run_name, cfg, 1, note)
     runner.log_dir = log_dir
     runner.learn(a.iterations)
     env.close()

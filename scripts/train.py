@@ -9,7 +9,6 @@ Writes logs/<task>/<date_time>_<run_name>/: config.yaml (the resolved task confi
   python scripts/train.py --task papl --set runner.num_steps_per_env=12 --set env.episode_length_s=10
 """
 import argparse
-import datetime
 import os
 import sys
 
@@ -20,6 +19,7 @@ import yaml  # noqa: E402
 
 from papl.config import ConfigError, apply_overrides, set_by_path  # noqa: E402
 from papl.tasks import get_task_config, split_run_config, task_names, train_cfg  # noqa: E402
+from papl.utils.run_dir import new_run_dir  # noqa: E402
 
 
 def parse(argv=None):
@@ -62,20 +62,6 @@ def parse(argv=None):
         if getattr(a, n) is not None and getattr(a, n) < 1:
             p.error(f"--{n} must be >= 1")
     return a
-
-
-def new_run_dir(a, world: int, cfg, note: str = "") -> str:
-    """logs/<task>/<date_time>_<run_name>/ with config.yaml (the resolved config, with its task) and
-    git.txt (the commit it ran from, and ``note``)."""
-    from papl.utils.gitinfo import git_state
-    stamp = datetime.datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
-    log_dir = os.path.join(a.log_root, a.task, stamp + (f"_{a.run_name}" if a.run_name else ""))
-    os.makedirs(log_dir, exist_ok=True)
-    with open(os.path.join(log_dir, "config.yaml"), "w") as fh:
-        yaml.safe_dump({"task": a.task, "world_size": world, **cfg.to_dict()}, fh, sort_keys=False)
-    with open(os.path.join(log_dir, "git.txt"), "w") as fh:
-        fh.write(git_state() + note)
-    return log_dir
 
 
 def resolve_workers(flag: str, num_envs: int, ranks_on_machine: int) -> int:
@@ -154,7 +140,7 @@ def main(argv=None):
             check_observation_scales(resume_path, stored, cfg, a.set)
     except CheckpointError as e:
         sys.exit(f"error: {e}")
-    log_dir = new_run_dir(a, world, cfg) if rank == 0 else None
+    log_dir = new_run_dir(a.log_root, a.task, a.run_name, cfg, world) if rank == 0 else None
     env = make_env(cfg, num_workers)
     runner = PaplRunner(env, train_cfg(cfg), log_dir=log_dir, device=a.device)
     if resume_path:
@@ -213,7 +199,8 @@ def main_distill(a):
     except (CheckpointError, ValueError) as e:
         env.close()
         sys.exit(f"error: {e}")
-    log_dir = new_run_dir(a, 1, cfg, f"teacher {os.path.abspath(teacher)}\n" if teacher else f"resumed {resume_path}\n")
+    note = f"teacher {os.path.abspath(teacher)}\n" if teacher else f"resumed {resume_path}\n"
+    log_dir = new_run_dir(a.log_root, a.task, a.run_name, cfg, 1, note)
     runner.log_dir = log_dir
     if resume_path:
         print(f"resumed from {resume_path} at iteration {runner.current_iteration}")
