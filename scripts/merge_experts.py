@@ -126,7 +126,8 @@ def main(argv=None):
 def ride(a, env, teacher):
     """The composed teacher's rollouts: mean episode length and the environment's skill figures."""
     import numpy as np
-    from papl.runners.merge_runner import EpisodeTally, phase_window
+    from papl.runners.episodes import EpisodeTally
+    from papl.runners.merge_runner import phase_window
     tally = EpisodeTally(env.num_envs)
     obs = env.get_observations()
     for _ in range(a.iterations * a.num_steps_per_env):
@@ -134,7 +135,7 @@ def ride(a, env, teacher):
         tally.record(rew, done, extras)
     env.close()
     out = {"steps": a.iterations * a.num_steps_per_env, "episodes_ended": len(tally.ended),
-           "mean_episode_length": float(np.mean([e[1] for e in tally.ended])) if tally.ended else None}
+           "mean_episode_length": tally.episodes()[1] if tally.ended else None}
     out |= {k: v for k, v in tally.log_means().items() if k.startswith("Episode_Skill/")}
     print(json.dumps(out))
 

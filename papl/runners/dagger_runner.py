@@ -32,6 +32,7 @@ import numpy as np
 import torch
 
 from papl.modules.estimators import StudentPolicy
+from papl.runners.episodes import EpisodeTally
 from papl.runners.papl_runner import CheckpointError, check_state_dict, quiet_runner
 from papl.sensors.belly_camera import augment
 
@@ -171,12 +172,12 @@ class DaggerRunner:
             from torch.utils.tensorboard import SummaryWriter
             self.writer = SummaryWriter(self.log_dir)
         env, n = self.env, self.env.num_envs
-        ret, length = np.zeros(n), np.zeros(n)
+        tally = EpisodeTally(n)
         start = self.current_iteration
         for it in range(start, start + num_iterations):
             t0 = time.monotonic()
             beta = self.beta(it)
-            ended = {"student": [], "teacher": []}
+            tally.clear()
             obs = env.get_observations()
             for _ in range(int(self.d.num_steps_per_env)):
                 oh = torch.from_numpy(self.obs_hist).to(self.device)
@@ -191,16 +192,13 @@ class DaggerRunner:
                 self.dataset.add(self.obs_hist[learn_from], self.mask_hist[learn_from],
                                  {k: v[learn_from] for k, v in labels.items()})
                 obs, rew, done, _ = env.step(actions)
-                done = done.cpu().numpy()
-                ret += rew.cpu().numpy(); length += 1
-                for k in np.nonzero(done)[0]:
-                    ended["teacher" if self.teacher_env[k] else "student"].append((ret[k], length[k]))
-                ret[done] = 0.0; length[done] = 0
-                self.observe(obs["o"].cpu().numpy(), done)
+                tally.record(rew, done)
+                self.observe(obs["o"].cpu().numpy(), done.cpu().numpy())
             t1 = time.monotonic()
             losses = self.update()
             t2 = time.monotonic()
             self.current_iteration = it
+            ended = {"student": tally.episodes(~self.teacher_env), "teacher": tally.episodes(self.teacher_env)}
             self._log(it, beta, losses, ended, t1 - t0, t2 - t1)
             if self.log_dir is not None and (it % int(self.d.save_interval) == 0 or it == start + num_iterations - 1):
                 self.save(os.path.join(self.log_dir, f"model_{it}.pt"))
@@ -236,7 +234,7 @@ class DaggerRunner:
             line.append(f"{k} {v:.4f}")
         for who, eps in ended.items():
             if eps:
-                r, l_ = np.mean([e[0] for e in eps]), np.mean([e[1] for e in eps])
+                r, l_ = eps
                 scalars[f"{who.capitalize()}/mean_return"] = r
                 scalars[f"{who.capitalize()}/mean_episode_length"] = l_
                 line.append(f"{who} return {r:.2f} len {l_:.0f}")

@@ -34,6 +34,7 @@ import time
 import numpy as np
 import torch
 
+from papl.runners.episodes import EpisodeTally
 from papl.runners.papl_runner import CheckpointError, loaded_runner, resolve_policy
 
 PHASE_WINDOWS = {"carving": (0.2, 0.8), "dismount": (0.8, 1.2), "pushing": (1.2, 1.8), "mount": (1.8, 2.2)}
@@ -95,34 +96,6 @@ class PhaseExperts:
                     out = torch.zeros_like(a)
                 mask = torch.from_numpy(rows).to(a.device)[:, None]
                 out = torch.where(mask, a, out)
-        return out
-
-
-class EpisodeTally:
-    """The episodes that end while a policy rides (return, length) and the environment's per-step
-    ``extras["log"]`` figures, since the last ``clear``: one report's worth (a DAgger iteration, a ride)."""
-
-    def __init__(self, num_envs: int):
-        self.ret, self.length = np.zeros(num_envs), np.zeros(num_envs)
-        self.clear()
-
-    def clear(self) -> None:
-        self.ended, self.logs = [], []
-
-    def record(self, rew, done, extras) -> None:
-        done = done.cpu().numpy().astype(bool)
-        self.ret += rew.cpu().numpy(); self.length += 1
-        self.ended += [(self.ret[k], self.length[k]) for k in np.nonzero(done)[0]]
-        self.ret[done] = 0.0; self.length[done] = 0
-        if extras.get("log"):
-            self.logs.append(extras["log"])
-
-    def log_means(self) -> dict:
-        """Each logged key's mean over the recorded steps, of its finite values (None where it has none)."""
-        out = {}
-        for k in sorted({k for d in self.logs for k in d}):
-            vals = [float(d[k]) for d in self.logs if k in d and np.isfinite(float(d[k]))]
-            out[k] = float(np.mean(vals)) if vals else None
         return out
 
 
@@ -243,13 +216,12 @@ class MergeRunner:
         return out
 
     def _log(self, it, beta, losses, tally, t_collect, t_learn) -> None:
-        ended = tally.ended
+        ended = tally.episodes()
         scalars = {"Merge/beta": beta, "Merge/dataset_size": self.dataset.size,
                    "Perf/collection_time": t_collect, "Perf/learning_time": t_learn}
         scalars |= {f"Loss/{k}": v for k, v in losses.items()}
         if ended:
-            scalars["Train/mean_reward"] = float(np.mean([e[0] for e in ended]))
-            scalars["Train/mean_episode_length"] = float(np.mean([e[1] for e in ended]))
+            scalars["Train/mean_reward"], scalars["Train/mean_episode_length"] = ended
         for k, v in tally.log_means().items():
             if v is not None:
                 scalars[k if "/" in k else f"Episode/{k}"] = v
