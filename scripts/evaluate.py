@@ -43,6 +43,9 @@ def parse(argv=None):
     p.add_argument("--expert", action="append", default=[], metavar="WINDOW[,WINDOW...]=CHECKPOINT",
                    help="ride a composition of experts by phase window instead (carving, dismount, pushing, mount; "
                         "each window one expert; papl/runners/merge_runner.py) in --checkpoint's config")
+    p.add_argument("--windows", metavar="E0,E1,E2,E3",
+                   help="with --expert: the windows' ends in units of pi, carving's, dismount's, pushing's, mount's "
+                        "(default 0.8,1.2,1.8,2.2)")
     add_protocol_args(p)
     a = p.parse_args(argv)
     if a.task is not None and a.task not in task_names():
@@ -59,7 +62,7 @@ def main(argv=None):
         if a.expert:
             from papl.runners.merge_runner import parse_assignment
             experts = {w: resolve_policy(path)[0] for w, path in parse_assignment(a.expert).items()}
-        ev = Evaluation(ckpt, saved, a.task, protocol_from_args(a), a.commands, a.grid, experts)
+        ev = Evaluation(ckpt, saved, a.task, protocol_from_args(a), a.commands, a.grid, experts, a.windows)
     except (CheckpointError, ConfigError, ValueError) as e:
         sys.exit(f"error: {e}")
     out = a.out or os.path.join(os.path.dirname(os.path.abspath(ckpt)), "eval",

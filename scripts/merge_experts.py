@@ -33,6 +33,8 @@ def parse(argv=None):
     p.add_argument("--expert", action="append", default=[], metavar="WINDOW[,WINDOW...]=CHECKPOINT",
                    help="phase windows (carving, dismount, pushing, mount) and the checkpoint that acts there: a run "
                         "folder, a model_N.pt or a shipped policy folder")
+    p.add_argument("--windows", default="0.8,1.2,1.8,2.2", metavar="E0,E1,E2,E3",
+                   help="the windows' ends in units of pi: carving's, dismount's, pushing's, mount's")
     p.add_argument("--init", help="the expert the student starts from (weights, critic, environment config, "
                                   "curriculum states); default: the pushing window's")
     p.add_argument("--iterations", type=int, default=200, help="DAgger iterations")
@@ -53,9 +55,10 @@ def parse(argv=None):
     p.add_argument("--run_name", default="merge", help="suffix of the log directory")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a config key")
     a = p.parse_args(argv)
-    from papl.runners.merge_runner import parse_assignment
+    from papl.runners.merge_runner import parse_assignment, parse_edges
     try:
         a.assignment = parse_assignment(a.expert)
+        a.edges = parse_edges(a.windows)
     except ValueError as e:
         p.error(str(e))
     if a.init is None:
@@ -106,16 +109,17 @@ def main(argv=None):
     env = SkateEnv(cfg)
     try:
         if a.ride_only:
-            return ride(a, env, PhaseExperts(env, cfg, a.assignment))
+            return ride(a, env, PhaseExperts(env, cfg, a.assignment, edges=a.edges))
         runner = MergeRunner(env, cfg, a.assignment, a.init, num_steps_per_env=a.num_steps_per_env,
                              beta_iterations=a.beta_iterations, action_noise=a.action_noise,
                              buffer_size=a.buffer_size, num_updates=a.num_updates, batch_size=a.batch_size,
-                             learning_rate=a.learning_rate, save_interval=a.save_interval, seed=a.seed)
+                             learning_rate=a.learning_rate, save_interval=a.save_interval, seed=a.seed,
+                             edges=a.edges)
     except (CheckpointError, ValueError) as e:
         env.close()
         sys.exit(f"error: {e}")
     note = "merge_experts.py: " + " ".join(f"{w}={os.path.abspath(p)}" for w, p in a.assignment.items()) \
-        + f" init={os.path.abspath(a.init)}\n"
+        + f" init={os.path.abspath(a.init)} windows={a.windows}\n"
     log_dir = new_run_dir(a.log_root, task, a.run_name, cfg, 1, note)
     runner.log_dir = log_dir
     runner.learn(a.iterations)
@@ -127,11 +131,10 @@ def ride(a, env, teacher):
     """The composed teacher's rollouts: mean episode length and the environment's skill figures."""
     import numpy as np
     from papl.runners.episodes import EpisodeTally
-    from papl.runners.merge_runner import phase_window
     tally = EpisodeTally(env.num_envs)
     obs = env.get_observations()
     for _ in range(a.iterations * a.num_steps_per_env):
-        obs, rew, done, extras = env.step(teacher(obs, phase_window(env.phase)))
+        obs, rew, done, extras = env.step(teacher(obs, teacher.window(env.phase)))
         tally.record(rew, done, extras)
     env.close()
     out = {"steps": a.iterations * a.num_steps_per_env, "episodes_ended": len(tally.ended),

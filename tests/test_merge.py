@@ -11,7 +11,7 @@ import pytest
 import torch
 
 from conftest import untrained_policy
-from papl.runners.merge_runner import WINDOW_NAMES, parse_assignment, phase_window
+from papl.runners.merge_runner import WINDOW_NAMES, parse_assignment, parse_edges, phase_window
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PI = math.pi
@@ -22,6 +22,17 @@ def test_phase_windows_are_sec_iv_a_and_wrap_through_zero():
     names = [WINDOW_NAMES[i] for i in phase_window(phases)]
     assert names == ["mount", "mount", "carving", "carving", "dismount", "dismount", "pushing", "pushing",
                      "mount", "mount", "mount", "mount", "mount"]
+
+
+def test_window_edges_move_the_boundaries_and_are_checked():
+    e = parse_edges("0.8,1.2,1.6,2.3")
+    phases = np.array([0.25, 0.3, 1.59, 1.6, 1.79, 2.29]) * PI
+    assert [WINDOW_NAMES[i] for i in phase_window(phases, e)] == ["mount", "carving", "pushing", "mount", "mount",
+                                                                    "mount"]
+    assert parse_edges([0.8, 1.2, 1.8, 2.2]) == (0.8, 1.2, 1.8, 2.2)
+    for bad in ("0.8,1.2,1.8", "0.8,1.8,1.2,2.2", "0.8,1.2,1.8,1.9", "0.8,1.2,1.8,2.9", "a,b,c,d", "0,1.2,1.8,2.0"):
+        with pytest.raises(ValueError, match="window edges"):
+            parse_edges(bad)
 
 
 def test_assignment_names_every_window_once():
@@ -180,6 +191,15 @@ def test_evaluate_rides_a_composition_of_experts(experts, tmp_path):
     only_b = evaluate("--out", str(tmp_path / "b"), "--phase0", "1.2566", "--expert", f"pushing,dismount,carving,mount={b}")
     assert [x["distance_m"] for x in rec(two)] == pytest.approx([x["distance_m"] for x in rec(only_b)], rel=1e-6)
     assert any(x["distance_m"] != pytest.approx(y["distance_m"], rel=1e-3) for x, y in zip(rec(two), rec(carve)))
+    # dismount's window moved to start at 0.3 pi: a acts on the whole ride (0.4 pi to 0.6 pi), as alone
+    moved = evaluate("--out", str(tmp_path / "moved"), "--phase0", "1.2566", "--expert", f"pushing,dismount={a}",
+                     "--expert", f"carving,mount={b}", "--windows", "0.3,1.2,1.8,2.2")
+    assert moved["window_edges"] == [0.3, 1.2, 1.8, 2.2] and two["window_edges"] == [0.8, 1.2, 1.8, 2.2]
+    assert [x["distance_m"] for x in rec(moved)] == pytest.approx([x["distance_m"] for x in rec(carve)], rel=1e-6)
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "evaluate.py"), "--checkpoint", str(a),
+                        "--commands", "0.5,0.0", "--windows", "0.3,1.2,1.8,2.2"], capture_output=True, text=True,
+                       cwd=ROOT)
+    assert r.returncode != 0 and "needs --expert" in r.stderr and "Traceback" not in r.stderr
     r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "evaluate.py"), "--checkpoint", str(a),
                         "--commands", "0.5,0.0", "--expert", f"pushing={a}"], capture_output=True, text=True, cwd=ROOT)
     assert r.returncode != 0 and "without an expert" in r.stderr and "Traceback" not in r.stderr

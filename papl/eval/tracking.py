@@ -297,14 +297,15 @@ def area(records: list[dict], threshold: float) -> float:
 # ---------------------------------------------------------------------- running trials
 def run_trials(cfg_dict: dict, checkpoint: str | dict, commands: np.ndarray, first_command: int, num_trials: int,
                hold_phase: float | None, total_trials: int, duration_s: float, device: str = "cpu",
-               hook=None, stochastic: bool = False, noise_seed: int = 0) -> dict:
+               hook=None, stochastic: bool = False, noise_seed: int = 0, edges=None) -> dict:
     """Ride ``commands`` (rows ``first_command``.. of the whole set) with ``num_trials`` environments
     each, in one SkateEnv.  Trial j of command i is global environment (first_command + i) * num_trials
     + j, so its random stream does not depend on how the commands are batched.  ``stochastic``: the
     actions are the policy's mean plus its std times noise drawn from the trial's own generator
     (seeded by ``noise_seed`` and the global environment), batch-independent too.  ``hook(env, t)``
     (tests) runs after every step.  ``checkpoint`` may be a composition of experts instead, {phase window:
-    checkpoint file} (``merge_runner.PhaseExperts``; mean actions only).  Returns the per-trial arrays of
+    checkpoint file} (``merge_runner.PhaseExperts``; mean actions only), its windows ending at ``edges``
+    (units of pi; default the paper's).  Returns the per-trial arrays of
     ``TrialAccumulator``."""
     import torch
     from papl.config import _wrap
@@ -320,11 +321,11 @@ def run_trials(cfg_dict: dict, checkpoint: str | dict, commands: np.ndarray, fir
     env = SkateEnv(cfg, env_ids=ids, device=device)
     try:
         if isinstance(checkpoint, dict):              # experts by phase window (papl/runners/merge_runner.py)
-            from papl.runners.merge_runner import PhaseExperts, phase_window
-            teacher = PhaseExperts(env, cfg, checkpoint, device)
+            from papl.runners.merge_runner import DEFAULT_EDGES, PhaseExperts
+            teacher = PhaseExperts(env, cfg, checkpoint, device, edges or DEFAULT_EDGES)
 
             def policy(obs):
-                return in_blocks(teacher, obs, phase_window(env.phase))
+                return in_blocks(teacher, obs, teacher.window(env.phase))
         else:
             runner = loaded_runner(env, cfg, checkpoint, device)
             if stochastic:
@@ -419,15 +420,17 @@ def _run_chunk(args):
 
 
 def evaluate(cfg: Config, checkpoint: str | dict, commands: np.ndarray, protocol: Protocol, num_workers: int = 0,
-             device: str = "cpu", progress=None) -> dict:
+             device: str = "cpu", progress=None, edges=None) -> dict:
     """All trials of ``commands``; ``num_workers`` > 0 runs batches of commands in that many processes.
-    Returns the per-trial arrays of all commands, in command order."""
+    ``edges``: a composition's window ends (``run_trials``).  Returns the per-trial arrays of all
+    commands, in command order."""
     commands = np.asarray(commands, float)
     m, k = len(commands), max(0, int(num_workers))
     total = m * protocol.trials
     per_chunk = max(1, min(8, math.ceil(m / max(1, 2 * k)))) if k else max(1, min(8, m))
     jobs = [(cfg.to_dict(), checkpoint, commands[i:i + per_chunk], i, protocol.trials, protocol.hold_phase, total,
-             protocol.duration_s, device, None, protocol.stochastic, protocol.seed) for i in range(0, m, per_chunk)]
+             protocol.duration_s, device, None, protocol.stochastic, protocol.seed, edges)
+            for i in range(0, m, per_chunk)]
     results = {}
     if k == 0:
         for job in jobs:

@@ -6,7 +6,9 @@ state distribution (Ross et al. 2011): each window of the clock (Sec. IV-A) name
 there, and the student learns the acting expert's mean action on the states it visits itself.
 
 Windows, in units of pi (``PHASE_WINDOWS``): carving [0.2, 0.8), dismount [0.8, 1.2), pushing
-[1.2, 1.8), mount [1.8, 2.2) (wrapping through 0).  Every window has exactly one expert.
+[1.2, 1.8), mount [1.8, 2.2) (wrapping through 0).  Every window has exactly one expert.  ``edges``
+moves the windows' boundaries (``parse_edges``, e.g. (0.8, 1.2, 1.6, 2.2): the mount's expert takes
+over at 1.6 pi, in late PUSHING); the windows keep their names and order.
 
 Every expert is a PPO checkpoint of the same task network, fed the same observations (its
 ``normalization`` settings must agree).  The student is that network, started from the ``init``
@@ -41,12 +43,31 @@ PHASE_WINDOWS = {"carving": (0.2, 0.8), "dismount": (0.8, 1.2), "pushing": (1.2,
 WINDOW_NAMES = tuple(PHASE_WINDOWS)
 
 
-def phase_window(phase) -> np.ndarray:
-    """The index in ``WINDOW_NAMES`` of the window each phase (any real; taken mod 2 pi) is in."""
+DEFAULT_EDGES = tuple(PHASE_WINDOWS[w][1] for w in WINDOW_NAMES)     # (0.8, 1.2, 1.8, 2.2): each window's end
+
+
+def parse_edges(text) -> tuple[float, ...]:
+    """The windows' ends in units of pi, carving's, dismount's, pushing's, mount's (``"0.8,1.2,1.6,2.2"``
+    or a sequence): increasing, the mount's end in [2, carving's end + 2) (it wraps through 0, and carving
+    [mount's end - 2, carving's end) is not empty).  A ValueError names what is wrong."""
+    try:
+        e = tuple(float(x) for x in (text.split(",") if isinstance(text, str) else text))
+    except ValueError:
+        raise ValueError(f"window edges must be four numbers (units of pi), got {text!r}") from None
+    if len(e) != len(WINDOW_NAMES) or not all(np.isfinite(e)):
+        raise ValueError(f"window edges must be four numbers (the ends of {list(WINDOW_NAMES)}), got {text!r}")
+    if not all(a < b for a, b in zip(e, e[1:])) or not (2.0 <= e[3] < e[0] + 2.0) or e[0] <= 0:
+        raise ValueError(f"window edges {e} must increase, with carving's end > 0 and the mount's end in "
+                         f"[2, carving's end + 2)")
+    return e
+
+
+def phase_window(phase, edges=DEFAULT_EDGES) -> np.ndarray:
+    """The index in ``WINDOW_NAMES`` of the window each phase (any real; taken mod 2 pi) is in, the
+    windows ending at ``edges`` (units of pi)."""
     u = np.mod(np.asarray(phase, float), 2 * np.pi) / np.pi
-    u = np.where(u < 0.2, u + 2.0, u)                      # [0, 0.2) pi is the mount window's end
-    edges = np.array([PHASE_WINDOWS[w][1] for w in WINDOW_NAMES[:-1]])
-    return np.searchsorted(edges, u, side="right")
+    u = np.where(u + 2.0 < edges[3], u + 2.0, u)           # [0, 0.2) pi is the mount window's end
+    return np.searchsorted(np.asarray(edges[:-1]), u, side="right")
 
 
 def parse_assignment(specs: list[str]) -> dict[str, str]:
@@ -71,7 +92,8 @@ def parse_assignment(specs: list[str]) -> dict[str, str]:
 class PhaseExperts:
     """The composed teacher: the mean action of the expert whose window each environment's clock is in."""
 
-    def __init__(self, env, cfg, assignment: dict[str, str], device: str = "cpu"):
+    def __init__(self, env, cfg, assignment: dict[str, str], device: str = "cpu", edges=DEFAULT_EDGES):
+        self.edges = parse_edges(edges)
         self.paths = sorted(set(assignment.values()))
         self.actors = []
         for p in self.paths:
@@ -82,6 +104,10 @@ class PhaseExperts:
             self.actors.append(actor)
         # window index -> actor index
         self.of_window = np.array([self.paths.index(assignment[w]) for w in WINDOW_NAMES])
+
+    def window(self, phase) -> np.ndarray:
+        """The window (index in ``WINDOW_NAMES``) of each phase, with this composition's edges."""
+        return phase_window(phase, self.edges)
 
     def __call__(self, obs, window: np.ndarray) -> torch.Tensor:
         who = self.of_window[window]
@@ -128,7 +154,8 @@ class MergeRunner:
     def __init__(self, env, cfg, assignment: dict[str, str], init: str, log_dir: str | None = None,
                  device: str = "cpu", num_steps_per_env: int = 24, beta_iterations: int = 20,
                  action_noise: float = 0.0, buffer_size: int = 200_000, num_updates: int = 40,
-                 batch_size: int = 1024, learning_rate: float = 3e-4, save_interval: int = 25, seed: int = 0):
+                 batch_size: int = 1024, learning_rate: float = 3e-4, save_interval: int = 25, seed: int = 0,
+                 edges=DEFAULT_EDGES):
         if init not in assignment.values():
             raise CheckpointError(f"--init {init} is not one of the experts {sorted(set(assignment.values()))}")
         for name, v in (("num_steps_per_env", num_steps_per_env), ("num_updates", num_updates),
@@ -138,7 +165,7 @@ class MergeRunner:
         if action_noise < 0 or learning_rate <= 0:
             raise ValueError("action_noise must be >= 0 and learning_rate > 0")
         self.env, self.cfg, self.device, self.log_dir = env, cfg, torch.device(device), log_dir
-        self.teacher = PhaseExperts(env, cfg, assignment, device)
+        self.teacher = PhaseExperts(env, cfg, assignment, device, edges)
         # the student last: its curriculum states (command grid, bushing) are the ones the env keeps
         self.runner = loaded_runner(env, cfg, resolve_policy(init)[0], device)
         self.runner.alg.optimizer.state.clear()             # PPO's Adam moments belong to the init weights
@@ -174,7 +201,7 @@ class MergeRunner:
             tally.clear()
             obs = env.get_observations()
             for _ in range(self.num_steps_per_env):
-                window = phase_window(env.phase)
+                window = self.teacher.window(env.phase)
                 a_teacher = self.teacher(obs, window)
                 with torch.no_grad():
                     a_student = self.student(obs)
