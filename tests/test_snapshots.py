@@ -158,3 +158,26 @@ def test_blend_moves_the_start_from_the_references_toward_the_recorded_state(tmp
     cfg = load_config("papl", {"env": {"snapshot_start": {"enabled": True, "file": path, "blend": [0.6, 0.2]}}})
     with pytest.raises(ValueError, match="blend must be"):
         SkateEnv(cfg, num_envs=1)
+
+
+def test_compare_starts_finds_the_references_in_states_that_start_on_them(tmp_path):
+    cfg = load_config("papl", {"env": {"seed": 3, "init_phase": [5.655, 5.655], "transition_start": {
+        "enabled": True, "windows": ["mount"], "progress": [0.0, 0.0]}}})
+    env = SkateEnv(cfg, num_envs=4)
+    f = env.frames
+    states = {"body_pos_S": f["body_pos_S"], "body_rpy_S": f["body_rpy_S"], "body_vel_S": f["body_vel_S"],
+              "q": env.world.q.copy(), "board_speed": f["board_vel_S"][:, 0], "phase": env.phase.copy()}
+    env.close()
+    for shift, name in ((0.0, "on.npz"), (0.05, "off.npz")):
+        s = {k: np.array(v, float) for k, v in states.items()}
+        s["body_pos_S"][:, 1] += shift
+        save_snapshots(str(tmp_path / name), s)
+        r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "compare_starts.py"), str(tmp_path / name)],
+                           capture_output=True, text=True, cwd=ROOT, timeout=120)
+        assert r.returncode == 0, r.stderr[-2000:]
+        out = json.loads(r.stdout.strip().splitlines()[-1])
+        pos = out["body_pos_S"]
+        gap = np.abs(np.array(pos["recorded_mean"]) - pos["reference_mean"])
+        assert gap[0] < 0.01 and gap[2] < 0.01 and abs(gap[1] - shift) < 0.01, (shift, pos)
+        for j in out["joints"].values():                   # the reset's joint noise only
+            assert abs(j["recorded_mean"][0] - j["reference_mean"][0]) < 0.1
