@@ -4,9 +4,10 @@ training (``env.snapshot_start``, papl/envs/snapshots.py; issue 11).
 
 The policy rides its own training config (its config.yaml) with --set applied; every time an
 environment's clock crosses --at (rad) in an episode that has not ended, its state is recorded: the
-trunk relative to the board (position, roll-pitch-yaw, velocity in S), the joints, the board's speed
-and the phase.  Stops at --count states or --max_steps policy steps.  The last line of stdout is a
-JSON summary (the states' board speed, feet on the deck and on the ground at the crossing).
+trunk relative to the board (position, roll-pitch-yaw, velocity in S), the joints, the board's speed,
+the phase, and the dynamic state (the joint velocities, a_{t-1}, the deck's roll and the axles' yaw with
+their rates; snapshots.DYNAMIC_SHAPES).  Stops at --count states or --max_steps policy steps.  The last
+line of stdout is a JSON summary (the states' board speed, feet on the deck and on the ground at the crossing).
 
   python scripts/record_starts.py --checkpoint resources/policies/papl_wip --at 5.655 --count 256 \\
       --out resources/starts/push_end.npz --set 'env.init_phase=[4.0, 5.4]' --set env.pushing_start.probability=1.0
@@ -56,7 +57,7 @@ def main(argv=None):
     import torch
     from papl.envs.robot import LEFT_FEET
     from papl.envs.skate_env import SkateEnv
-    from papl.envs.snapshots import SNAPSHOT_SHAPES, save_snapshots
+    from papl.envs.snapshots import DYNAMIC_SHAPES, SNAPSHOT_SHAPES, save_snapshots
     from papl.runners.papl_runner import CheckpointError, loaded_runner, policy_config
     torch.set_num_threads(1)
     try:
@@ -80,7 +81,7 @@ def main(argv=None):
         env.close()
         sys.exit(f"error: {e}")
     torch.manual_seed(a.seed)
-    rows = {k: [] for k in SNAPSHOT_SHAPES}
+    rows = {k: [] for k in (*SNAPSHOT_SHAPES, *DYNAMIC_SHAPES)}
     extra = {"feet_on_deck": [], "left_feet_ground": []}
     obs, steps, ends = env.get_observations(), 0, 0
     two_pi = 2 * math.pi
@@ -97,7 +98,8 @@ def main(argv=None):
             f = env.frames
             for k, v in (("body_pos_S", f["body_pos_S"]), ("body_rpy_S", f["body_rpy_S"]),
                          ("body_vel_S", f["body_vel_S"]), ("q", env.world.q), ("board_speed", f["board_vel_S"][:, 0]),
-                         ("phase", after)):
+                         ("phase", after), ("qd", env.world.qd), ("last_action", env.actions),
+                         ("board_q", env.world.board_q[:, 0:3]), ("board_qd", env.world.board_qd[:, 0:3])):
                 rows[k].extend(np.array(v, float)[crossed])
             extra["feet_on_deck"].extend(f["foot_on_deck"][crossed].sum(1))
             extra["left_feet_ground"].extend(f["foot_on_ground"][crossed][:, LEFT_FEET].sum(1))
@@ -113,6 +115,8 @@ def main(argv=None):
     print(json.dumps({"out": a.out, "states": n, "steps": steps, "episodes_ended": ends,
                       "board_speed_mean": float(states["board_speed"].mean()),
                       "board_speed_range": [float(states["board_speed"].min()), float(states["board_speed"].max())],
+                      "deck_roll_mean": float(states["board_q"][:, 0].mean()),
+                      "last_action_abs_mean": float(np.abs(states["last_action"]).mean()),
                       "feet_on_deck_mean": float(np.mean(extra["feet_on_deck"][:n])),
                       "left_feet_ground_mean": float(np.mean(extra["left_feet_ground"][:n])),
                       "body_pos_S_mean": [round(float(x), 4) for x in states["body_pos_S"].mean(0)]}))

@@ -181,3 +181,27 @@ def test_compare_starts_finds_the_references_in_states_that_start_on_them(tmp_pa
         assert gap[0] < 0.01 and gap[2] < 0.01 and abs(gap[1] - shift) < 0.01, (shift, pos)
         for j in out["joints"].values():                   # the reset's joint noise only
             assert abs(j["recorded_mean"][0] - j["reference_mean"][0]) < 0.1
+
+
+def test_a_snapshot_start_restores_the_recorded_dynamics(tmp_path):
+    """qd, a_{t-1}, the deck's roll and the axles (snapshots.DYNAMIC_SHAPES): as recorded at alpha 1, a
+    share alpha of them at a blend, 0 where the file lacks them."""
+    path, states = _recorded(tmp_path, n=2)
+    dyn = dict(states, qd=np.full((2, 12), 0.5), last_action=np.full((2, 12), -0.7),
+               board_q=np.array([[0.12, 0.03, -0.03]] * 2), board_qd=np.array([[0.2, 0.0, 0.0]] * 2))
+    save_snapshots(str(tmp_path / "dyn.npz"), dyn)
+    for file, alpha, share in ((str(tmp_path / "dyn.npz"), 1.0, 1.0), (str(tmp_path / "dyn.npz"), 0.5, 0.5),
+                               (path, 1.0, 0.0)):
+        cfg = load_config("papl", {"env": {"seed": 11, "snapshot_start": {"enabled": True, "file": file,
+                                                                          "blend": [alpha, alpha]}}})
+        env = SkateEnv(cfg, num_envs=3)
+        try:
+            assert np.allclose(env.world.board_q[:, 0], 0.12 * share, atol=1e-6)
+            assert np.allclose(env.world.board_q[:, 1:3], np.array([0.03, -0.03]) * share, atol=1e-6)
+            assert np.allclose(env.world.qd, 0.5 * share, atol=1e-6)
+            obs = env.get_observations()["o"].numpy()
+            assert np.allclose(obs[:, -12:], -0.7 * share, atol=1e-6)              # a_{t-1}, the actor's input
+        finally:
+            env.close()
+    with pytest.raises(ValueError, match="unknown arrays"):
+        save_snapshots(str(tmp_path / "bad.npz"), dict(states, qdd=np.zeros((2, 12))))

@@ -44,7 +44,8 @@ env:
                                # board steers under a leaning rider (Eq. 1), where a still one cannot
   snapshot_start:              # training aid (issue 11, session 11; papl/envs/snapshots.py): an episode starts in a
                                # state recorded from a policy's own rollouts (scripts/record_starts.py: the trunk
-                               # relative to the board, the joints, the board's speed, the clock's phase), e.g.
+                               # relative to the board, the joints, the board's speed, the clock's phase; since
+                               # session 12 also the joint velocities, a_{t-1}, the deck's roll and the axles), e.g.
                                # the mount from where the push leaves the robot.  Takes precedence over
                                # pushing_start and transition_start.  Off: rho_0 (the paper)
     enabled: false
@@ -53,7 +54,7 @@ env:
     blend: [1.0, 1.0]          # [low, high] of alpha, drawn per start: the transition references' pose at the
                                # recorded phase (env.transition_start's pose, at the board speed drawn for it)
                                # moved a share alpha toward the recorded state (trunk, joints, velocities, board
-                               # speed).  1: the state as recorded; [0, a] with a rising: a reverse curriculum in
+                               # speed; the dynamic state from 0).  1: the state as recorded; [0, a] with a rising: a reverse curriculum in
                                # state space, from the references a policy mounts from to where another hands over
   seed: 0                      # seed of every random draw of the environment (numpy Generator)
   device: cpu                  # torch device of the tensors handed to the learner

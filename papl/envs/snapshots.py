@@ -4,8 +4,12 @@ start of the next skill's training (the mount from where the push ends, not from
 A file holds N states, each relative to the board's frame S at that moment (``SkateEnv.frames``):
 the trunk's position and roll-pitch-yaw in S, its velocity in S, the 12 joint angles, the board's
 forward speed and the clock's phase.  A start puts the board level at the environment's origin with
-that speed and the robot on it as recorded; the joint and angular velocities start at 0, the deck's
-roll and the trucks at rest (PyBullet's reset), so a start is the recorded pose, not its dynamics.
+that speed and the robot on it as recorded.  Optional (``DYNAMIC_SHAPES``, written by
+record_starts.py since session 12): the joint velocities, the last action a_{t-1} (an actor input),
+the deck's roll psi_D and the two axles' yaw delta_F, delta_R with their rates; a start restores them
+too (at 0 where a file lacks them: then a start is the recorded pose, not its dynamics).  Why they
+matter: where papl_wip's push ends, the deck is rolled ~0.12 rad under the right feet and a_{t-1}
+holds the pushing pose; a start with a level deck and a_{t-1} = 0 is another state (RESULTS, session 12).
 Written by ``scripts/record_starts.py`` (numpy ``.npz``).
 """
 from __future__ import annotations
@@ -16,6 +20,7 @@ import os
 import numpy as np
 
 SNAPSHOT_SHAPES = {"body_pos_S": 3, "body_rpy_S": 3, "body_vel_S": 3, "q": 12, "board_speed": 0, "phase": 0}
+DYNAMIC_SHAPES = {"qd": 12, "last_action": 12, "board_q": 3, "board_qd": 3}     # optional: psi_D, delta_F, delta_R
 
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -32,7 +37,8 @@ def save_snapshots(path: str, states: dict, meta: dict | None = None) -> None:
     """Write ``states`` (SNAPSHOT_SHAPES' arrays, one row per state) and ``meta`` (JSON) atomically."""
     check_snapshots(states, path)
     tmp = f"{path}.tmp.npz"
-    np.savez(tmp, meta=np.array(json.dumps(meta or {})), **{k: np.asarray(states[k], np.float64) for k in SNAPSHOT_SHAPES})
+    keys = [k for k in (*SNAPSHOT_SHAPES, *DYNAMIC_SHAPES) if k in states]
+    np.savez(tmp, meta=np.array(json.dumps(meta or {})), **{k: np.asarray(states[k], np.float64) for k in keys})
     os.replace(tmp, path)
 
 
@@ -58,7 +64,13 @@ def check_snapshots(states: dict, where: str) -> None:
     n = len(np.asarray(states["phase"]))
     if n == 0:
         raise ValueError(f"snapshot states {where!r} hold no state")
-    for k, d in SNAPSHOT_SHAPES.items():
+    unknown = [k for k in states if k not in SNAPSHOT_SHAPES and k not in DYNAMIC_SHAPES]
+    if unknown:
+        raise ValueError(f"snapshot states {where!r} hold unknown arrays {unknown} "
+                         f"(known: {list(SNAPSHOT_SHAPES) + list(DYNAMIC_SHAPES)})")
+    for k, d in (SNAPSHOT_SHAPES | DYNAMIC_SHAPES).items():
+        if k not in states:
+            continue
         a = np.asarray(states[k])
         want = (n, d) if d else (n,)
         if a.shape != want:

@@ -458,12 +458,14 @@ class SkateWorld:
         return out
 
     # ------------------------------------------------------------------ resets and parameters
-    def reset_board(self, k: int, pos, quat, lin_vel, ang_vel, deck_roll=0.0, wheel_omega=0.0) -> None:
+    def reset_board(self, k: int, pos, quat, lin_vel, ang_vel, deck_roll=0.0, wheel_omega=0.0,
+                    axles=(0.0, 0.0), rates=(0.0, 0.0, 0.0)) -> None:
+        """``deck_roll`` psi_D and ``axles`` (delta_F, delta_R) in rad, ``rates`` their rates (rad/s)."""
         c, b = self.client, self.boards[k]
         pb.resetBasePositionAndOrientation(b, pos, quat, physicsClientId=c)
         pb.resetBaseVelocity(b, lin_vel, ang_vel, physicsClientId=c)
-        vals = [deck_roll, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
-        vels = [0.0, 0.0, 0.0] + [wheel_omega] * 4
+        vals = [float(deck_roll), float(axles[0]), float(axles[1]), 0.0, 0.0, 0.0, 0.0]
+        vels = [float(r) for r in rates] + [wheel_omega] * 4
         for j, q, v in zip(self.board_joints, vals, vels):
             pb.resetJointState(b, j, q, v, physicsClientId=c)
         self.board_q[k], self.board_qd[k] = vals, vels
@@ -471,17 +473,19 @@ class SkateWorld:
         self._board_quat[k] = quat
         self.board_R[k] = quat_to_matrix(np.asarray(quat, float))
 
-    def reset_robot(self, k: int, pos, quat, lin_vel, q) -> None:
-        """Place the trunk frame B at ``pos`` with orientation ``quat`` (converted to PyBullet's inertial frame)."""
+    def reset_robot(self, k: int, pos, quat, lin_vel, q, qd=None) -> None:
+        """Place the trunk frame B at ``pos`` with orientation ``quat`` (converted to PyBullet's inertial frame);
+        the joints at ``q`` moving at ``qd`` (default at rest)."""
         c, r = self.client, self.robots[k]
         R_B = quat_to_matrix(np.asarray(quat, float))
         pos_I = np.asarray(pos, float) + R_B @ self.trunk_inertial_pos
         quat_I = _matrix_to_quat(R_B @ self.trunk_inertial_R)
         pb.resetBasePositionAndOrientation(r, pos_I.tolist(), quat_I, physicsClientId=c)
         pb.resetBaseVelocity(r, lin_vel, [0.0, 0.0, 0.0], physicsClientId=c)
-        for j, qi in zip(self.robot_joints, q):
-            pb.resetJointState(r, j, float(qi), 0.0, physicsClientId=c)
-        self.q[k], self.qd[k] = q, 0.0
+        qd = np.zeros(len(q)) if qd is None else np.asarray(qd, float)
+        for j, qi, vi in zip(self.robot_joints, q, qd):
+            pb.resetJointState(r, j, float(qi), float(vi), physicsClientId=c)
+        self.q[k], self.qd[k] = q, qd
 
     def add_body_velocity(self, k: int, dv_xy) -> None:
         """An impulse to robot k's trunk: add ``dv_xy`` to its horizontal velocity."""
