@@ -61,7 +61,11 @@ def main(argv=None):
                                        "env.snapshot_start); needs --checkpoint")
     p.add_argument("--blend", type=float, default=1.0, help="with --snapshots: alpha of env.snapshot_start.blend "
                                                             "(0: the references at the recorded phase, 1: as recorded)")
+    p.add_argument("--without", default="", metavar="KEY[,KEY...]",
+                   help="with --snapshots: start without these parts of the recorded dynamic state (of qd, "
+                        "last_action, board_q, board_qd; snapshots.DYNAMIC_SHAPES): at 0 instead, as before session 12")
     a = p.parse_args(argv)
+    a.snapshots_given = a.snapshots
     if a.num_envs < 1 or a.steps < 25:
         p.error("--num_envs must be >= 1 and --steps >= 25")
     try:
@@ -74,6 +78,10 @@ def main(argv=None):
         if not 0.0 <= a.blend <= 1.0:
             p.error(f"--blend {a.blend} is not in [0, 1]")
         a.phase0 = 5.655                                               # unused: the states carry their phase
+        if a.without:
+            a.snapshots = _without(p, a.snapshots, [k.strip() for k in a.without.split(",") if k.strip()])
+    elif a.without:
+        p.error("--without needs --snapshots")
     elif a.progress is not None:
         if not 0.0 <= a.progress <= 1.0:
             p.error(f"--progress {a.progress} is not in [0, 1]")
@@ -133,7 +141,7 @@ def main(argv=None):
     last = slice(a.steps - 25, a.steps)
     deck = np.array(deck, float)                                       # (steps, N, 4)
     lift = None if a.checkpoint else ctl.lift
-    out = {"checkpoint": a.checkpoint, "progress": a.progress, "snapshots": a.snapshots, "blend": a.blend if a.snapshots else None, "phase0": a.phase0, "phase_period": a.phase_period, "steps": a.steps, "board_speed": a.board_speed, "lift": lift, "press": a.press, "bushing_scale": a.bushing_scale, "domain": a.domain} | pose | {
+    out = {"checkpoint": a.checkpoint, "progress": a.progress, "snapshots": a.snapshots_given, "without": a.without or None, "blend": a.blend if a.snapshots else None, "phase0": a.phase0, "phase_period": a.phase_period, "steps": a.steps, "board_speed": a.board_speed, "lift": lift, "press": a.press, "bushing_scale": a.bushing_scale, "domain": a.domain} | pose | {
         "ends": ends, "end_causes": {k: v for k, v in causes.items() if v}, "survivors": int(alive.sum()), "first_end_phase_over_pi": [None if np.isnan(v) else round(float(v), 3) for v in first_end],
         "feet_on_deck_end": float(deck[last][:, alive].sum(-1).mean()) if alive.any() else None,
         "foot_on_deck_end": [round(float(v), 3) for v in deck[last][:, alive].mean((0, 1))] if alive.any() else None,
@@ -141,6 +149,24 @@ def main(argv=None):
         "max_abs_roll": float(np.array(roll)[:, alive].max()) if alive.any() else None,
         "board_travel": [round(float(v), 3) for v in travel[alive]]}
     print(json.dumps(out))
+
+
+def _without(p, path: str, keys: list) -> str:
+    """A copy of the snapshot file ``path`` without the dynamic-state arrays ``keys`` (a temporary file)."""
+    import atexit
+    import tempfile
+    from papl.envs.snapshots import DYNAMIC_SHAPES, load_snapshots, save_snapshots, resolve_snapshot_file
+    bad = [k for k in keys if k not in DYNAMIC_SHAPES]
+    if bad:
+        p.error(f"--without {bad}: not parts of the dynamic state {list(DYNAMIC_SHAPES)}")
+    try:
+        states = load_snapshots(resolve_snapshot_file(path))
+    except ValueError as e:
+        p.error(str(e))
+    fd, out = tempfile.mkstemp(suffix=".npz"); os.close(fd)
+    atexit.register(lambda: os.path.exists(out) and os.remove(out))
+    save_snapshots(out, {k: v for k, v in states.items() if k not in keys}, {"from": path, "without": keys})
+    return out
 
 
 def policy_env(a, start: dict):

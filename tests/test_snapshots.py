@@ -133,6 +133,14 @@ def test_probe_mount_starts_a_policy_in_recorded_states(tmp_path):
     assert out["snapshots"] == path and out["ends"] + out["survivors"] >= 2
     r = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=120)        # the script cannot
     assert r.returncode != 0 and "--snapshots needs --checkpoint" in r.stderr
+    r = subprocess.run(cmd + ["--checkpoint", str(pol), "--without", "qdd"], capture_output=True, text=True, cwd=ROOT,
+                       timeout=120)
+    assert r.returncode != 0 and "not parts of the dynamic state" in r.stderr and "Traceback" not in r.stderr
+    r = subprocess.run(cmd + ["--checkpoint", str(pol), "--without", "last_action,qd"], capture_output=True, text=True,
+                       cwd=ROOT, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert out["snapshots"] == path and out["without"] == "last_action,qd"
 
 
 def test_blend_moves_the_start_from_the_references_toward_the_recorded_state(tmp_path):
