@@ -34,11 +34,11 @@ env:
     - 1.2
   snapshot_start:
     enabled: true
-    file: resources/starts/push_end_16150.npz
+    file: resources/starts/push_late_protocol_dyn_16150.npz
     probability: 0.5
     blend:
     - 0.0
-    - 0.4
+    - 0.5
   seed: 1
   device: cpu
   num_workers: 0
