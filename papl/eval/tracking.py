@@ -405,7 +405,8 @@ class NoisyPolicy:
 
     def _mean_std(self, obs):
         self.actor(obs, stochastic_output=True)          # sets the distribution to this observation
-        return self.actor.output_mean, self.actor.output_std
+        mean = self.actor.output_mean
+        return mean, self.actor.output_std.expand_as(mean)  # a per-dimension std, one row per observation
 
     def __call__(self, obs):
         import torch
