@@ -58,16 +58,17 @@ def main(argv=None):
     from papl.envs.robot import LEFT_FEET
     from papl.envs.skate_env import SkateEnv
     from papl.envs.snapshots import DYNAMIC_SHAPES, SNAPSHOT_SHAPES, save_snapshots
-    from papl.runners.papl_runner import CheckpointError, loaded_runner, policy_config
+    from papl.runners.papl_runner import CheckpointError, loaded_runner, policy_config, resolve_policy
     torch.set_num_threads(1)
     try:
-        ckpt, _, cfg = policy_config(a.checkpoint, {"env.num_envs": a.num_envs, "env.num_workers": 0,
-                                                    "env.seed": a.seed})
-        if a.protocol:
+        if a.protocol:                 # the evaluation's config (in-process, its seed), then these envs
             from papl.eval.tracking import Protocol, protocol_config
-            from papl.runners.papl_runner import resolve_policy
-            _, cfg = protocol_config(resolve_policy(ckpt)[1], None, Protocol(seed=a.seed))
+            ckpt, saved = resolve_policy(a.checkpoint)
+            _, cfg = protocol_config(saved, None, Protocol(seed=a.seed))
             set_by_path(cfg, "env.num_envs", a.num_envs)
+        else:
+            ckpt, _, cfg = policy_config(a.checkpoint, {"env.num_envs": a.num_envs, "env.num_workers": 0,
+                                                        "env.seed": a.seed})
         apply_overrides(cfg, a.set)
         if cfg.env.snapshot_start.enabled:
             raise ValueError("the recording policy's own episodes start from snapshots: pass "

@@ -17,6 +17,14 @@ from papl.envs.snapshots import SNAPSHOT_SHAPES, load_snapshots, save_snapshots
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
+def _pose_states(env):
+    """The snapshot pose arrays (SNAPSHOT_SHAPES) of every environment of ``env`` now."""
+    f = env.frames
+    states = {"body_pos_S": f["body_pos_S"], "body_rpy_S": f["body_rpy_S"], "body_vel_S": f["body_vel_S"],
+              "q": env.world.q, "board_speed": f["board_vel_S"][:, 0], "phase": env.phase}
+    return {k: np.array(v, float) for k, v in states.items()}
+
+
 def _recorded(tmp_path, n=4):
     """States of n environments 0.4 s after a pushing start on a rolling board, zero actions."""
     cfg = load_config("papl", {"env": {"seed": 3, "init_phase": [4.5, 4.9], "pushing_start": {"enabled": True,
@@ -24,10 +32,7 @@ def _recorded(tmp_path, n=4):
     env = SkateEnv(cfg, num_envs=n)
     for _ in range(20):
         env.step(torch.zeros(n, 12))
-    f = env.frames
-    states = {"body_pos_S": f["body_pos_S"], "body_rpy_S": f["body_rpy_S"], "body_vel_S": f["body_vel_S"],
-              "q": env.world.q.copy(), "board_speed": f["board_vel_S"][:, 0], "phase": env.phase.copy()}
-    states = {k: np.array(v, float) for k, v in states.items()}
+    states = _pose_states(env)
     env.close()
     path = str(tmp_path / "starts.npz")
     save_snapshots(path, states, {"test": True})
@@ -172,12 +177,10 @@ def test_compare_starts_finds_the_references_in_states_that_start_on_them(tmp_pa
     cfg = load_config("papl", {"env": {"seed": 3, "init_phase": [5.655, 5.655], "transition_start": {
         "enabled": True, "windows": ["mount"], "progress": [0.0, 0.0]}}})
     env = SkateEnv(cfg, num_envs=4)
-    f = env.frames
-    states = {"body_pos_S": f["body_pos_S"], "body_rpy_S": f["body_rpy_S"], "body_vel_S": f["body_vel_S"],
-              "q": env.world.q.copy(), "board_speed": f["board_vel_S"][:, 0], "phase": env.phase.copy()}
+    states = _pose_states(env)
     env.close()
     for shift, name in ((0.0, "on.npz"), (0.05, "off.npz")):
-        s = {k: np.array(v, float) for k, v in states.items()}
+        s = {k: v.copy() for k, v in states.items()}
         s["body_pos_S"][:, 1] += shift
         save_snapshots(str(tmp_path / name), s)
         r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "compare_starts.py"), str(tmp_path / name)],

@@ -54,8 +54,9 @@ env:
     blend: [1.0, 1.0]          # [low, high] of alpha, drawn per start: the transition references' pose at the
                                # recorded phase (env.transition_start's pose, at the board speed drawn for it)
                                # moved a share alpha toward the recorded state (trunk, joints, velocities, board
-                               # speed; the dynamic state from 0).  1: the state as recorded; [0, a] with a rising: a reverse curriculum in
-                               # state space, from the references a policy mounts from to where another hands over
+                               # speed; the dynamic state from 0).  1: the state as recorded; [0, a] with a
+                               # rising: a reverse curriculum in state space, from the references a policy
+                               # mounts from to where another hands over
   seed: 0                      # seed of every random draw of the environment (numpy Generator)
   device: cpu                  # torch device of the tensors handed to the learner
   num_workers: 0               # simulator worker processes (papl/envs/workers.py); 0: in-process

@@ -183,7 +183,6 @@ class SkateEnv(RewardTerms, VecEnv):
             raise ValueError(f"env.snapshot_start.blend must be [low, high] with 0 <= low <= high <= 1, got {list(ss.blend)}")
         self.snapshots = load_snapshots(resolve_snapshot_file(ss.file)) if ss.enabled else None
         self.started_snapshot = np.zeros(n, bool)    # which environments' current episode began in a recorded state
-        self._snapshot_actions = None                # (mask, a_{t-1}) of the snapshot starts being reset
         self.blowups_total = 0
         self.terminated = np.zeros(n, bool); self.time_outs = np.zeros(n, bool)
         self.term_causes = {k: np.zeros(n, bool) for k in ("overturn", "off_board", "board_flip", "trunk_contact",
@@ -331,14 +330,9 @@ class SkateEnv(RewardTerms, VecEnv):
         rngs = [self.rngs[k] for k in env_ids]
         self.x_int[env_ids] = self.domain.sample(rngs)
         self._apply_domain(env_ids)
+        self.actions[env_ids] = 0.0; self.last_actions[env_ids] = 0.0    # a snapshot start sets its a_{t-1} in _place
         self._place(env_ids, rngs)
         self._prev_phase[env_ids] = self.phase[env_ids]
-        self.actions[env_ids] = 0.0; self.last_actions[env_ids] = 0.0
-        if self._snapshot_actions is not None:                           # a snapshot start's recorded a_{t-1}
-            which, a_prev = self._snapshot_actions
-            self.actions[env_ids[which]] = a_prev
-            self.last_actions[env_ids[which]] = a_prev
-            self._snapshot_actions = None
         self.foot_deck_force_W[env_ids] = 0.0; self.foot_ground_force_W[env_ids] = 0.0
         self.episode_length_buf[torch.as_tensor(env_ids)] = 0
         self.time_since_push[env_ids] = 0.0
@@ -398,15 +392,14 @@ class SkateEnv(RewardTerms, VecEnv):
                 v_ref = 0.0
             v0[snap] = v_ref + alpha * (self.snapshots["board_speed"][row[snap]] - v_ref)
         # a snapshot's dynamic state (snapshots.DYNAMIC_SHAPES; 0 where its file lacks it), alpha of the way
-        n_ids = len(env_ids)
-        board_q, board_qd, qd, a_prev = np.zeros((n_ids, 3)), np.zeros((n_ids, 3)), np.zeros((n_ids, 12)), None
+        board_q, board_qd, qd = np.zeros((len(env_ids), 3)), np.zeros((len(env_ids), 3)), np.zeros((len(env_ids), 12))
         if snap.any():
-            r, s_, a_ = row[snap], self.snapshots, alpha[:, None]
             for key, arr in (("board_q", board_q), ("board_qd", board_qd), ("qd", qd)):
-                if key in s_:
-                    arr[snap] = a_ * s_[key][r]
-            if "last_action" in s_:
-                a_prev = (snap, a_ * s_["last_action"][r])
+                if key in self.snapshots:
+                    arr[snap] = alpha[:, None] * self.snapshots[key][row[snap]]
+            if "last_action" in self.snapshots:                          # a_{t-1}, an actor input
+                a_prev = alpha[:, None] * self.snapshots["last_action"][row[snap]]
+                self.actions[env_ids[snap]] = a_prev; self.last_actions[env_ids[snap]] = a_prev
         for i, k in enumerate(env_ids):
             origin = w.origins[k]
             w.reset_board(k, origin + [0.0, 0.0, BOARD["wheel_radius"]], [0.0, 0.0, 0.0, 1.0], [v0[i], 0.0, 0.0],
@@ -442,7 +435,6 @@ class SkateEnv(RewardTerms, VecEnv):
         for i, k in enumerate(env_ids):
             pos = w.origins[k] + body[i] + [dxy[i, 0], dxy[i, 1], 0.0]
             w.reset_robot(k, pos, euler_to_quat(rpy[i]), vel[i], q[i], qd[i])
-        self._snapshot_actions = a_prev            # reset_idx sets a_{t-1} after clearing it
         self.phase[env_ids] = phi0
         self.phase_rate[env_ids] = cfg.env.phase_rate                    # 1: the paper's clock; 0: held at phi_0
         lo, hi = cfg.phase.period_range

@@ -8,8 +8,9 @@ that speed and the robot on it as recorded.  Optional (``DYNAMIC_SHAPES``, writt
 record_starts.py since session 12): the joint velocities, the last action a_{t-1} (an actor input),
 the deck's roll psi_D and the two axles' yaw delta_F, delta_R with their rates; a start restores them
 too (at 0 where a file lacks them: then a start is the recorded pose, not its dynamics).  Why they
-matter: where papl_wip's push ends, the deck is rolled ~0.12 rad under the right feet and a_{t-1}
-holds the pushing pose; a start with a level deck and a_{t-1} = 0 is another state (RESULTS, session 12).
+matter: where papl_wip's push ends, the deck is rolled under the right feet and a_{t-1} holds the
+pushing pose; started at a_{t-1} = 0, the mount's expert mounts from states where, with papl_wip's
+a_{t-1}, it holds the stance (docs/RESULTS.md, session 12).
 Written by ``scripts/record_starts.py`` (numpy ``.npz``).
 """
 from __future__ import annotations
