@@ -46,6 +46,9 @@ def parse(argv=None):
     p.add_argument("--windows", metavar="E0,E1,E2,E3",
                    help="with --expert: the windows' ends in units of pi, carving's, dismount's, pushing's, mount's "
                         "(default 0.8,1.2,1.8,2.2)")
+    p.add_argument("--handoff", choices=("shared", "fresh"),
+                   help="with --expert: the a_{t-1} an expert sees on the step it takes over: the previous expert's "
+                        "action (shared, the default) or 0 (fresh, as at the start of its training episodes)")
     add_protocol_args(p)
     a = p.parse_args(argv)
     if a.task is not None and a.task not in task_names():
@@ -62,7 +65,7 @@ def main(argv=None):
         if a.expert:
             from papl.runners.merge_runner import parse_assignment
             experts = {w: resolve_policy(path)[0] for w, path in parse_assignment(a.expert).items()}
-        ev = Evaluation(ckpt, saved, a.task, protocol_from_args(a), a.commands, a.grid, experts, a.windows)
+        ev = Evaluation(ckpt, saved, a.task, protocol_from_args(a), a.commands, a.grid, experts, a.windows, a.handoff)
     except (CheckpointError, ConfigError, ValueError) as e:
         sys.exit(f"error: {e}")
     out = a.out or os.path.join(os.path.dirname(os.path.abspath(ckpt)), "eval",

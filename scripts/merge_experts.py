@@ -12,6 +12,7 @@ events and model_<it>.pt, ordinary PPO checkpoints (evaluate.py, play.py, train.
 
   python scripts/merge_experts.py --expert pushing,dismount=resources/policies/papl_wip \\
       --expert carving,mount=resources/policies/papl_mount_wip --iterations 200 --num_envs 32
+  ... --windows 0.8,1.2,1.6,2.2 --handoff fresh     # the mount's expert from 1.6 pi, seeing a_{t-1} = 0 then
 
 --ride_only: no learning; ride the composed teacher itself for --iterations rollouts and print its
 figures (does the composition ride, before distilling it?).
@@ -35,6 +36,9 @@ def parse(argv=None):
                         "folder, a model_N.pt or a shipped policy folder")
     p.add_argument("--windows", default="0.8,1.2,1.8,2.2", metavar="E0,E1,E2,E3",
                    help="the windows' ends in units of pi: carving's, dismount's, pushing's, mount's")
+    p.add_argument("--handoff", choices=("shared", "fresh"), default="shared",
+                   help="the a_{t-1} an expert sees on the step it takes over: the previous actor's action (shared) "
+                        "or 0 (fresh, as at the start of its training episodes); the student always sees its own")
     p.add_argument("--init", help="the expert the student starts from (weights, critic, environment config, "
                                   "curriculum states); default: the pushing window's")
     p.add_argument("--iterations", type=int, default=200, help="DAgger iterations")
@@ -109,17 +113,17 @@ def main(argv=None):
     env = SkateEnv(cfg)
     try:
         if a.ride_only:
-            return ride(a, env, PhaseExperts(env, cfg, a.assignment, edges=a.edges))
+            return ride(a, env, PhaseExperts(env, cfg, a.assignment, edges=a.edges, handoff=a.handoff))
         runner = MergeRunner(env, cfg, a.assignment, a.init, num_steps_per_env=a.num_steps_per_env,
                              beta_iterations=a.beta_iterations, action_noise=a.action_noise,
                              buffer_size=a.buffer_size, num_updates=a.num_updates, batch_size=a.batch_size,
                              learning_rate=a.learning_rate, save_interval=a.save_interval, seed=a.seed,
-                             edges=a.edges)
+                             edges=a.edges, handoff=a.handoff)
     except (CheckpointError, ValueError) as e:
         env.close()
         sys.exit(f"error: {e}")
     note = "merge_experts.py: " + " ".join(f"{w}={os.path.abspath(p)}" for w, p in a.assignment.items()) \
-        + f" init={os.path.abspath(a.init)} windows={a.windows}\n"
+        + f" init={os.path.abspath(a.init)} windows={a.windows} handoff={a.handoff}\n"
     log_dir = new_run_dir(a.log_root, task, a.run_name, cfg, 1, note)
     runner.log_dir = log_dir
     runner.learn(a.iterations)
@@ -134,7 +138,7 @@ def ride(a, env, teacher):
     tally = EpisodeTally(env.num_envs)
     obs = env.get_observations()
     for _ in range(a.iterations * a.num_steps_per_env):
-        obs, rew, done, extras = env.step(teacher(obs, teacher.window(env.phase)))
+        obs, rew, done, extras = env.step(teacher(obs, *teacher.step_inputs(env.phase)))
         tally.record(rew, done, extras)
     env.close()
     out = {"steps": a.iterations * a.num_steps_per_env, "episodes_ended": len(tally.ended),

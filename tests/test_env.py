@@ -31,6 +31,16 @@ def test_observation_groups_and_dims(env):
         assert v.dtype == torch.float32 and torch.isfinite(v).all()
 
 
+def test_last_action_columns_of_o_are_the_clipped_previous_action(env):
+    from papl.envs.skate_env import O_LAST_ACTION
+    a = torch.linspace(-200.0, 200.0, 36).reshape(3, 12)                # beyond clip_actions at both ends
+    obs, _, _, _ = env.step(a)
+    live = ~env.terminated
+    want = torch.as_tensor(env.actions, dtype=torch.float32)
+    assert torch.equal(obs["o"][live][:, O_LAST_ACTION], want[live])
+    assert want.abs().max() < 200.0 and (want[live] != 0).all()
+
+
 def test_step_returns_rsl_rl_tuple(env):
     obs, rew, done, extras = env.step(torch.zeros(3, 12))
     assert rew.shape == (3,) and done.shape == (3,) and done.dtype == torch.bool

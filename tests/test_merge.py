@@ -80,6 +80,47 @@ def test_the_composed_teacher_acts_with_each_windows_expert(experts):
         env.close()
 
 
+def test_a_fresh_hand_off_shows_the_taking_expert_a_zero_last_action(experts):
+    """handoff="fresh": on the step an expert takes an environment over it sees a_{t-1} = 0, afterwards the
+    environment's own; "shared" always sees the environment's.  Only the take-over rows change."""
+    from papl.envs.skate_env import O_LAST_ACTION
+    from papl.runners.merge_runner import PhaseExperts
+    from papl.runners.papl_runner import loaded_runner
+    _, a, b = experts
+    cfg, env = _env(a)
+    assign = {"pushing": str(a), "dismount": str(a), "carving": str(b), "mount": str(b)}
+    try:
+        fresh_t = PhaseExperts(env, cfg, assign, handoff="fresh")
+        shared_t = PhaseExperts(env, cfg, assign)
+        actor_b = loaded_runner(env, cfg, str(b / "model_0.pt")).alg.get_policy()
+        pushing, mount = WINDOW_NAMES.index("pushing"), WINDOW_NAMES.index("mount")
+        obs = env.get_observations()
+        obs["o"][:, O_LAST_ACTION] = torch.linspace(-1, 1, 12)            # the pushing expert's last action
+        last = obs["o"][:, O_LAST_ACTION].clone()
+        phases = lambda ws: np.array([{pushing: 1.7, mount: 1.9}[w] for w in ws]) * PI  # noqa: E731
+        w0, f0 = fresh_t.step_inputs(phases([pushing] * 4))
+        assert list(w0) == [pushing] * 4 and not f0.any()                  # first call: nothing to take over
+        assert shared_t.step_inputs(phases([pushing] * 4))[1] is None
+        w1, f1 = fresh_t.step_inputs(phases([mount, pushing, mount, pushing]))
+        assert list(f1) == [True, False, True, False]
+        got = fresh_t(obs, w1, f1)
+        zeroed = obs.clone()
+        zeroed["o"][:, O_LAST_ACTION] = 0.0
+        with torch.no_grad():
+            close = lambda x, y: torch.allclose(x, y, rtol=0, atol=1e-6)  # noqa: E731  (float32 batch order)
+            assert close(got[[0, 2]], actor_b(zeroed)[[0, 2]])
+            assert close(got[[1, 3]], shared_t(obs, w1)[[1, 3]])
+            assert not torch.allclose(got[0], actor_b(obs)[0], atol=1e-4)  # a_{t-1} is an input that matters
+            assert close(shared_t(obs, w1)[0], actor_b(obs)[0])
+        assert torch.equal(obs["o"][:, O_LAST_ACTION], last)               # the caller's observation untouched
+        _, f2 = fresh_t.step_inputs(phases([mount, pushing, mount, mount]))
+        assert list(f2) == [False, False, False, True]                     # an expert already acting sees its own
+        with pytest.raises(ValueError, match="unknown hand-off"):
+            PhaseExperts(env, cfg, assign, handoff="zero")
+    finally:
+        env.close()
+
+
 def test_the_student_learns_the_other_experts_window(experts, tmp_path):
     """Started from a, the student comes to act like b where b acts (CARVING, where every episode starts);
     its checkpoint is a PPO checkpoint with a's critic."""
@@ -142,7 +183,7 @@ def test_merge_experts_writes_a_run_that_train_resumes(experts, tmp_path):
     assert t.returncode == 0, t.stderr[-3000:]
     assert f"resumed from {os.path.join(run_dir, 'model_1.pt')} at iteration 2" in t.stdout
     ride = json.loads(run("--expert", f"pushing,dismount,carving,mount={a}", "--ride_only", "--iterations", "1",
-                          "--num_envs", "2", "--num_steps_per_env", "5").stdout.strip().splitlines()[-1])
+                          "--num_envs", "2", "--num_steps_per_env", "5", "--handoff", "fresh").stdout.strip().splitlines()[-1])
     assert ride["steps"] == 5
 
 
@@ -196,10 +237,20 @@ def test_evaluate_rides_a_composition_of_experts(experts, tmp_path):
                      "--expert", f"carving,mount={b}", "--windows", "0.3,1.2,1.8,2.2")
     assert moved["window_edges"] == [0.3, 1.2, 1.8, 2.2] and two["window_edges"] == [0.8, 1.2, 1.8, 2.2]
     assert [x["distance_m"] for x in rec(moved)] == pytest.approx([x["distance_m"] for x in rec(carve)], rel=1e-6)
+    # a hand-off at 0.45 pi, b to a: with "fresh" a sees a_{t-1} = 0 there, and the ride differs from "shared"
+    hand = ("--phase0", "1.2566", "--expert", f"pushing,dismount={a}", "--expert", f"carving,mount={b}",
+            "--windows", "0.45,1.2,1.8,2.2")
+    shared = evaluate("--out", str(tmp_path / "shared"), *hand)
+    fresh = evaluate("--out", str(tmp_path / "fresh"), *hand, "--handoff", "fresh")
+    assert shared["handoff"] == "shared" and fresh["handoff"] == "fresh" and "handoff" not in plain
+    assert [x["distance_m"] for x in rec(fresh)] != [x["distance_m"] for x in rec(shared)]
     r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "evaluate.py"), "--checkpoint", str(a),
                         "--commands", "0.5,0.0", "--windows", "0.3,1.2,1.8,2.2"], capture_output=True, text=True,
                        cwd=ROOT)
     assert r.returncode != 0 and "needs --expert" in r.stderr and "Traceback" not in r.stderr
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "evaluate.py"), "--checkpoint", str(a),
+                        "--commands", "0.5,0.0", "--handoff", "fresh"], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode != 0 and "--handoff" in r.stderr and "needs --expert" in r.stderr and "Traceback" not in r.stderr
     r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "evaluate.py"), "--checkpoint", str(a),
                         "--commands", "0.5,0.0", "--expert", f"pushing={a}"], capture_output=True, text=True, cwd=ROOT)
     assert r.returncode != 0 and "without an expert" in r.stderr and "Traceback" not in r.stderr

@@ -39,6 +39,7 @@ from papl.sensors.belly_camera import CameraSpec, FastDeckMasker, default_urdf, 
 from papl.utils.rotations import euler_to_quat, matrix_to_euler, to_frame, yaw_matrix
 
 TWO_PI = 2.0 * math.pi
+O_LAST_ACTION = slice(33, 45)      # a_{t-1}'s columns in the actor observation o (docs/observations.md)
 DECK_HALF = np.array([BOARD["deck_size"][0] / 2, BOARD["deck_size"][1] / 2])
 
 

@@ -55,17 +55,20 @@ class Evaluation:
     """A checkpoint set to a protocol, checked (config, commands, networks) before any trial runs."""
 
     def __init__(self, ckpt: str, saved: dict, task: str | None, protocol: Protocol, commands: str | None,
-                 grid: str | None, experts: dict | None = None, edges=None):
+                 grid: str | None, experts: dict | None = None, edges=None, handoff: str | None = None):
         """``experts``: {phase window: checkpoint file} rides the composition of experts by phase window
         (papl/runners/merge_runner.py) in ``ckpt``'s config instead of ``ckpt``'s own policy; ``edges``:
-        its windows' ends (units of pi; default the paper's windows)."""
+        its windows' ends (units of pi; default the paper's windows); ``handoff``: the a_{t-1} an expert
+        sees when it takes over (``PhaseExperts``; default "shared")."""
+        from papl.runners.merge_runner import DEFAULT_EDGES, HANDOFFS, parse_edges
         self.ckpt, self.protocol, self.experts = ckpt, protocol, experts
-        self.edges = None
-        if edges is not None:
-            if not experts:
-                raise ValueError("--windows sets the edges of a composition's windows: it needs --expert")
-            from papl.runners.merge_runner import parse_edges
-            self.edges = parse_edges(edges)
+        for flag, v in (("--windows", edges), ("--handoff", handoff)):
+            if v is not None and not experts:
+                raise ValueError(f"{flag} sets how a composition of experts rides: it needs --expert")
+        if handoff is not None and handoff not in HANDOFFS:
+            raise ValueError(f"unknown hand-off {handoff!r}; one of {list(HANDOFFS)}")
+        self.composition = {"edges": DEFAULT_EDGES if edges is None else parse_edges(edges),
+                            "handoff": handoff or "shared"} if experts else None
         if experts and protocol.stochastic:
             raise ValueError("--stochastic needs one policy: a composition of experts acts with their mean actions")
         self.task, self.cfg = protocol_config(saved, task, protocol)
@@ -88,7 +91,7 @@ class Evaluation:
         bar = tqdm(total=len(self.commands), unit="cmd", desc=label or "evaluate", file=sys.stderr)
         t0 = time.monotonic()
         trials = evaluate(self.cfg, self.experts or self.ckpt, self.commands, p, num_workers=num_workers, device=device,
-                          progress=bar.update, edges=self.edges)
+                          progress=bar.update, composition=self.composition)
         bar.close()
         wall = time.monotonic() - t0
         records = command_records(self.commands, trials, p.trials)
@@ -101,8 +104,8 @@ class Evaluation:
                    "out": os.path.abspath(out)}
         if self.experts:
             summary["experts"] = {w: os.path.abspath(c) for w, c in self.experts.items()}
-            from papl.runners.merge_runner import DEFAULT_EDGES
-            summary["window_edges"] = list(self.edges or DEFAULT_EDGES)
+            summary["window_edges"] = list(self.composition["edges"])
+            summary["handoff"] = self.composition["handoff"]
         write_outputs(out, summary, records, self.v_values, self.w_values, label or self.task)
         return summary, records
 

@@ -297,15 +297,15 @@ def area(records: list[dict], threshold: float) -> float:
 # ---------------------------------------------------------------------- running trials
 def run_trials(cfg_dict: dict, checkpoint: str | dict, commands: np.ndarray, first_command: int, num_trials: int,
                hold_phase: float | None, total_trials: int, duration_s: float, device: str = "cpu",
-               hook=None, stochastic: bool = False, noise_seed: int = 0, edges=None) -> dict:
+               hook=None, stochastic: bool = False, noise_seed: int = 0, composition: dict | None = None) -> dict:
     """Ride ``commands`` (rows ``first_command``.. of the whole set) with ``num_trials`` environments
     each, in one SkateEnv.  Trial j of command i is global environment (first_command + i) * num_trials
     + j, so its random stream does not depend on how the commands are batched.  ``stochastic``: the
     actions are the policy's mean plus its std times noise drawn from the trial's own generator
     (seeded by ``noise_seed`` and the global environment), batch-independent too.  ``hook(env, t)``
     (tests) runs after every step.  ``checkpoint`` may be a composition of experts instead, {phase window:
-    checkpoint file} (``merge_runner.PhaseExperts``; mean actions only), its windows ending at ``edges``
-    (units of pi; default the paper's).  Returns the per-trial arrays of
+    checkpoint file} (``merge_runner.PhaseExperts``; mean actions only), ``composition`` its keyword
+    arguments (``edges``, the windows' ends in units of pi; ``handoff``).  Returns the per-trial arrays of
     ``TrialAccumulator``."""
     import torch
     from papl.config import _wrap
@@ -321,11 +321,14 @@ def run_trials(cfg_dict: dict, checkpoint: str | dict, commands: np.ndarray, fir
     env = SkateEnv(cfg, env_ids=ids, device=device)
     try:
         if isinstance(checkpoint, dict):              # experts by phase window (papl/runners/merge_runner.py)
-            from papl.runners.merge_runner import DEFAULT_EDGES, PhaseExperts
-            teacher = PhaseExperts(env, cfg, checkpoint, device, edges or DEFAULT_EDGES)
+            from papl.runners.merge_runner import PhaseExperts
+            teacher = PhaseExperts(env, cfg, checkpoint, device, **(composition or {}))
 
             def policy(obs):
-                return in_blocks(teacher, obs, teacher.window(env.phase))
+                window, fresh = teacher.step_inputs(env.phase)
+                if fresh is None:
+                    return in_blocks(teacher, obs, window)
+                return in_blocks(teacher, obs, window, fresh)
         else:
             runner = loaded_runner(env, cfg, checkpoint, device)
             if stochastic:
@@ -421,16 +424,16 @@ def _run_chunk(args):
 
 
 def evaluate(cfg: Config, checkpoint: str | dict, commands: np.ndarray, protocol: Protocol, num_workers: int = 0,
-             device: str = "cpu", progress=None, edges=None) -> dict:
+             device: str = "cpu", progress=None, composition: dict | None = None) -> dict:
     """All trials of ``commands``; ``num_workers`` > 0 runs batches of commands in that many processes.
-    ``edges``: a composition's window ends (``run_trials``).  Returns the per-trial arrays of all
+    ``composition``: a composition of experts' settings (``run_trials``).  Returns the per-trial arrays of all
     commands, in command order."""
     commands = np.asarray(commands, float)
     m, k = len(commands), max(0, int(num_workers))
     total = m * protocol.trials
     per_chunk = max(1, min(8, math.ceil(m / max(1, 2 * k)))) if k else max(1, min(8, m))
     jobs = [(cfg.to_dict(), checkpoint, commands[i:i + per_chunk], i, protocol.trials, protocol.hold_phase, total,
-             protocol.duration_s, device, None, protocol.stochastic, protocol.seed, edges)
+             protocol.duration_s, device, None, protocol.stochastic, protocol.seed, composition)
             for i in range(0, m, per_chunk)]
     results = {}
     if k == 0:

@@ -8,7 +8,10 @@ there, and the student learns the acting expert's mean action on the states it v
 Windows, in units of pi (``PHASE_WINDOWS``): carving [0.2, 0.8), dismount [0.8, 1.2), pushing
 [1.2, 1.8), mount [1.8, 2.2) (wrapping through 0).  Every window has exactly one expert.  ``edges``
 moves the windows' boundaries (``parse_edges``, e.g. (0.8, 1.2, 1.6, 2.2): the mount's expert takes
-over at 1.6 pi, in late PUSHING); the windows keep their names and order.
+over at 1.6 pi, in late PUSHING); the windows keep their names and order.  ``handoff`` says what a_{t-1}
+(an actor input) an expert sees on the step it takes an environment over: the previous expert's action
+("shared"), or 0 ("fresh"), as at the start of every episode it was trained on (docs/RESULTS.md,
+session 12: the pushing expert's last action holds the mount's expert in the pushing stance).
 
 Every expert is a PPO checkpoint of the same task network, fed the same observations (its
 ``normalization`` settings must agree).  The student is that network, started from the ``init``
@@ -36,6 +39,7 @@ import time
 import numpy as np
 import torch
 
+from papl.envs.skate_env import O_LAST_ACTION
 from papl.runners.episodes import EpisodeTally
 from papl.runners.papl_runner import CheckpointError, loaded_runner, resolve_policy
 
@@ -44,6 +48,7 @@ WINDOW_NAMES = tuple(PHASE_WINDOWS)
 
 
 DEFAULT_EDGES = tuple(PHASE_WINDOWS[w][1] for w in WINDOW_NAMES)     # (0.8, 1.2, 1.8, 2.2): each window's end
+HANDOFFS = ("shared", "fresh")                                        # PhaseExperts: a_{t-1} at a take-over
 
 
 def parse_edges(text) -> tuple[float, ...]:
@@ -92,8 +97,15 @@ def parse_assignment(specs: list[str]) -> dict[str, str]:
 class PhaseExperts:
     """The composed teacher: the mean action of the expert whose window each environment's clock is in."""
 
-    def __init__(self, env, cfg, assignment: dict[str, str], device: str = "cpu", edges=DEFAULT_EDGES):
-        self.edges = parse_edges(edges)
+    def __init__(self, env, cfg, assignment: dict[str, str], device: str = "cpu", edges=DEFAULT_EDGES,
+                 handoff: str = "shared"):
+        """``handoff``: what an expert that takes an environment over sees as a_{t-1} on that first step
+        (``HANDOFFS``): "shared", the environment's a_{t-1} (the previous expert's action); "fresh", 0, as
+        at the start of every episode it was trained on, its own actions from then on."""
+        if handoff not in HANDOFFS:
+            raise ValueError(f"unknown hand-off {handoff!r}; one of {list(HANDOFFS)}")
+        self.edges, self.handoff = parse_edges(edges), handoff
+        self._who_prev = None                               # the acting expert of each environment, last step
         self.paths = sorted(set(assignment.values()))
         self.actors = []
         for p in self.paths:
@@ -109,8 +121,24 @@ class PhaseExperts:
         """The window (index in ``WINDOW_NAMES``) of each phase, with this composition's edges."""
         return phase_window(phase, self.edges)
 
-    def __call__(self, obs, window: np.ndarray) -> torch.Tensor:
+    def step_inputs(self, phase) -> tuple[np.ndarray, np.ndarray | None]:
+        """This step's window of every environment and, with the "fresh" hand-off, whether its expert
+        takes it over at this step (else None).  Stateful: call it once per environment step, before
+        acting.  A reset environment's a_{t-1} is 0 already, so a take-over there changes nothing."""
+        window = self.window(phase)
+        if self.handoff == "shared":
+            return window, None
         who = self.of_window[window]
+        fresh = np.zeros(len(who), bool) if self._who_prev is None else who != self._who_prev
+        self._who_prev = who
+        return window, fresh
+
+    def __call__(self, obs, window: np.ndarray, fresh: np.ndarray | None = None) -> torch.Tensor:
+        """The acting expert's mean action; rows where ``fresh`` see a_{t-1} = 0 (``step_inputs``)."""
+        who = self.of_window[window]
+        if fresh is not None and fresh.any():
+            obs = obs.clone()
+            obs["o"][torch.from_numpy(np.asarray(fresh)).to(obs["o"].device), O_LAST_ACTION] = 0.0
         out = None
         with torch.no_grad():
             for i, actor in enumerate(self.actors):
@@ -155,7 +183,7 @@ class MergeRunner:
                  device: str = "cpu", num_steps_per_env: int = 24, beta_iterations: int = 20,
                  action_noise: float = 0.0, buffer_size: int = 200_000, num_updates: int = 40,
                  batch_size: int = 1024, learning_rate: float = 3e-4, save_interval: int = 25, seed: int = 0,
-                 edges=DEFAULT_EDGES):
+                 edges=DEFAULT_EDGES, handoff: str = "shared"):
         if init not in assignment.values():
             raise CheckpointError(f"--init {init} is not one of the experts {sorted(set(assignment.values()))}")
         for name, v in (("num_steps_per_env", num_steps_per_env), ("num_updates", num_updates),
@@ -165,7 +193,7 @@ class MergeRunner:
         if action_noise < 0 or learning_rate <= 0:
             raise ValueError("action_noise must be >= 0 and learning_rate > 0")
         self.env, self.cfg, self.device, self.log_dir = env, cfg, torch.device(device), log_dir
-        self.teacher = PhaseExperts(env, cfg, assignment, device, edges)
+        self.teacher = PhaseExperts(env, cfg, assignment, device, edges, handoff)
         # the student last: its curriculum states (command grid, bushing) are the ones the env keeps
         self.runner = loaded_runner(env, cfg, resolve_policy(init)[0], device)
         self.runner.alg.optimizer.state.clear()             # PPO's Adam moments belong to the init weights
@@ -201,8 +229,8 @@ class MergeRunner:
             tally.clear()
             obs = env.get_observations()
             for _ in range(self.num_steps_per_env):
-                window = self.teacher.window(env.phase)
-                a_teacher = self.teacher(obs, window)
+                window, fresh = self.teacher.step_inputs(env.phase)
+                a_teacher = self.teacher(obs, window, fresh)      # the label: the acting expert's mean action
                 with torch.no_grad():
                     a_student = self.student(obs)
                 if self.action_noise > 0:
