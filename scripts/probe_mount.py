@@ -78,8 +78,6 @@ def main(argv=None):
         if not 0.0 <= a.blend <= 1.0:
             p.error(f"--blend {a.blend} is not in [0, 1]")
         a.phase0 = 5.655                                               # unused: the states carry their phase
-        if a.without:
-            a.snapshots = _without(p, a.snapshots, [k.strip() for k in a.without.split(",") if k.strip()])
     elif a.without:
         p.error("--without needs --snapshots")
     elif a.progress is not None:
@@ -98,7 +96,8 @@ def main(argv=None):
     if a.snapshots is not None:                                        # recorded states
         starts = {"pushing_start": {"enabled": False}, "transition_start": {"enabled": False},
                   "snapshot_start": {"enabled": True, "file": a.snapshots, "probability": 1.0,
-                                     "blend": [a.blend, a.blend]}}
+                                     "blend": [a.blend, a.blend],
+                                     "without": [k.strip() for k in a.without.split(",") if k.strip()]}}
     elif a.progress is None:                                           # the PUSHING pose
         starts = {"pushing_start": {"enabled": True, "probability": 1.0, "phase": [3.77, 5.655], "board_speed": speed},
                   "transition_start": {"enabled": False}, "snapshot_start": {"enabled": False}}
@@ -149,24 +148,6 @@ def main(argv=None):
         "max_abs_roll": float(np.array(roll)[:, alive].max()) if alive.any() else None,
         "board_travel": [round(float(v), 3) for v in travel[alive]]}
     print(json.dumps(out))
-
-
-def _without(p, path: str, keys: list) -> str:
-    """A copy of the snapshot file ``path`` without the dynamic-state arrays ``keys`` (a temporary file)."""
-    import atexit
-    import tempfile
-    from papl.envs.snapshots import DYNAMIC_SHAPES, load_snapshots, save_snapshots, resolve_snapshot_file
-    bad = [k for k in keys if k not in DYNAMIC_SHAPES]
-    if bad:
-        p.error(f"--without {bad}: not parts of the dynamic state {list(DYNAMIC_SHAPES)}")
-    try:
-        states = load_snapshots(resolve_snapshot_file(path))
-    except ValueError as e:
-        p.error(str(e))
-    fd, out = tempfile.mkstemp(suffix=".npz"); os.close(fd)
-    atexit.register(lambda: os.path.exists(out) and os.remove(out))
-    save_snapshots(out, {k: v for k, v in states.items() if k not in keys}, {"from": path, "without": keys})
-    return out
 
 
 def policy_env(a, start: dict):

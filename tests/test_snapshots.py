@@ -214,5 +214,17 @@ def test_a_snapshot_start_restores_the_recorded_dynamics(tmp_path):
             assert np.allclose(obs[:, -12:], -0.7 * share, atol=1e-6)              # a_{t-1}, the actor's input
         finally:
             env.close()
+    # env.snapshot_start.without: those parts start at 0, the rest as recorded (a "fresh" hand-off's state)
+    cfg = load_config("papl", {"env": {"seed": 11, "snapshot_start": {"enabled": True, "file": str(tmp_path / "dyn.npz"),
+                                                                      "without": ["last_action"]}}})
+    env = SkateEnv(cfg, num_envs=3)
+    try:
+        assert np.allclose(env.world.qd, 0.5, atol=1e-6) and np.allclose(env.world.board_q[:, 0], 0.12, atol=1e-6)
+        assert np.all(env.get_observations()["o"].numpy()[:, -12:] == 0.0)
+    finally:
+        env.close()
+    cfg = load_config("papl", {"env": {"snapshot_start": {"enabled": True, "file": path, "without": ["qdd"]}}})
+    with pytest.raises(ValueError, match=r"snapshot_start.without \['qdd'\]"):
+        SkateEnv(cfg, num_envs=1)
     with pytest.raises(ValueError, match="unknown arrays"):
         save_snapshots(str(tmp_path / "bad.npz"), dict(states, qdd=np.zeros((2, 12))))

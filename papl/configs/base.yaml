@@ -57,6 +57,9 @@ env:
                                # speed; the dynamic state from 0).  1: the state as recorded; [0, a] with a
                                # rising: a reverse curriculum in state space, from the references a policy
                                # mounts from to where another hands over
+    without: []                # parts of the recorded dynamic state (snapshots.DYNAMIC_SHAPES: qd, last_action,
+                               # board_q, board_qd) not restored: they start at 0, as before session 12.
+                               # [last_action]: the state a "fresh" hand-off leaves (merge_runner.PhaseExperts)
   seed: 0                      # seed of every random draw of the environment (numpy Generator)
   device: cpu                  # torch device of the tensors handed to the learner
   num_workers: 0               # simulator worker processes (papl/envs/workers.py); 0: in-process

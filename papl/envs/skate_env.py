@@ -33,7 +33,7 @@ from papl.envs.domain_rand import DomainRandomizer
 from papl.envs.references import build_references, hip_targets, in_mount_window, mode_references
 from papl.envs.rewards import CARVING, PUSHING, TRANSITION, RewardTerms  # noqa: F401  (the modes: imported from here too)
 from papl.envs.robot import LEFT_FEET, crouch_posture, postures
-from papl.envs.snapshots import load_snapshots, resolve_snapshot_file
+from papl.envs.snapshots import DYNAMIC_SHAPES, load_snapshots, resolve_snapshot_file
 from papl.envs.world import SkateWorld
 from papl.sensors.belly_camera import CameraSpec, FastDeckMasker, default_urdf, link_frames, robot_link_names
 from papl.utils.rotations import euler_to_quat, matrix_to_euler, to_frame, yaw_matrix
@@ -182,7 +182,12 @@ class SkateEnv(RewardTerms, VecEnv):
             raise ValueError(f"env.snapshot_start.probability must be in [0, 1], got {ss.probability}")
         if len(ss.blend) != 2 or not 0.0 <= ss.blend[0] <= ss.blend[1] <= 1.0:
             raise ValueError(f"env.snapshot_start.blend must be [low, high] with 0 <= low <= high <= 1, got {list(ss.blend)}")
+        bad = [k for k in ss.without if k not in DYNAMIC_SHAPES]
+        if bad:
+            raise ValueError(f"env.snapshot_start.without {bad}: not parts of the dynamic state {list(DYNAMIC_SHAPES)}")
         self.snapshots = load_snapshots(resolve_snapshot_file(ss.file)) if ss.enabled else None
+        if self.snapshots is not None:                 # parts of the dynamic state not restored: they start at 0
+            self.snapshots = {k: v for k, v in self.snapshots.items() if k not in ss.without}
         self.started_snapshot = np.zeros(n, bool)    # which environments' current episode began in a recorded state
         self.blowups_total = 0
         self.terminated = np.zeros(n, bool); self.time_outs = np.zeros(n, bool)
