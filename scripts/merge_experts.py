@@ -94,6 +94,7 @@ def expert_config(a):
     set_by_path(cfg, "env.num_envs", a.num_envs)
     set_by_path(cfg, "env.num_workers", 0)
     set_by_path(cfg, "env.seed", a.seed)
+    set_by_path(cfg, "runner.num_steps_per_env", a.num_steps_per_env)   # the run's config records its rollouts
     apply_overrides(cfg, a.set)
     return task, cfg
 

@@ -32,7 +32,7 @@ def run_budget(run_dir: str, last: int | None = None) -> dict:
     s = load_scalars(run_dir, wall_time=True)
     cfg = yaml.safe_load(open(os.path.join(run_dir, "config.yaml")))
     steps_per_it = int(cfg["env"]["num_envs"]) * int(cfg["runner"]["num_steps_per_env"]) * int(cfg.get("world_size", 1))
-    ev = [e for e in s.get("Loss/value", []) if last is None or e[0] <= last]
+    ev = [e for e in s.get(iteration_tag(s), []) if last is None or e[0] <= last]
     its = [e[0] for e in ev]
     walls = [e[2] for e in ev]
     n = (max(its) - min(its) + 1) if its else 0
@@ -43,9 +43,15 @@ def run_budget(run_dir: str, last: int | None = None) -> dict:
             "num_envs": int(cfg["env"]["num_envs"]), "git": git.splitlines()[0] if git else None}
 
 
+def iteration_tag(scalars: dict) -> str:
+    """The tag logged once per iteration: PPO's value loss, or a merge's (merge_experts.py) BC loss."""
+    return "Loss/value" if "Loss/value" in scalars or "Loss/bc" not in scalars else "Loss/bc"
+
+
 def first_iteration(run_dir: str) -> int:
     from papl.utils.tb_events import load_scalars
-    return min(e[0] for e in load_scalars(run_dir)["Loss/value"])
+    s = load_scalars(run_dir)
+    return min(e[0] for e in s[iteration_tag(s)])
 
 
 def main(argv=None):

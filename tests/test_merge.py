@@ -175,6 +175,13 @@ def test_merge_experts_writes_a_run_that_train_resumes(experts, tmp_path):
     assert sorted(os.path.basename(p) for p in glob.glob(os.path.join(run_dir, "model_*.pt"))) == \
         ["model_0.pt", "model_1.pt"]
     assert "merge_experts.py" in open(os.path.join(run_dir, "git.txt")).read()
+    # shipped, its budget is the merge's own: 2 iterations x 2 environments x 4 steps
+    s = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "ship_policy.py"), "--checkpoint",
+                        os.path.join(run_dir, "model_1.pt"), "--name", "merged", "--dest", str(tmp_path / "ship")],
+                       capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert s.returncode == 0, s.stderr[-3000:]
+    info = json.load(open(tmp_path / "ship" / "merged" / "training.json"))
+    assert info["runs"][0]["iterations"] == [0, 1] and info["env_steps_total"] == 16, info["runs"]
     t = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "train.py"), "--task", "papl", "--resume_from",
                         run_dir, "--max_iterations", "1", "--num_envs", "2", "--log_root", str(tmp_path / "ppo"),
                         "--set", "runner.num_steps_per_env=4", "--set", "runner.actor.hidden_dims=[32,32]",
