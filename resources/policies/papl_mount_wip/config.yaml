@@ -37,8 +37,8 @@ env:
     file: resources/starts/push_late_protocol_dyn_16150.npz
     probability: 0.5
     blend:
-    - 0.0
     - 0.5
+    - 0.9
   seed: 1
   device: cpu
   num_workers: 0
