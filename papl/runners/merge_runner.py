@@ -124,7 +124,9 @@ class PhaseExperts:
     def step_inputs(self, phase) -> tuple[np.ndarray, np.ndarray | None]:
         """This step's window of every environment and, with the "fresh" hand-off, whether its expert
         takes it over at this step (else None).  Stateful: call it once per environment step, before
-        acting.  A reset environment's a_{t-1} is 0 already, so a take-over there changes nothing."""
+        acting.  A reset environment's a_{t-1} is 0 already, so a take-over there changes nothing, unless
+        its episode began in a recorded state with its a_{t-1} (env.snapshot_start): the taking expert
+        then sees 0 on that first step too."""
         window = self.window(phase)
         if self.handoff == "shared":
             return window, None
