@@ -65,7 +65,6 @@ def main(argv=None):
                    help="with --snapshots: start without these parts of the recorded dynamic state (of qd, "
                         "last_action, board_q, board_qd; snapshots.DYNAMIC_SHAPES): at 0 instead, as before session 12")
     a = p.parse_args(argv)
-    a.snapshots_given = a.snapshots
     if a.num_envs < 1 or a.steps < 25:
         p.error("--num_envs must be >= 1 and --steps >= 25")
     try:
@@ -140,7 +139,7 @@ def main(argv=None):
     last = slice(a.steps - 25, a.steps)
     deck = np.array(deck, float)                                       # (steps, N, 4)
     lift = None if a.checkpoint else ctl.lift
-    out = {"checkpoint": a.checkpoint, "progress": a.progress, "snapshots": a.snapshots_given, "without": a.without or None, "blend": a.blend if a.snapshots else None, "phase0": a.phase0, "phase_period": a.phase_period, "steps": a.steps, "board_speed": a.board_speed, "lift": lift, "press": a.press, "bushing_scale": a.bushing_scale, "domain": a.domain} | pose | {
+    out = {"checkpoint": a.checkpoint, "progress": a.progress, "snapshots": a.snapshots, "without": a.without or None, "blend": a.blend if a.snapshots else None, "phase0": a.phase0, "phase_period": a.phase_period, "steps": a.steps, "board_speed": a.board_speed, "lift": lift, "press": a.press, "bushing_scale": a.bushing_scale, "domain": a.domain} | pose | {
         "ends": ends, "end_causes": {k: v for k, v in causes.items() if v}, "survivors": int(alive.sum()), "first_end_phase_over_pi": [None if np.isnan(v) else round(float(v), 3) for v in first_end],
         "feet_on_deck_end": float(deck[last][:, alive].sum(-1).mean()) if alive.any() else None,
         "foot_on_deck_end": [round(float(v), 3) for v in deck[last][:, alive].mean((0, 1))] if alive.any() else None,

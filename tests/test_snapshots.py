@@ -11,7 +11,7 @@ import torch
 
 from conftest import untrained_policy
 from papl.config import load_config
-from papl.envs.skate_env import SkateEnv
+from papl.envs.skate_env import O_LAST_ACTION, SkateEnv
 from papl.envs.snapshots import SNAPSHOT_SHAPES, load_snapshots, save_snapshots
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -211,7 +211,7 @@ def test_a_snapshot_start_restores_the_recorded_dynamics(tmp_path):
             assert np.allclose(env.world.board_q[:, 1:3], np.array([0.03, -0.03]) * share, atol=1e-6)
             assert np.allclose(env.world.qd, 0.5 * share, atol=1e-6)
             obs = env.get_observations()["o"].numpy()
-            assert np.allclose(obs[:, -12:], -0.7 * share, atol=1e-6)              # a_{t-1}, the actor's input
+            assert np.allclose(obs[:, O_LAST_ACTION], -0.7 * share, atol=1e-6)              # a_{t-1}, the actor's input
         finally:
             env.close()
     # env.snapshot_start.without: those parts start at 0, the rest as recorded (a "fresh" hand-off's state)
@@ -220,7 +220,7 @@ def test_a_snapshot_start_restores_the_recorded_dynamics(tmp_path):
     env = SkateEnv(cfg, num_envs=3)
     try:
         assert np.allclose(env.world.qd, 0.5, atol=1e-6) and np.allclose(env.world.board_q[:, 0], 0.12, atol=1e-6)
-        assert np.all(env.get_observations()["o"].numpy()[:, -12:] == 0.0)
+        assert np.all(env.get_observations()["o"].numpy()[:, O_LAST_ACTION] == 0.0)
     finally:
         env.close()
     cfg = load_config("papl", {"env": {"snapshot_start": {"enabled": True, "file": path, "without": ["qdd"]}}})
