@@ -147,6 +147,20 @@ def test_domain_randomisation_draws_table_one_and_applies_it():
     t.close()
 
 
+def test_clip_x_int_clips_the_input_not_the_dynamics():
+    t = make(16, domain_rand={"mode": "test"}, normalization={"clip_x_int": 1.0})
+    seen = t.get_observations()
+    raw = t.domain.normalise(t.x_int)
+    assert np.abs(raw).max() > 1.5                         # test draws lie beyond the training range
+    for grp, cols in (("x_int", slice(None)), ("x_full", slice(14, 14 + X_INT_DIM))):   # x_full: x_ext, then x_int
+        np.testing.assert_allclose(seen[grp].numpy()[:, cols], np.clip(raw, -1, 1), atol=1e-6)
+    k = int(np.argmax(t.domain.get(t.x_int, "bushing_kp")))
+    assert t.world.board_params.bushing_kp[k] == pytest.approx(t.domain.get(t.x_int, "bushing_kp")[k])
+    t.close()
+    with pytest.raises(ValueError, match="clip_x_int"):
+        make(1, normalization={"clip_x_int": 0.0})
+
+
 def test_com_shift_moment_tips_the_body():
     e = make(1, domain_rand={"mode": "nominal"})
     e.world.com_shift[0] = [0.0, 0.1, 0.0]                    # shift to the left: gravity rolls it left

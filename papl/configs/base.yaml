@@ -167,6 +167,9 @@ normalization:                 # observation scales (legged_gym style): an obser
   command_scale: null          # scales of the command in o: null is legged_gym's [lin_vel, ang_vel] (c_v, c_omega;
                                # go1_walk: [lin_vel, lin_vel, ang_vel]); a list gives one per command
   clip_observations: 100.0     # every observation is clipped to +- this
+  clip_x_int: null             # diagnostic (session 14): a number c clips the normalised x_int (Table I's training
+                               # range -> [-1, 1]) to +- c in the actor's and the critic's input, so a test-column draw
+                               # is seen at the training range's edge; the simulator keeps the drawn value. null: off
 
 rewards:
   scales: {}                   # reward term name -> scale (papl/envs/rewards.py: _reward_<name>); 0 or absent: not computed

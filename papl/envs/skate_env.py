@@ -151,6 +151,9 @@ class SkateEnv(RewardTerms, VecEnv):
         cr = cfg.rewards.carving_roll
         if not (cr.max_roll > 0 and cr.min_speed > 0):
             raise ValueError(f"rewards.carving_roll needs max_roll > 0 and min_speed > 0, got {cr.to_dict()}")
+        cx = cfg.normalization.clip_x_int
+        if cx is not None and not (isinstance(cx, (int, float)) and not isinstance(cx, bool) and cx > 0):
+            raise ValueError(f"normalization.clip_x_int must be null or a number > 0, got {cx!r}")
         if cfg.env.phase_rate < 0.0:
             raise ValueError(f"env.phase_rate must be >= 0 (0 holds the clock), got {cfg.env.phase_rate}")
         if not 0.0 <= cfg.env.pushing_start.probability <= 1.0:
@@ -645,6 +648,8 @@ class SkateEnv(RewardTerms, VecEnv):
         x_scan = np.concatenate([rel_height, on_deck.astype(float)], 1)
         x_ext = np.concatenate([f["foot_contact"], f["foot_on_deck"], f["deck_pos_B"], f["deck_rpy_B"]], 1).astype(float)
         x_int = self.domain.normalise(self.x_int)
+        if ns.clip_x_int is not None:                                 # diagnostic (base.yaml): the network sees
+            x_int = np.clip(x_int, -ns.clip_x_int, ns.clip_x_int)    # at most this far out; the dynamics keep x_int
         x_full = np.concatenate([
             x_ext, x_int,                                                 # 14 + 35
             f["body_vel_B"] * ns.lin_vel,                                 # 3
