@@ -76,20 +76,13 @@ def parse(argv=None):
 
 def expert_config(a):
     """--init's training config with --set, the other experts' observation scales checked against it."""
-    from papl.runners.papl_runner import CheckpointError, resolve_policy
+    from papl.runners.merge_runner import check_expert_scales
+    from papl.runners.papl_runner import resolve_policy
     from papl.tasks import get_task_config, split_run_config
-    stored = {}
-    for path in sorted(set(a.assignment.values())):
-        _, saved = resolve_policy(path)
-        stored[path] = split_run_config(saved)
-    task, saved = stored[a.init]
+    task, saved = split_run_config(resolve_policy(a.init)[1])
     task = task or "papl"
-    for path, (t, s) in stored.items():
-        if (t or "papl") != task:
-            raise CheckpointError(f"expert {path} is task {t!r}, --init {a.init} is {task!r}")
-        if s.get("normalization") != saved.get("normalization"):
-            raise CheckpointError(f"expert {path} reads its observations at other scales than --init {a.init} "
-                                  f"(normalization {s.get('normalization')} vs {saved.get('normalization')})")
+    check_expert_scales(a.assignment.values(), task, get_task_config(task, saved).normalization.to_dict(),
+                        f"--init {a.init}")
     cfg = get_task_config(task, saved)
     set_by_path(cfg, "env.num_envs", a.num_envs)
     set_by_path(cfg, "env.num_workers", 0)

@@ -114,6 +114,9 @@ def main(argv=None):
     try:
         check_device(a.device)
         cfg = build(a)
+        if cfg.runner.kickstart.experts:
+            from papl.runners.kickstart import check_kickstart_cfg
+            check_kickstart_cfg(cfg.runner.kickstart)
     except (ConfigError, ValueError) as e:
         sys.exit(f"error: {e}")
     import torch
@@ -142,7 +145,16 @@ def main(argv=None):
         sys.exit(f"error: {e}")
     log_dir = new_run_dir(a.log_root, a.task, a.run_name, cfg, world) if rank == 0 else None
     env = make_env(cfg, num_workers)
-    runner = PaplRunner(env, train_cfg(cfg), log_dir=log_dir, device=a.device)
+    if cfg.runner.kickstart.experts:            # PPO with a BC term toward the composed teacher
+        from papl.runners.kickstart import KickstartRunner, build_teacher
+        try:
+            teacher = build_teacher(env, cfg, a.task, a.device)
+        except (CheckpointError, ValueError) as e:
+            env.close()
+            sys.exit(f"error: runner.kickstart.experts: {e}")
+        runner = KickstartRunner(env, train_cfg(cfg), log_dir=log_dir, device=a.device, teacher=teacher)
+    else:
+        runner = PaplRunner(env, train_cfg(cfg), log_dir=log_dir, device=a.device)
     if resume_path:
         try:
             runner.load(resume_path)

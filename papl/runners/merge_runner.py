@@ -94,6 +94,27 @@ def parse_assignment(specs: list[str]) -> dict[str, str]:
     return out
 
 
+def expert_scales(path: str) -> tuple[str, dict]:
+    """An expert's task and its observation scales (``normalization``, the task's defaults filled in for
+    keys its stored config predates)."""
+    from papl.tasks import get_task_config, split_run_config
+    task, saved = split_run_config(resolve_policy(path)[1])
+    task = task or "papl"
+    return task, get_task_config(task, saved).normalization.to_dict()
+
+
+def check_expert_scales(paths, task: str, normalization: dict, against: str) -> None:
+    """Every expert is of ``task`` and reads its observations at ``normalization`` (``against`` names whose
+    they are), or a ``CheckpointError`` names the first that does not."""
+    for path in sorted(set(paths)):
+        t, scales = expert_scales(path)
+        if t != task:
+            raise CheckpointError(f"expert {path} is task {t!r}, {against} is {task!r}")
+        if scales != normalization:
+            raise CheckpointError(f"expert {path} reads its observations at other scales than {against} "
+                                  f"(normalization {scales} vs {normalization})")
+
+
 class PhaseExperts:
     """The composed teacher: the mean action of the expert whose window each environment's clock is in."""
 

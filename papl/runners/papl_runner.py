@@ -92,7 +92,7 @@ class PaplRunner(OnPolicyRunner):
                     collector.generator.manual_seed(_stream_seed(seed, it + 1))
                     collector.start(obs)
                 t1 = time.monotonic()
-                loss_dict = self.alg.update()
+                loss_dict = self.update_policy(it)
                 t2 = time.monotonic()
                 if overlap_now:
                     obs = collector.wait()
@@ -119,6 +119,11 @@ class PaplRunner(OnPolicyRunner):
         if self.logger.writer is not None:
             self.save(os.path.join(self.logger.log_dir, f"model_{self.current_learning_iteration}.pt"))
             self.logger.stop_logging_writer()
+
+    def update_policy(self, it: int) -> dict:
+        """The learning step of iteration ``it`` on the rollout in ``self.alg.storage``: PPO's update
+        (a subclass adds to it: ``kickstart.KickstartRunner``).  Returns the losses to log."""
+        return self.alg.update()
 
     def _configure_multi_gpu(self) -> None:
         """rsl-rl's multi-GPU set-up, opened to CPUs: gloo for CPU devices, nccl for CUDA."""

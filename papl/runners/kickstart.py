@@ -1,0 +1,149 @@
+"""``KickstartRunner``: PPO on the task with a behaviour-cloning term toward a composed teacher.
+
+Issue 11 (not in the paper).  ``merge_experts.py`` puts the phase experts' skills into one network by
+DAgger; plain PPO on the main line then gives the mount up within 250 iterations (docs/RESULTS.md,
+session 13, run ride_merged).  Kickstarting (Schmitt et al. 2018) keeps the teacher in the objective
+while PPO improves on it: every iteration,
+
+1. rsl-rl's PPO update, unchanged, on the rollout the PPO policy collected;
+2. the composed teacher (``merge_runner.PhaseExperts``: the expert of each environment's phase window,
+   with the configured hand-off) labels that rollout's states with its mean action, step by step in
+   the order they were visited (so a "fresh" take-over is found as in ``evaluate.py --expert``);
+3. ``num_epochs`` passes of ``num_mini_batches`` Adam steps on coef(it) * mean ||mu(o) - a_teacher(o)||^2,
+   the actor's mean action against the label, coef(it) falling linearly from ``coef`` to ``coef_end``
+   over ``decay_iterations``.  The BC steps have their own optimizer (PPO's Adam moments stay PPO's)
+   and, under ``torch.distributed``, average their gradients over the ranks like PPO's.
+
+The states are the PPO policy's own (DAgger's distribution: the student's mistakes are labelled).
+Tensorboard: ``Loss/bc`` (the unweighted error, also measured when the weight is 0), ``Loss/bc_<window>``,
+``Loss/bc_coef``.  Config: ``runner.kickstart`` in base.yaml.  Checkpoints are PaplRunner's (the BC
+optimizer's moments are not kept: a resumed run starts them afresh).
+"""
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from rsl_rl.utils.utils import reduce_gradients_in_buckets
+
+from papl.runners.merge_runner import (HANDOFFS, WINDOW_NAMES, PhaseExperts, check_expert_scales, parse_assignment,
+                                       parse_edges)
+from papl.runners.papl_runner import PaplRunner
+
+
+def check_kickstart_cfg(kc) -> None:
+    """A ValueError naming the first bad value of ``runner.kickstart`` (experts given)."""
+    parse_assignment(list(kc["experts"]))
+    parse_edges(kc["windows"])
+    if kc["handoff"] not in HANDOFFS:
+        raise ValueError(f"runner.kickstart.handoff must be one of {list(HANDOFFS)}, got {kc['handoff']!r}")
+    for key in ("coef", "coef_end"):
+        if not kc[key] >= 0:
+            raise ValueError(f"runner.kickstart.{key} must be >= 0, got {kc[key]}")
+    for key, low in (("decay_iterations", 0), ("num_epochs", 1), ("num_mini_batches", 1)):
+        if int(kc[key]) != kc[key] or kc[key] < low:
+            raise ValueError(f"runner.kickstart.{key} must be an integer >= {low}, got {kc[key]}")
+    if not kc["learning_rate"] > 0:
+        raise ValueError(f"runner.kickstart.learning_rate must be > 0, got {kc['learning_rate']}")
+
+
+def build_teacher(env, cfg, task: str = "papl", device: str = "cpu") -> PhaseExperts:
+    """The composed teacher of ``cfg.runner.kickstart`` for a run of ``task``: its experts must be of that task
+    and read their observations at the run's scales (a ``CheckpointError`` otherwise).  Loading an expert sets the environment's
+    curriculum states to the expert's; they are put back, so the student's own (its checkpoint's, or the
+    config's from scratch) are the ones the run keeps."""
+    kc = cfg.runner.kickstart
+    check_kickstart_cfg(kc)
+    kept = {name: getattr(env, name).state_dict() for name in ("curriculum", "stiffness")
+            if getattr(env, name, None) is not None}
+    bushing = getattr(env, "bushing_scale", None)
+    assignment = parse_assignment(list(kc.experts))
+    check_expert_scales(assignment.values(), task, cfg.normalization.to_dict(), "this run")
+    teacher = PhaseExperts(env, cfg, assignment, device, kc.windows, kc.handoff)
+    for name, state in kept.items():
+        getattr(env, name).load_state_dict(state)
+    if bushing is not None:
+        env.bushing_scale = bushing
+    return teacher
+
+
+class KickstartRunner(PaplRunner):
+    def __init__(self, env, train_cfg: dict, log_dir: str | None = None, device: str = "cpu",
+                 teacher: PhaseExperts | None = None):
+        super().__init__(env, train_cfg, log_dir=log_dir, device=device)
+        if teacher is None:
+            raise ValueError("KickstartRunner needs a teacher (kickstart.build_teacher)")
+        kc = self.cfg["kickstart"]
+        check_kickstart_cfg(kc)
+        self.teacher = teacher
+        self.coef0, self.coef1 = float(kc["coef"]), float(kc["coef_end"])
+        self.decay_iterations = int(kc["decay_iterations"])
+        self.bc_epochs, self.bc_mini_batches = int(kc["num_epochs"]), int(kc["num_mini_batches"])
+        actor = self.alg._raw_actor
+        self.bc_params = [p for n, p in actor.named_parameters() if not n.startswith("distribution.") and p.requires_grad]
+        self.bc_optimizer = torch.optim.Adam(self.bc_params, lr=float(kc["learning_rate"]))
+        a = self.cfg["actor"]
+        self.phase_group, self.phase_index = a["phase_group"], list(a["phase_index"])
+        self._bc_start_it: int | None = None
+        self._bc_generator = torch.Generator().manual_seed(int(train_cfg.get("seed", 0)) + 7)
+
+    def coef(self, it: int) -> float:
+        """The BC weight at iteration ``it`` of this run (linear from coef to coef_end)."""
+        if self._bc_start_it is None:
+            self._bc_start_it = it
+        k = it - self._bc_start_it
+        if self.decay_iterations <= 0:
+            return self.coef0
+        u = min(1.0, k / self.decay_iterations)
+        return self.coef0 + u * (self.coef1 - self.coef0)
+
+    def label(self, observations) -> tuple[torch.Tensor, np.ndarray]:
+        """The teacher's mean actions (T, N, A) for a rollout's observations (T, N), step by step in their
+        order (the hand-off's take-overs), and the phase window of each sample (T, N)."""
+        emb = observations[self.phase_group][..., self.phase_index].cpu().numpy().astype(float)
+        phase = np.arctan2(emb[..., 1], emb[..., 0])           # Phi = (cos phi, sin phi), Sec. IV-A
+        targets, windows = [], []
+        for t in range(phase.shape[0]):
+            window, fresh = self.teacher.step_inputs(phase[t])
+            targets.append(self.teacher(observations[t], window, fresh))
+            windows.append(window)
+        return torch.stack(targets), np.stack(windows)
+
+    def update_policy(self, it: int) -> dict:
+        storage = self.alg.storage
+        targets, windows = self.label(storage.observations)
+        loss_dict = self.alg.update()                           # PPO (rsl-rl), on the same rollout
+        loss_dict.update(self.behaviour_cloning(storage.observations, targets, windows, self.coef(it)))
+        return loss_dict
+
+    def behaviour_cloning(self, observations, targets: torch.Tensor, windows: np.ndarray, coef: float) -> dict:
+        """The BC passes over one rollout; returns the mean unweighted error (and per window).  With
+        ``coef`` 0 the error is measured without a step."""
+        actor = self.alg._raw_actor
+        obs = observations.flatten(0, 1)
+        target = targets.flatten(0, 1).to(self.device)
+        window = windows.reshape(-1)
+        n = target.shape[0]
+        sums, counts, total, steps = np.zeros(len(WINDOW_NAMES)), np.zeros(len(WINDOW_NAMES)), 0.0, 0
+        epochs = self.bc_epochs if coef > 0 else 1
+        for _ in range(epochs):
+            order = torch.randperm(n, generator=self._bc_generator)
+            for idx in order.chunk(self.bc_mini_batches):
+                with torch.set_grad_enabled(coef > 0):
+                    err = ((actor(obs[idx.to(obs.device)]) - target[idx.to(target.device)]) ** 2).mean(-1)
+                loss = err.mean()
+                if coef > 0:
+                    self.bc_optimizer.zero_grad()
+                    (coef * loss).backward()
+                    if self.is_distributed:
+                        reduce_gradients_in_buckets(self.bc_params, self.gpu_world_size, self.alg.grad_reduce_bucket_mb)
+                    torch.nn.utils.clip_grad_norm_(self.bc_params, self.alg.max_grad_norm)
+                    self.bc_optimizer.step()
+                e = err.detach().cpu().numpy()
+                np.add.at(sums, window[idx.numpy()], e)
+                np.add.at(counts, window[idx.numpy()], 1)
+                total += float(loss.detach())
+                steps += 1
+        out = {"bc": total / max(steps, 1), "bc_coef": coef}
+        out |= {f"bc_{w}": sums[i] / counts[i] for i, w in enumerate(WINDOW_NAMES) if counts[i] > 0}
+        return out

@@ -1,0 +1,147 @@
+"""PPO with a behaviour-cloning term toward the composed teacher (papl/runners/kickstart.py)."""
+import glob
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import torch
+
+from conftest import SMALL_NETS, untrained_policy
+from papl.runners.merge_runner import WINDOW_NAMES
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+PI = math.pi
+
+
+@pytest.fixture(scope="module")
+def experts(tmp_path_factory):
+    root = tmp_path_factory.mktemp("kick_experts")
+    torch.manual_seed(0)
+    a = untrained_policy("papl", root / "a")
+    torch.manual_seed(1)
+    b = untrained_policy("papl", root / "b")
+    return a, b
+
+
+def _cfg(a, b, n=4, **kick):
+    from papl.tasks import get_task_config
+    over = {**SMALL_NETS, "env": {"num_envs": n, "num_workers": 0}}
+    over["runner"] = {**over["runner"], "num_steps_per_env": 6,
+                      "kickstart": {"experts": [f"pushing,dismount={a}", f"carving,mount={b}"], **kick}}
+    return get_task_config("papl", over)
+
+
+def _runner(cfg, tmp_path=None):
+    from papl.envs.skate_env import SkateEnv
+    from papl.runners.kickstart import KickstartRunner, build_teacher
+    from papl.tasks import train_cfg
+    env = SkateEnv(cfg)
+    teacher = build_teacher(env, cfg)
+    return env, KickstartRunner(env, train_cfg(cfg), log_dir=None if tmp_path is None else str(tmp_path), teacher=teacher)
+
+
+def test_kickstart_config_errors_name_the_key(experts):
+    from papl.runners.kickstart import check_kickstart_cfg
+    a, b = experts
+    good = _cfg(a, b).runner.kickstart.to_dict()
+    check_kickstart_cfg(good)
+    for key, value, msg in (("handoff", "zero", "handoff"), ("coef", -1.0, "coef"), ("num_epochs", 0, "num_epochs"),
+                            ("decay_iterations", 1.5, "decay_iterations"), ("learning_rate", 0.0, "learning_rate"),
+                            ("windows", [0.8, 1.2], "window edges"), ("experts", [f"pushing,dismount={a}"], "without an expert")):
+        with pytest.raises(ValueError, match=msg):
+            check_kickstart_cfg({**good, key: value})
+
+
+def test_the_rollout_is_labelled_in_order_with_the_fresh_hand_off(experts):
+    """label() finds the take-overs along the rollout's time axis, as evaluate.py --expert does step by step."""
+    from papl.envs.skate_env import O_LAST_ACTION
+    from papl.runners.merge_runner import PhaseExperts
+    a, b = experts
+    cfg = _cfg(a, b, n=2)
+    env, runner = _runner(cfg)
+    try:
+        obs = env.get_observations()
+        phases = np.array([[1.7, 1.7], [1.9, 1.7], [1.9, 1.9]]) * PI        # (T, N): env 0 hands over at t=1, env 1 at t=2
+        steps = []
+        for t in range(3):
+            o = obs.clone()
+            o["o"][:, 7], o["o"][:, 8] = torch.tensor(np.cos(phases[t])), torch.tensor(np.sin(phases[t]))
+            o["o"][:, O_LAST_ACTION] = 0.3                                     # a_{t-1}: the pushing expert's
+            steps.append(o)
+        rollout = torch.stack(steps)
+        targets, windows = runner.label(rollout)
+        assert targets.shape == (3, 2, 12)
+        pushing, mount = WINDOW_NAMES.index("pushing"), WINDOW_NAMES.index("mount")
+        assert windows.tolist() == [[pushing, pushing], [mount, pushing], [mount, mount]]
+        ref = PhaseExperts(env, cfg, {"pushing": str(a), "dismount": str(a), "carving": str(b), "mount": str(b)},
+                           handoff="fresh", edges=cfg.runner.kickstart.windows)
+        for t in range(3):
+            w, fresh = ref.step_inputs(phases[t])
+            assert torch.allclose(targets[t], ref(steps[t], w, fresh), atol=1e-6)
+        assert not torch.allclose(targets[1, 0], ref(steps[1], windows[1])[0], atol=1e-5)   # fresh differs from shared
+    finally:
+        env.close()
+
+
+def test_the_bc_term_pulls_the_policy_to_the_teacher(experts, tmp_path):
+    """Started from expert a, kickstarting with a large weight brings the actor's mean action toward the
+    composed teacher on the states it visits; with weight 0 the error is measured and nothing moves but PPO."""
+    a, b = experts
+    cfg = _cfg(a, b, n=8, coef=1.0, num_epochs=8, learning_rate=3e-3)
+    env, runner = _runner(cfg, tmp_path)
+    try:
+        runner.load(str(a / "model_0.pt"))
+        runner.learn(6)
+        import glob as g
+        from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+        ev = EventAccumulator(g.glob(str(tmp_path / "events.*"))[0])
+        ev.Reload()
+        bc = [s.value for s in ev.Scalars("Loss/bc")]
+        assert len(bc) == 6 and all(np.isfinite(bc))
+        assert bc[-1] < 0.5 * bc[0], bc
+        assert [s.value for s in ev.Scalars("Loss/bc_coef")] == [1.0] * 6
+    finally:
+        env.close()
+    cfg0 = _cfg(a, b, n=4, coef=0.0)
+    env, runner = _runner(cfg0)
+    try:
+        obs = runner.alg.storage.observations
+        before = {k: v.clone() for k, v in runner.alg._raw_actor.state_dict().items()}
+        targets, windows = runner.label(obs)
+        out = runner.behaviour_cloning(obs, targets, windows, 0.0)
+        assert out["bc_coef"] == 0.0 and out["bc"] > 0
+        assert all(torch.equal(v, runner.alg._raw_actor.state_dict()[k]) for k, v in before.items())
+    finally:
+        env.close()
+
+
+def test_the_weight_decays_linearly(experts):
+    a, b = experts
+    env, runner = _runner(_cfg(a, b, n=1, coef=1.0, coef_end=0.2, decay_iterations=4))
+    env.close()
+    assert [round(runner.coef(it), 6) for it in range(10, 16)] == [1.0, 0.8, 0.6, 0.4, 0.2, 0.2]
+
+
+def test_train_py_kickstarts_and_bad_experts_are_one_line_errors(experts, tmp_path):
+    a, b = experts
+
+    def train(*extra):
+        return subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "train.py"), "--task", "papl",
+                               "--resume_from", str(a), "--max_iterations", "2", "--num_envs", "2", "--num_workers", "0",
+                               "--log_root", str(tmp_path), "--set", "runner.num_steps_per_env=4",
+                               "--set", "runner.actor.hidden_dims=[32,32]", "--set", "runner.critic.hidden_dims=[32,32]",
+                               *extra], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    r = train("--set", f"runner.kickstart.experts=[\"pushing,dismount={a}\", \"carving,mount={b}\"]")
+    assert r.returncode == 0, r.stderr[-3000:]
+    run_dir = max(glob.glob(str(tmp_path / "papl" / "*")))
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+    ev = EventAccumulator(glob.glob(os.path.join(run_dir, "events.*"))[0])
+    ev.Reload()
+    assert "Loss/bc" in ev.Tags()["scalars"] and "Loss/bc_coef" in ev.Tags()["scalars"]
+    r = train("--set", f"runner.kickstart.experts=[\"pushing,dismount={a}\", \"carving,mount={tmp_path / 'none'}\"]")
+    assert r.returncode != 0 and "not found" in r.stderr and "Traceback" not in r.stderr
+    r = train("--set", f"runner.kickstart.experts=[\"pushing,dismount={a}\"]")
+    assert r.returncode != 0 and "without an expert" in r.stderr and "Traceback" not in r.stderr
