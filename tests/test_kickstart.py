@@ -114,6 +114,9 @@ def test_the_bc_term_pulls_the_policy_to_the_teacher(experts, tmp_path):
         out = runner.behaviour_cloning(obs, targets, windows, 0.0)
         assert out["bc_coef"] == 0.0 and out["bc"] > 0
         assert all(torch.equal(v, runner.alg._raw_actor.state_dict()[k]) for k, v in before.items())
+        runner.behaviour_cloning(obs, targets, windows, 0.25)          # the weight is the BC steps' rate
+        assert runner.bc_optimizer.param_groups[0]["lr"] == pytest.approx(0.25 * cfg0.runner.kickstart.learning_rate)
+        assert not all(torch.equal(v, runner.alg._raw_actor.state_dict()[k]) for k, v in before.items())
     finally:
         env.close()
 

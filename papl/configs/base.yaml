@@ -257,12 +257,13 @@ runner:                        # rsl-rl-lib 5.5.1 train config (papl/runners/pap
     experts: []                # "WINDOW[,WINDOW...]=CHECKPOINT" (merge_experts.py --expert); [] switches it off
     windows: [0.8, 1.2, 1.8, 2.2]   # the phase windows' ends, units of pi (merge_runner.parse_edges)
     handoff: fresh             # a_{t-1} an expert sees on the step it takes over: shared | fresh (PhaseExperts)
-    coef: 1.0                  # weight of the BC loss (mean squared error of the mean action) at the start
+    coef: 1.0                  # weight of the BC term (mean squared error of the mean action) at the start: it scales
+                               # the BC steps' learning rate (their Adam's step does not depend on the loss's scale)
     coef_end: 0.0              # ... falling linearly to this over decay_iterations
     decay_iterations: 0        # 0: the weight stays at coef
     num_epochs: 2              # passes over each rollout's samples after PPO's update
     num_mini_batches: 4        # mini-batches per pass
-    learning_rate: 1.0e-4      # Adam on the actor (its own optimizer: PPO's moments stay PPO's)
+    learning_rate: 1.0e-4      # Adam on the actor at this rate x the weight (its own optimizer: PPO's moments stay PPO's)
   obs_groups:                  # observation groups of each model (docs/observations.md)
     actor: [o, x_scan, x_int, x_ext]     # [o, z_per, z_int, x_ext] after the encoders: 91 inputs
     critic: [o, x_scan, x_full]

@@ -9,10 +9,12 @@ while PPO improves on it: every iteration,
 2. the composed teacher (``merge_runner.PhaseExperts``: the expert of each environment's phase window,
    with the configured hand-off) labels that rollout's states with its mean action, step by step in
    the order they were visited (so a "fresh" take-over is found as in ``evaluate.py --expert``);
-3. ``num_epochs`` passes of ``num_mini_batches`` Adam steps on coef(it) * mean ||mu(o) - a_teacher(o)||^2,
-   the actor's mean action against the label, coef(it) falling linearly from ``coef`` to ``coef_end``
-   over ``decay_iterations``.  The BC steps have their own optimizer (PPO's Adam moments stay PPO's)
-   and, under ``torch.distributed``, average their gradients over the ranks like PPO's.
+3. ``num_epochs`` passes of ``num_mini_batches`` Adam steps on mean ||mu(o) - a_teacher(o)||^2, the actor's
+   mean action against the label, at the learning rate ``learning_rate`` * coef(it), coef(it) falling
+   linearly from ``coef`` to ``coef_end`` over ``decay_iterations``.  The BC steps have their own Adam
+   (PPO's moments stay PPO's), whose step does not depend on the loss's scale: the term's weight is
+   its step size, so coef scales the rate, not the loss.  Under ``torch.distributed`` they average
+   their gradients over the ranks like PPO's.
 
 The states are the PPO policy's own (DAgger's distribution: the student's mistakes are labelled).
 Tensorboard: ``Loss/bc`` (the unweighted error, also measured when the weight is 0), ``Loss/bc_<window>``,
@@ -81,7 +83,8 @@ class KickstartRunner(PaplRunner):
         self.bc_epochs, self.bc_mini_batches = int(kc["num_epochs"]), int(kc["num_mini_batches"])
         actor = self.alg._raw_actor
         self.bc_params = [p for n, p in actor.named_parameters() if not n.startswith("distribution.") and p.requires_grad]
-        self.bc_optimizer = torch.optim.Adam(self.bc_params, lr=float(kc["learning_rate"]))
+        self.bc_learning_rate = float(kc["learning_rate"])
+        self.bc_optimizer = torch.optim.Adam(self.bc_params, lr=self.bc_learning_rate)
         a = self.cfg["actor"]
         self.phase_group, self.phase_index = a["phase_group"], list(a["phase_index"])
         self._bc_start_it: int | None = None
@@ -126,6 +129,8 @@ class KickstartRunner(PaplRunner):
         n = target.shape[0]
         sums, counts, total, steps = np.zeros(len(WINDOW_NAMES)), np.zeros(len(WINDOW_NAMES)), 0.0, 0
         epochs = self.bc_epochs if coef > 0 else 1
+        for group in self.bc_optimizer.param_groups:
+            group["lr"] = self.bc_learning_rate * coef
         for _ in range(epochs):
             order = torch.randperm(n, generator=self._bc_generator)
             for idx in order.chunk(self.bc_mini_batches):
@@ -134,7 +139,7 @@ class KickstartRunner(PaplRunner):
                 loss = err.mean()
                 if coef > 0:
                     self.bc_optimizer.zero_grad()
-                    (coef * loss).backward()
+                    loss.backward()
                     if self.is_distributed:
                         reduce_gradients_in_buckets(self.bc_params, self.gpu_world_size, self.alg.grad_reduce_bucket_mb)
                     torch.nn.utils.clip_grad_norm_(self.bc_params, self.alg.max_grad_norm)
