@@ -141,8 +141,12 @@ def main(argv=None):
                 sys.exit(f"error: {a.resume_from} was trained as task {stored.get('task')!r}, not {a.task!r}")
         if resume_path:
             check_observation_scales(resume_path, stored, cfg, a.set)
+        if cfg.runner.kickstart.experts:        # the teacher's files and scales, before a run folder exists
+            from papl.runners.merge_runner import check_expert_scales, parse_assignment
+            check_expert_scales(parse_assignment(list(cfg.runner.kickstart.experts)).values(), a.task,
+                                cfg.normalization.to_dict(), "this run")
     except CheckpointError as e:
-        sys.exit(f"error: {e}")
+        sys.exit(f"error: {e}" if not cfg.runner.kickstart.experts else f"error: runner.kickstart.experts: {e}")
     log_dir = new_run_dir(a.log_root, a.task, a.run_name, cfg, world) if rank == 0 else None
     env = make_env(cfg, num_workers)
     if cfg.runner.kickstart.experts:            # PPO with a BC term toward the composed teacher

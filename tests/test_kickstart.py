@@ -144,7 +144,9 @@ def test_train_py_kickstarts_and_bad_experts_are_one_line_errors(experts, tmp_pa
     ev = EventAccumulator(glob.glob(os.path.join(run_dir, "events.*"))[0])
     ev.Reload()
     assert "Loss/bc" in ev.Tags()["scalars"] and "Loss/bc_coef" in ev.Tags()["scalars"]
+    runs = set(glob.glob(str(tmp_path / "papl" / "*")))
     r = train("--set", f"runner.kickstart.experts=[\"pushing,dismount={a}\", \"carving,mount={tmp_path / 'none'}\"]")
     assert r.returncode != 0 and "not found" in r.stderr and "Traceback" not in r.stderr
+    assert set(glob.glob(str(tmp_path / "papl" / "*"))) == runs            # refused before a run folder is made
     r = train("--set", f"runner.kickstart.experts=[\"pushing,dismount={a}\"]")
     assert r.returncode != 0 and "without an expert" in r.stderr and "Traceback" not in r.stderr

@@ -261,3 +261,23 @@ def test_evaluate_rides_a_composition_of_experts(experts, tmp_path):
     r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "evaluate.py"), "--checkpoint", str(a),
                         "--commands", "0.5,0.0", "--expert", f"pushing={a}"], capture_output=True, text=True, cwd=ROOT)
     assert r.returncode != 0 and "without an expert" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_expert_scales_fill_the_keys_an_older_config_lacks(experts, tmp_path):
+    """A config written before a normalization key existed reads its observations at that key's default."""
+    import yaml
+    from papl.runners.merge_runner import check_expert_scales, expert_scales
+    from papl.runners.papl_runner import CheckpointError
+    _, a, b = experts
+    old = tmp_path / "old"
+    old.mkdir()
+    cfg = yaml.safe_load(open(b / "config.yaml"))
+    del cfg["normalization"]["clip_x_int"]
+    yaml.safe_dump(cfg, open(old / "config.yaml", "w"))
+    os.symlink(b / "model_0.pt", old / "model_0.pt")
+    task, scales = expert_scales(str(a))
+    check_expert_scales([str(a), str(old)], task, scales, "a")
+    cfg["normalization"]["clip_x_int"] = 1.0
+    yaml.safe_dump(cfg, open(old / "config.yaml", "w"))
+    with pytest.raises(CheckpointError, match="other scales"):
+        check_expert_scales([str(a), str(old)], task, scales, "a")
