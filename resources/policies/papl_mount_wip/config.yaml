@@ -39,6 +39,7 @@ env:
     blend:
     - 0.5
     - 0.9
+    without: []
   seed: 1
   device: cpu
   num_workers: 0
@@ -81,7 +82,7 @@ skateboard:
     c_omega: 2.0e-05
     epsilon: 0.5
 domain_rand:
-  mode: train
+  mode: test
   params:
     payload_mass:
       train:
