@@ -34,3 +34,16 @@ def untrained_policy(task, d, nets=None):
     with open(d / "config.yaml", "w") as fh:
         yaml.safe_dump({"task": task, **cfg.to_dict()}, fh)
     return d
+
+
+@pytest.fixture(scope="session")
+def experts(tmp_path_factory):
+    """Two untrained papl policies of different weights, as experts for the merge and kickstart tests:
+    (their folder, a, b)."""
+    import torch
+    root = tmp_path_factory.mktemp("experts")
+    torch.manual_seed(0)
+    a = untrained_policy("papl", root / "a")
+    torch.manual_seed(1)
+    b = untrained_policy("papl", root / "b")
+    return root, a, b

@@ -9,21 +9,11 @@ import numpy as np
 import pytest
 import torch
 
-from conftest import SMALL_NETS, untrained_policy
+from conftest import SMALL_NETS
 from papl.runners.merge_runner import WINDOW_NAMES
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PI = math.pi
-
-
-@pytest.fixture(scope="module")
-def experts(tmp_path_factory):
-    root = tmp_path_factory.mktemp("kick_experts")
-    torch.manual_seed(0)
-    a = untrained_policy("papl", root / "a")
-    torch.manual_seed(1)
-    b = untrained_policy("papl", root / "b")
-    return a, b
 
 
 def _cfg(a, b, n=4, **kick):
@@ -45,7 +35,7 @@ def _runner(cfg, tmp_path=None):
 
 def test_kickstart_config_errors_name_the_key(experts):
     from papl.runners.kickstart import check_kickstart_cfg
-    a, b = experts
+    _, a, b = experts
     good = _cfg(a, b).runner.kickstart.to_dict()
     check_kickstart_cfg(good)
     for key, value, msg in (("handoff", "zero", "handoff"), ("coef", -1.0, "coef"), ("num_epochs", 0, "num_epochs"),
@@ -59,7 +49,7 @@ def test_the_rollout_is_labelled_in_order_with_the_fresh_hand_off(experts):
     """label() finds the take-overs along the rollout's time axis, as evaluate.py --expert does step by step."""
     from papl.envs.skate_env import O_LAST_ACTION
     from papl.runners.merge_runner import PhaseExperts
-    a, b = experts
+    _, a, b = experts
     cfg = _cfg(a, b, n=2)
     env, runner = _runner(cfg)
     try:
@@ -89,7 +79,7 @@ def test_the_rollout_is_labelled_in_order_with_the_fresh_hand_off(experts):
 def test_the_bc_term_pulls_the_policy_to_the_teacher(experts, tmp_path):
     """Started from expert a, kickstarting with a large weight brings the actor's mean action toward the
     composed teacher on the states it visits; with weight 0 the error is measured and nothing moves but PPO."""
-    a, b = experts
+    _, a, b = experts
     cfg = _cfg(a, b, n=8, coef=1.0, num_epochs=8, learning_rate=3e-3)
     env, runner = _runner(cfg, tmp_path)
     try:
@@ -122,14 +112,14 @@ def test_the_bc_term_pulls_the_policy_to_the_teacher(experts, tmp_path):
 
 
 def test_the_weight_decays_linearly(experts):
-    a, b = experts
+    _, a, b = experts
     env, runner = _runner(_cfg(a, b, n=1, coef=1.0, coef_end=0.2, decay_iterations=4))
     env.close()
     assert [round(runner.coef(it), 6) for it in range(10, 16)] == [1.0, 0.8, 0.6, 0.4, 0.2, 0.2]
 
 
 def test_train_py_kickstarts_and_bad_experts_are_one_line_errors(experts, tmp_path):
-    a, b = experts
+    _, a, b = experts
 
     def train(*extra):
         return subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "train.py"), "--task", "papl",

@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 import torch
 
-from conftest import untrained_policy
 from papl.runners.merge_runner import WINDOW_NAMES, parse_assignment, parse_edges, phase_window
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -42,16 +41,6 @@ def test_assignment_names_every_window_once():
                        "two experts"), (["push=A"], "unknown phase window"), (["A"], "WINDOW")):
         with pytest.raises(ValueError, match=msg):
             parse_assignment(specs)
-
-
-@pytest.fixture(scope="module")
-def experts(tmp_path_factory):
-    root = tmp_path_factory.mktemp("experts")
-    torch.manual_seed(0)
-    a = untrained_policy("papl", root / "a")
-    torch.manual_seed(1)
-    b = untrained_policy("papl", root / "b")
-    return root, a, b
 
 
 def _env(expert, n=4, phase=(0.0, 2 * PI)):
