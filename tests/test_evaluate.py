@@ -70,6 +70,15 @@ def test_cycles_count_pushing_then_carving_segments_and_stop_at_a_violation():
     assert rec["violated"].tolist() == [False, True]
 
 
+def test_violation_window_names_the_phase_windows_of_sec_iv_a():
+    from papl.eval.tracking import violation_window
+    phases = np.array([0.0, 0.19, 0.2, 0.5, 0.79, 0.8, 1.0, 1.19, 1.2, 1.5, 1.79, 1.8, 1.99]) * math.pi
+    names = list(violation_window(phases))
+    assert names == ["mount", "mount", "carving", "carving", "carving", "dismount", "dismount", "dismount",
+                     "pushing", "pushing", "pushing", "mount", "mount"]
+    assert list(violation_window([float("nan"), 2 * math.pi + 0.5 * math.pi])) == ["", "carving"]
+
+
 def test_area_counts_commands_without_violation_below_the_threshold():
     recs = [{"error": 0.1, "violations": 0}, {"error": 0.25, "violations": 1}, {"error": 0.4, "violations": 0},
             {"error": float("nan"), "violations": 10}]
@@ -140,8 +149,11 @@ def test_error_of_a_simulated_trial_equals_the_hand_computation(policy_dir):
 def test_a_forced_overturn_is_a_violation_left_out_of_error_and_area(policy_dir):
     from papl.utils.rotations import euler_to_quat
 
+    seen = {}
+
     def hook(env, t):
         if t == 5:                              # turn trial 0 of command 0 upside down
+            seen["phase"] = float(env.phase[0])  # the clock when the next step finds it overturned
             pos = env.state["body_pos"][0] + [0.0, 0.0, 0.1]
             env.world.reset_robot(0, pos, euler_to_quat([math.pi, 0.0, 0.0]), [0.0, 0.0, 0.0], env.q0)
 
@@ -150,8 +162,11 @@ def test_a_forced_overturn_is_a_violation_left_out_of_error_and_area(policy_dir)
     tr = _run(policy_dir, p, cmds, hook)
     assert tr["violated"][0] and tr["violation_cause"][0] == "overturn"
     assert tr["violation_time_s"][0] == pytest.approx(0.14, abs=0.021)
+    assert tr["violation_phase"][0] == pytest.approx(seen["phase"])
     recs = command_records(cmds, tr, p.trials)
     assert recs[0]["violations"] >= 1
+    assert sum(recs[0]["violation_windows"].values()) == recs[0]["violations"]
+    assert recs[0]["violation_windows"]["dismount"] >= 1     # 0.12 s into a 10 s clock that starts at pi
     ok = ~tr["violated"][:2]
     expect = np.mean(tr["error"][:2][ok]) if ok.any() else float("nan")
     assert (recs[0]["error"] == pytest.approx(expect)) if ok.any() else not np.isfinite(recs[0]["error"])

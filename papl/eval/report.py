@@ -115,10 +115,11 @@ def write_outputs(out: str, summary: dict, records: list, v_values, w_values, la
         json.dump(jsonable({**summary, "commands": records}), fh, indent=1)
     with open(os.path.join(out, "commands.csv"), "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(CSV_FIELDS + ("violation_causes",))
+        w.writerow(CSV_FIELDS + ("violation_causes", "violation_windows"))
         for r in records:
             w.writerow([("" if (isinstance(r[k], float) and not np.isfinite(r[k])) else r[k]) for k in CSV_FIELDS]
-                       + [";".join(f"{c}:{n}" for c, n in r["violation_causes"].items())])
+                       + [";".join(f"{c}:{n}" for c, n in r["violation_causes"].items()),
+                          ";".join(f"{c}:{n}" for c, n in r.get("violation_windows", {}).items() if n)])
     plots.heatmap(records, os.path.join(out, "heatmap.png"), f"{label}: tracking error, red = violation",
                   v_values, w_values)
     plots.command_area_plot({label: records}, os.path.join(out, "command_area.png"), label)

@@ -31,6 +31,20 @@ from papl.envs.skate_env import CARVING, PUSHING
 from papl.tasks import get_task_config, split_run_config
 
 VIOLATION_CAUSES = ("overturn", "off_board", "board_flip", "blowup")
+# the phase windows a violation is counted in (Sec. IV-A's M(phi); the transition split at pi into the
+# dismount [0.8 pi, 1.2 pi) and the mount [1.8 pi, 0.2 pi)), in units of pi: name -> [start, end)
+VIOLATION_WINDOWS = (("carving", 0.2, 0.8), ("dismount", 0.8, 1.2), ("pushing", 1.2, 1.8), ("mount", 1.8, 2.2))
+
+
+def violation_window(phase) -> np.ndarray:
+    """The VIOLATION_WINDOWS name of each phase (rad; NaN: "")."""
+    phase = np.asarray(phase, float)
+    u = np.mod(phase / math.pi - 0.2, 2.0) + 0.2          # in [0.2, 2.2)
+    out = np.array([""] * phase.size, dtype=object)
+    for name, a, b in VIOLATION_WINDOWS:
+        out[(u >= a) & (u < b)] = name
+    out[~np.isfinite(phase.ravel())] = ""
+    return out
 
 
 @dataclass
@@ -172,6 +186,7 @@ class TrialAccumulator:
         self.alive = np.ones(n, bool)
         self.violation_step = np.full(n, -1)
         self.violation_cause = np.array([""] * n, dtype=object)
+        self.violation_phase = np.full(n, np.nan)
         self.steps = 0
         # cycle state: the last step's mode, whether a PUSHING segment ended since the last cycle,
         # and the running statistics of the current segments
@@ -219,12 +234,15 @@ class TrialAccumulator:
         self._prev_mode = np.where(live, mode, self._prev_mode)
         self.steps += 1
 
-    def violate(self, mask, causes: dict | None = None) -> None:
-        """Mark trials violated at this step (only the first violation counts)."""
+    def violate(self, mask, causes: dict | None = None, phase=None) -> None:
+        """Mark trials violated at this step (only the first violation counts).  ``phase``: each
+        trial's clock phase at the step (rad), recorded for the violated ones."""
         new = np.asarray(mask, bool) & self.alive
         if not new.any():
             return
         self.violation_step[new] = self.steps
+        if phase is not None:
+            self.violation_phase[new] = np.asarray(phase, float)[new]
         for name in VIOLATION_CAUSES:
             if causes is not None and name in causes:
                 hit = new & np.asarray(causes[name], bool) & (self.violation_cause == "")
@@ -243,6 +261,7 @@ class TrialAccumulator:
                 "violated": ~self.alive,
                 "violation_time_s": np.where(self.alive, np.nan, self.violation_step * self.dt),
                 "violation_cause": self.violation_cause.copy(),
+                "violation_phase": self.violation_phase.copy(),
                 "distance_m": self.distance.copy(),
                 "mean_speed_pushing": div(self.speed_push, self.n_push),
                 "mean_yaw_rate_carving": div(self.yaw_carve, self.n_carve),
@@ -282,6 +301,10 @@ def command_records(commands: np.ndarray, trials: dict, num_trials: int) -> list
         rec["mean_violation_time_s"] = _nanmean(trials["violation_time_s"][sl])
         causes = [c for c in trials["violation_cause"][sl] if c]
         rec["violation_causes"] = {c: causes.count(c) for c in sorted(set(causes))}
+        if "violation_phase" in trials:               # where in the cycle the violations happened
+            bad = trials["violated"][sl]
+            names = violation_window(trials["violation_phase"][sl][bad])
+            rec["violation_windows"] = {w: int((names == w).sum()) for w, _, _ in VIOLATION_WINDOWS}
         out.append(rec)
     return out
 
@@ -351,11 +374,12 @@ def run_trials(cfg_dict: dict, checkpoint: str | dict, commands: np.ndarray, fir
         for t in range(steps):
             with torch.inference_mode():
                 actions = policy(obs)
+            phase = env.phase.copy()                      # a violated trial is reset inside step()
             obs, _, _, _ = env.step(actions)
             if hook is not None:
                 hook(env, t)
             ended = env.terminated.copy()
-            acc.violate(ended, env.term_causes)
+            acc.violate(ended, env.term_causes, phase=phase)
             f = env.frames
             acc.update(env.mode, f["deck_vel_S"][:, 0], f["deck_angvel_S"][:, 2], f["foot_on_deck"],
                        f["foot_on_ground"], env.state["board_pos"][:, :2], live=~ended)
