@@ -41,6 +41,10 @@ def parse(argv=None):
                         "or 0 (fresh, as at the start of its training episodes); the student always sees its own")
     p.add_argument("--init", help="the expert the student starts from (weights, critic, environment config, "
                                   "curriculum states); default: the pushing window's")
+    p.add_argument("--student", help="start the student's weights (actor and critic) from this checkpoint instead of "
+                                     "--init's, e.g. an earlier merge to go on with (a new run: its dataset and "
+                                     "Adam state start empty; use --beta_iterations 0 so the student acts at once). "
+                                     "The environment config stays --init's")
     p.add_argument("--iterations", type=int, default=200, help="DAgger iterations")
     p.add_argument("--num_envs", type=int, default=32)
     p.add_argument("--num_steps_per_env", type=int, default=24, help="rollout steps per environment per iteration")
@@ -81,8 +85,8 @@ def expert_config(a):
     from papl.tasks import get_task_config, split_run_config
     task, saved = split_run_config(resolve_policy(a.init)[1])
     task = task or "papl"
-    check_expert_scales(a.assignment.values(), task, get_task_config(task, saved).normalization.to_dict(),
-                        f"--init {a.init}")
+    checked = list(a.assignment.values()) + ([a.student] if a.student else [])
+    check_expert_scales(checked, task, get_task_config(task, saved).normalization.to_dict(), f"--init {a.init}")
     cfg = get_task_config(task, saved)
     set_by_path(cfg, "env.num_envs", a.num_envs)
     set_by_path(cfg, "env.num_workers", 0)
@@ -112,12 +116,13 @@ def main(argv=None):
                              beta_iterations=a.beta_iterations, action_noise=a.action_noise,
                              buffer_size=a.buffer_size, num_updates=a.num_updates, batch_size=a.batch_size,
                              learning_rate=a.learning_rate, save_interval=a.save_interval, seed=a.seed,
-                             edges=a.edges, handoff=a.handoff)
+                             edges=a.edges, handoff=a.handoff, student=a.student)
     except (CheckpointError, ValueError) as e:
         env.close()
         sys.exit(f"error: {e}")
     note = "merge_experts.py: " + " ".join(f"{w}={os.path.abspath(p)}" for w, p in a.assignment.items()) \
-        + f" init={os.path.abspath(a.init)} windows={a.windows} handoff={a.handoff}\n"
+        + f" init={os.path.abspath(a.init)} windows={a.windows} handoff={a.handoff}" \
+        + (f" student={os.path.abspath(a.student)}" if a.student else "") + "\n"
     log_dir = new_run_dir(a.log_root, task, a.run_name, cfg, 1, note)
     runner.log_dir = log_dir
     runner.learn(a.iterations)

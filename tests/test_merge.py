@@ -146,6 +146,23 @@ def test_the_student_learns_the_other_experts_window(experts, tmp_path):
         env.close()
 
 
+def test_student_starts_from_another_checkpoint_in_inits_environment(experts, tmp_path):
+    """--student: the student's actor and critic are the named checkpoint's (an earlier merge to go on with)."""
+    from papl.runners.merge_runner import MergeRunner
+    _, a, b = experts
+    cfg, env = _env(a, n=2)
+    try:
+        runner = MergeRunner(env, cfg, {"pushing": str(a), "dismount": str(a), "carving": str(a), "mount": str(a)},
+                             init=str(a), student=str(b), num_steps_per_env=2, save_interval=100)
+        stored = torch.load(b / "model_0.pt", weights_only=False)
+        assert all(torch.equal(v, stored["actor_state_dict"][k]) for k, v in runner.student.state_dict().items())
+        assert all(torch.equal(v, stored["critic_state_dict"][k])
+                   for k, v in runner.runner.alg._raw_critic.state_dict().items())
+        runner.learn(1)                                   # and it learns from there
+    finally:
+        env.close()
+
+
 def run(*args, check=True):
     r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "merge_experts.py"), *args],
                        capture_output=True, text=True, cwd=ROOT, timeout=300)
@@ -191,6 +208,8 @@ def test_merge_experts_errors_are_one_line(experts, tmp_path):
     assert r.returncode != 0 and "not found" in r.stderr and "Traceback" not in r.stderr
     r = run("--expert", f"pushing,dismount,carving,mount={a}", "--init", str(b), check=False)
     assert r.returncode != 0 and "is not one of the experts" in r.stderr
+    r = run("--expert", f"pushing,dismount,carving,mount={a}", "--student", str(tmp_path / "none"), check=False)
+    assert r.returncode != 0 and "not found" in r.stderr and "Traceback" not in r.stderr
     import yaml
     odd = tmp_path / "odd"
     odd.mkdir()

@@ -206,7 +206,10 @@ class MergeRunner:
                  device: str = "cpu", num_steps_per_env: int = 24, beta_iterations: int = 20,
                  action_noise: float = 0.0, buffer_size: int = 200_000, num_updates: int = 40,
                  batch_size: int = 1024, learning_rate: float = 3e-4, save_interval: int = 25, seed: int = 0,
-                 edges=DEFAULT_EDGES, handoff: str = "shared"):
+                 edges=DEFAULT_EDGES, handoff: str = "shared", student: str | None = None):
+        """``init``: the expert whose environment config the run uses and, unless ``student`` names
+        another checkpoint of the same network (e.g. an earlier merge, to go on with it), whose weights the
+        student starts from."""
         if init not in assignment.values():
             raise CheckpointError(f"--init {init} is not one of the experts {sorted(set(assignment.values()))}")
         for name, v in (("num_steps_per_env", num_steps_per_env), ("num_updates", num_updates),
@@ -218,7 +221,7 @@ class MergeRunner:
         self.env, self.cfg, self.device, self.log_dir = env, cfg, torch.device(device), log_dir
         self.teacher = PhaseExperts(env, cfg, assignment, device, edges, handoff)
         # the student last: its curriculum states (command grid, bushing) are the ones the env keeps
-        self.runner = loaded_runner(env, cfg, resolve_policy(init)[0], device)
+        self.runner = loaded_runner(env, cfg, resolve_policy(student or init)[0], device)
         self.runner.alg.optimizer.state.clear()             # PPO's Adam moments belong to the init weights
         self.student = self.runner.alg._raw_actor
         self.groups = list(self.student.obs_groups)
