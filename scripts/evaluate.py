@@ -49,6 +49,9 @@ def parse(argv=None):
     p.add_argument("--handoff", choices=("shared", "fresh"),
                    help="with --expert: the a_{t-1} an expert sees on the step it takes over: the previous expert's "
                         "action (shared, the default) or 0 (fresh, as at the start of its training episodes)")
+    p.add_argument("--save_trials", action="store_true",
+                   help="also write <out>/trials.npz: every trial's figures, violation and Table I draw "
+                        "(scripts/x_int_violations.py: which parameters the violations follow)")
     add_protocol_args(p)
     a = p.parse_args(argv)
     if a.task is not None and a.task not in task_names():
@@ -70,7 +73,7 @@ def main(argv=None):
         sys.exit(f"error: {e}")
     out = a.out or os.path.join(os.path.dirname(os.path.abspath(ckpt)), "eval",
                                 datetime.datetime.now().strftime("%Y-%m-%d_%H-%M-%S"))
-    summary, _ = ev.run(out, num_workers=a.num_workers, device=a.device)
+    summary, _ = ev.run(out, num_workers=a.num_workers, device=a.device, save_trials=a.save_trials)
     print(json.dumps(jsonable(summary)))
 
 

@@ -255,6 +255,52 @@ def test_script_writes_parsable_outputs_and_is_reproducible(policy_dir, tmp_path
         assert len(rows) == 6 and {"c_v", "error", "violations", "cycles"} <= set(rows[0])
 
 
+def test_save_trials_writes_each_trials_draw_and_x_int_violations_reads_it(policy_dir, tmp_path):
+    out = tmp_path / "t"
+    r = evaluate_cli("--checkpoint", str(policy_dir), "--commands", "0.5,0.0;1.0,0.1;0.5,-0.2", "--trials", "3",
+                     "--duration_s", "1.0", "--num_workers", "2", "--save_trials", "--out", str(out))
+    summary = json.loads(r.stdout.strip().splitlines()[-1])
+    f = np.load(out / "trials.npz")
+    assert f["x_int"].shape == (9, 35) and f["command"].shape == (9, 2)
+    assert np.allclose(f["command"][3], [1.0, 0.1])                # trial j of command i at row 3 i + j
+    assert np.all(f["x_int"] >= f["test_low"] - 1e-9) and np.all(f["x_int"] <= f["test_high"] + 1e-9)
+    assert int(f["violated"].sum()) == summary["violations"]
+    assert len(set(map(tuple, f["x_int"].round(6)))) == 9           # every trial its own draw
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "x_int_violations.py"), str(out / "trials.npz")],
+                       capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]
+    table = json.loads(r.stdout.strip().splitlines()[-1])
+    assert table["trials"] == 9 and {"payload_mass", "bushing_kp", "joint_kp", "com_shift[2]"} <= \
+        {row["parameter"] for row in table["rows"]}
+    bad = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "x_int_violations.py"), str(out / "summary.json")],
+                         capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert bad.returncode != 0 and "save_trials" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_x_int_violations_finds_the_parameter_that_decides(tmp_path):
+    """Synthetic trials violated exactly when the payload exceeds 2 kg: payload ranks first, its upper third
+    of the test range is all violated and its lower third none."""
+    sys.path.insert(0, os.path.join(ROOT, "scripts"))
+    import x_int_violations
+    from papl.envs.domain_rand import DomainRandomizer
+    cfg = load_config("papl")
+    d = DomainRandomizer(cfg.domain_rand.params, "test")
+    rng = np.random.default_rng(0)
+    x = rng.uniform(d.test_low, d.test_high, size=(200, 35))
+    names = [str(i) for i in range(35)]
+    names[0] = "payload_mass"
+    for i in range(1, 35):
+        names[i] = f"other[{i}]"
+    np.savez(tmp_path / "s.npz", x_int=x, violated=x[:, 0] > 2.0, x_int_names=np.array(names),
+             train_low=d.train_low, train_high=d.train_high, test_low=d.test_low, test_high=d.test_high)
+    table, n, bad = x_int_violations.rows([str(tmp_path / "s.npz")])
+    assert n == 200 and bad == int((x[:, 0] > 2.0).sum())
+    top = table[0]
+    assert top["parameter"] == "payload_mass" and top["corr"] > 0.7
+    assert top["rate_high"] == 1.0 and top["rate_low"] == 0.0
+    assert top["rate_inside"] == 0.0 and top["rate_outside"] > 0.4     # training range 0-1.5 kg; 2/3 expected
+
+
 @pytest.mark.parametrize("args, message", [
     (["--checkpoint", "/nonexistent/run"], "checkpoint not found"),
     (["--commands", "0.5;1"], "--commands"),

@@ -83,7 +83,10 @@ class Evaluation:
         for path in sorted(set((experts or {}).values())) or [ckpt]:
             check_loadable(self.cfg, path)
 
-    def run(self, out: str, num_workers: int = 0, device: str = "cpu", label: str | None = None) -> tuple[dict, list]:
+    def run(self, out: str, num_workers: int = 0, device: str = "cpu", label: str | None = None,
+            save_trials: bool = False) -> tuple[dict, list]:
+        """``save_trials``: also write ``trials.npz``, every trial's arrays (``TrialAccumulator.trial_records``,
+        its command and its raw Table I draw ``x_int``; scripts/x_int_violations.py reads it)."""
         from tqdm import tqdm
         os.makedirs(out, exist_ok=True)
         p = self.protocol
@@ -107,7 +110,20 @@ class Evaluation:
             summary["window_edges"] = list(self.composition["edges"])
             summary["handoff"] = self.composition["handoff"]
         write_outputs(out, summary, records, self.v_values, self.w_values, label or self.task)
+        if save_trials:
+            write_trials(os.path.join(out, "trials.npz"), trials, self.commands, p.trials, self.cfg)
         return summary, records
+
+
+def write_trials(path: str, trials: dict, commands, num_trials: int, cfg) -> None:
+    """Every trial's arrays, its command (``command``, (N, 2)), its raw x_int draw (``x_int``, (N, 35)), the
+    Table I layout (``x_int_names``: one name per column) and the column's ranges (``train_low`` ..)."""
+    from papl.envs.domain_rand import X_INT_LAYOUT, DomainRandomizer
+    d = DomainRandomizer(cfg.domain_rand.params.to_dict(), "test")
+    names = [f"{n}[{i}]" if dim > 1 else n for n, dim in X_INT_LAYOUT for i in range(dim)]
+    arrays = {k: (v.astype(str) if v.dtype == object else v) for k, v in trials.items()}
+    np.savez(path, command=np.repeat(np.asarray(commands, float), num_trials, axis=0), x_int_names=np.array(names),
+             train_low=d.train_low, train_high=d.train_high, test_low=d.test_low, test_high=d.test_high, **arrays)
 
 
 def write_outputs(out: str, summary: dict, records: list, v_values, w_values, label: str) -> None:

@@ -366,6 +366,7 @@ def run_trials(cfg_dict: dict, checkpoint: str | dict, commands: np.ndarray, fir
         if hold_phase is not None:
             env.hold_phase(everyone, hold_phase)
         obs = env.refresh_observations()
+        x_int = env.x_int.copy()                          # each trial's Table I draw (raw; a reset redraws it)
         acc = TrialAccumulator(cmds, env.dt, env.state["board_pos"][:, :2])
         steps = int(round(duration_s / env.dt))
         if steps >= env.max_episode_length:
@@ -388,6 +389,7 @@ def run_trials(cfg_dict: dict, checkpoint: str | dict, commands: np.ndarray, fir
                 break
         rec = acc.trial_records()
         rec["steps_simulated"] = np.full(n, acc.steps)    # per trial: the batch's simulated steps
+        rec["x_int"] = x_int
         return rec
     finally:
         env.close()
