@@ -160,7 +160,9 @@ def policy_env(a, start: dict):
         over = {"env.seed": a.seed, "env.num_envs": a.num_envs, "env.num_workers": 0, "env.phase_rate": 1.0,
                 "env.init_phase": [a.phase0, a.phase0], "env.board_start_speed": [0.0, 0.0],
                 "domain_rand.mode": a.domain, "domain_rand.push_interval_s": 1e9,
-                "domain_rand.bushing_curriculum.enabled": False, "commands.curriculum.enabled": False,
+                "domain_rand.bushing_curriculum.enabled": False,
+                "domain_rand.test_curriculum.enabled": False, "domain_rand.test_share": 0.0,
+                "commands.curriculum.enabled": False,
                 "commands.lin_vel_x": [a.c_v, a.c_v], "commands.ang_vel_yaw": [a.c_w, a.c_w]}
         over |= {f"env.{sec}.{k}": v for sec, keys in start["env"].items() for k, v in keys.items()}
         over |= {f"domain_rand.{k}": v for k, v in start["domain_rand"].items()}

@@ -126,6 +126,18 @@ domain_rand:
     step: 0.25                 # the scale falls by this at every advance
     advance_survival_s: 12.0   # s: advance when the mean survival of the last `window` ended episodes reaches it
     window: 256                # ended episodes averaged for the advance (emptied at every advance)
+  test_share: 0.0              # training aid (issue 11, session 15): with mode train, every x_int range is the
+                               # training column's widened this share of the way to the testing column's (0: the
+                               # training column, the paper's training; 1: the testing column).  Ignored while
+                               # test_curriculum is enabled (it sets the share)
+  test_curriculum:             # training aid (issue 11; papl/envs/curriculum.py: TestColumnCurriculum): the share
+                               # rises from `start` by `step` to `end` each time the robot survives; needs mode train
+    enabled: false
+    start: 0.0                 # first share of the testing column
+    end: 1.0                   # last share (1: Table I's testing column)
+    step: 0.1                  # the share rises by this at every advance
+    advance_survival_s: 12.0   # s: advance when the mean survival of the last `window` ended episodes reaches it
+    window: 256                # ended episodes averaged for the advance (emptied at every advance)
   push_interval_s: 3.0         # s between random impulses to the body and the deck (Sec. IV-D)
   push_body_speed: 0.3         # m/s, max horizontal velocity change of the body per impulse
   push_deck_speed: 0.2         # m/s, max horizontal velocity change of the deck per impulse

@@ -84,34 +84,41 @@ class GridCurriculum:
         self.active = state["active"].copy()
 
 
-class StiffnessCurriculum:
-    """Bushing stiffness curriculum (issue 11; a training aid, not in the paper): the simulated bushing
-    K_P is Table I's draw times ``scale``.  Training starts stiff (``start``, the deck hard to tip)
-    and relaxes by ``step`` down to ``end`` (1: the paper's bushing) each time the robot survives:
+class SurvivalSchedule:
+    """A training aid's value moved by ``step`` from ``start`` toward ``end`` each time the robot survives:
     when the mean length of the last ``window`` episodes that ended reaches ``advance_survival_s``.
-    Survival counts policy steps since the environment's own reset, not rsl-rl's episode counter
-    (which starts at random lengths), and the window is emptied after every change."""
+    Survival counts policy steps since the environment's own reset, not rsl-rl's episode counter (which
+    starts at random lengths), and the window is emptied after every change.  The environment (or the
+    workers' main process) owns it and checkpoints carry its state under ``state_key``."""
+
+    state_key = "value"
+    config_key = ""
 
     def __init__(self, start: float, end: float, step: float, advance_survival_s: float, window: int, dt: float):
-        if not start >= end > 0 or step <= 0 or window < 1:
-            raise ValueError("domain_rand.bushing_curriculum needs start >= end > 0, step > 0, window >= 1")
+        self.check(start, end, step, window)
         self.start, self.end, self.step = float(start), float(end), float(step)
         self.threshold_steps = float(advance_survival_s) / dt
         self.window = int(window)
-        self.scale = float(start)
+        self.value = float(start)
         self._recent: list = []
         self.changes = 0
 
+    @staticmethod
+    def check(start, end, step, window) -> None:
+        if step <= 0 or window < 1:
+            raise ValueError("a survival schedule needs step > 0 and window >= 1")
+
     @classmethod
-    def from_config(cls, domain_cfg, dt: float) -> "StiffnessCurriculum | None":
-        c = domain_cfg.bushing_curriculum
+    def from_config(cls, domain_cfg, dt: float):
+        c = getattr(domain_cfg, cls.config_key)
         if not c.enabled:
             return None
         return cls(c.start, c.end, c.step, c.advance_survival_s, c.window, dt)
 
     def record(self, survived_steps) -> bool:
-        """The survival of episodes that just ended; True when the scale changed."""
-        if self.scale <= self.end:
+        """The survival of episodes that just ended; True when the value changed."""
+        falling = self.end < self.start
+        if (self.value <= self.end) if falling else (self.value >= self.end):
             return False
         self._recent.extend(float(x) for x in np.asarray(survived_steps).ravel())
         if len(self._recent) < self.window:
@@ -119,15 +126,62 @@ class StiffnessCurriculum:
         self._recent = self._recent[-self.window:]
         if np.mean(self._recent) < self.threshold_steps:
             return False
-        self.scale = max(self.end, round(self.scale - self.step, 6))
+        if falling:
+            self.value = max(self.end, round(self.value - self.step, 6))
+        else:
+            self.value = min(self.end, round(self.value + self.step, 6))
         self._recent = []
         self.changes += 1
         return True
 
     def state_dict(self) -> dict:
-        return {"scale": self.scale, "recent": list(self._recent), "changes": self.changes}
+        return {self.state_key: self.value, "recent": list(self._recent), "changes": self.changes}
 
     def load_state_dict(self, state: dict) -> None:
-        self.scale = float(state["scale"])
+        self.value = float(state[self.state_key])
         self._recent = list(state.get("recent", []))
         self.changes = int(state.get("changes", 0))
+
+
+class StiffnessCurriculum(SurvivalSchedule):
+    """Bushing stiffness curriculum (issue 11; a training aid, not in the paper; base.yaml:
+    domain_rand.bushing_curriculum): the simulated bushing K_P is Table I's draw times ``scale``.
+    Training starts stiff (``start``, the deck hard to tip) and relaxes by ``step`` down to ``end``
+    (1: the paper's bushing) each time the robot survives (``SurvivalSchedule``)."""
+
+    state_key = "scale"
+    config_key = "bushing_curriculum"
+
+    @staticmethod
+    def check(start, end, step, window) -> None:
+        if not start >= end > 0 or step <= 0 or window < 1:
+            raise ValueError("domain_rand.bushing_curriculum needs start >= end > 0, step > 0, window >= 1")
+
+    @property
+    def scale(self) -> float:
+        return self.value
+
+    @scale.setter
+    def scale(self, v: float) -> None:
+        self.value = float(v)
+
+
+class TestColumnCurriculum(SurvivalSchedule):
+    """From Table I's training column to its testing column (issue 11, session 15; a training aid, not in
+    the paper; base.yaml: domain_rand.test_curriculum): x_int is drawn from every parameter's training
+    range widened a share ``share`` of the way to its testing range (``DomainRandomizer.sample``), and the
+    share rises by ``step`` up to ``end`` (1: the testing column) each time the robot survives
+    (``SurvivalSchedule``), as automatic domain randomisation widens its ranges (OpenAI et al. 2019)."""
+
+    __test__ = False                     # not a pytest class
+    state_key = "share"
+    config_key = "test_curriculum"
+
+    @staticmethod
+    def check(start, end, step, window) -> None:
+        if not 0.0 <= start <= end <= 1.0 or step <= 0 or window < 1:
+            raise ValueError("domain_rand.test_curriculum needs 0 <= start <= end <= 1, step > 0, window >= 1")
+
+    @property
+    def share(self) -> float:
+        return self.value

@@ -61,12 +61,22 @@ class DomainRandomizer:
             self.slices[name] = slice(i, i + dim)
             i += dim
 
-    def sample(self, rngs) -> np.ndarray:
+    def sample(self, rngs, share: float = 0.0) -> np.ndarray:
         """(len(rngs), 35) raw parameters drawn uniformly from the selected column of Table I,
-        one row from each environment's own generator."""
+        one row from each environment's own generator.  ``share`` (mode train only; a training aid,
+        base.yaml: domain_rand.test_share): each range widened that share of the way from the training
+        column's ends to the testing column's (0: the training column, 1: the testing column)."""
         if self.mode == "nominal":
             return np.tile(0.5 * (self.train_low + self.train_high), (len(rngs), 1))
+        if not 0.0 <= share <= 1.0:
+            raise ValueError(f"the testing column's share must be in [0, 1], got {share}")
+        if share and self.mode != "train":
+            raise ValueError(f"a share of the testing column widens the training column: domain_rand.mode is "
+                             f"{self.mode!r}, not 'train'")
         lo, hi = (self.train_low, self.train_high) if self.mode == "train" else (self.test_low, self.test_high)
+        if share:
+            lo = lo + share * (self.test_low - lo)
+            hi = hi + share * (self.test_high - hi)
         return np.stack([r.uniform(lo, hi) for r in rngs]) if len(rngs) else np.zeros((0, X_INT_DIM))
 
     def normalise(self, x: np.ndarray) -> np.ndarray:

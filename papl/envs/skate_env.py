@@ -28,7 +28,7 @@ except ImportError:  # pragma: no cover
 
 from papl.assets.build_urdf import BOARD
 from papl.config import Config
-from papl.envs.curriculum import GridCurriculum, StiffnessCurriculum
+from papl.envs.curriculum import GridCurriculum, StiffnessCurriculum, TestColumnCurriculum
 from papl.envs.domain_rand import DomainRandomizer
 from papl.envs.references import build_references, hip_targets, in_mount_window, mode_references
 from papl.envs.rewards import CARVING, PUSHING, TRANSITION, RewardTerms  # noqa: F401  (the modes: imported from here too)
@@ -119,7 +119,13 @@ class SkateEnv(RewardTerms, VecEnv):
         self._survival = np.zeros(n)                 # policy steps since each environment's own reset
         self.ended_survival = np.zeros(0)            # the survival of the environments that ended this step
         self.domain = DomainRandomizer(cfg.domain_rand.params, cfg.domain_rand.mode)
-        self.x_int = self.domain.sample(self.rngs)
+        # testing-column training aid: a curriculum (owned like the grid) or a fixed share
+        self.test_column = TestColumnCurriculum.from_config(cfg.domain_rand, self.dt)
+        self.test_share = self.test_column.share if self.test_column is not None else float(cfg.domain_rand.test_share)
+        if (self.test_column is not None or self.test_share) and cfg.domain_rand.mode != "train":
+            raise ValueError("domain_rand.test_share and domain_rand.test_curriculum widen the training column toward "
+                             f"the testing one: they need domain_rand.mode train, not {cfg.domain_rand.mode!r}")
+        self.x_int = self.domain.sample(self.rngs, self.test_share)
         self._scan_grid = np.stack(np.meshgrid(np.asarray(cfg.scan.x_points, float),
                                                np.asarray(cfg.scan.y_points, float), indexing="ij"), -1).reshape(-1, 2)
         self.num_scan_points = len(self._scan_grid)
@@ -274,6 +280,9 @@ class SkateEnv(RewardTerms, VecEnv):
             if self.stiffness is not None:
                 self.stiffness.record(self.ended_survival)
                 self.bushing_scale = self.stiffness.scale       # for the resets from the next step on
+            if self.test_column is not None:
+                self.test_column.record(self.ended_survival)
+                self.test_share = self.test_column.share        # idem
         # no environment was reset: the state the rewards saw is the state to observe
         self.obs = self._compute_observations(self.frames if len(env_ids) == 0 else None)
         self.extras = {"time_outs": torch.as_tensor(self.time_outs & ~self.terminated, device=self.device),
@@ -337,7 +346,7 @@ class SkateEnv(RewardTerms, VecEnv):
         if len(env_ids) == 0:
             return
         rngs = [self.rngs[k] for k in env_ids]
-        self.x_int[env_ids] = self.domain.sample(rngs)
+        self.x_int[env_ids] = self.domain.sample(rngs, self.test_share)
         self._apply_domain(env_ids)
         self.actions[env_ids] = 0.0; self.last_actions[env_ids] = 0.0    # a snapshot start sets its a_{t-1} in _place
         self._place(env_ids, rngs)
@@ -756,6 +765,7 @@ class SkateEnv(RewardTerms, VecEnv):
         if self.curriculum is not None:
             log["Curriculum/coverage"] = self.curriculum.coverage
         log["Curriculum/bushing_scale"] = float(self.bushing_scale)
+        log["Curriculum/test_share"] = float(self.test_share)
         log.update(self.log_constants)
         return log
 

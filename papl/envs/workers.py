@@ -32,7 +32,7 @@ try:
 except ImportError:  # pragma: no cover
     VecEnv = object
 
-from papl.envs.curriculum import GridCurriculum, StiffnessCurriculum
+from papl.envs.curriculum import GridCurriculum, StiffnessCurriculum, TestColumnCurriculum
 from papl.envs.skate_env import check_actions, episode_steps
 
 
@@ -117,6 +117,7 @@ def _worker_main(index: int, cfg_dict: dict, env_ids: list, conn, parent_pid: in
             if env.curriculum is not None:
                 env.curriculum.active[...] = arrays["grid"]
             env.bushing_scale = float(arrays["bushing_scale"][0])     # the main process owns the curricula
+            env.test_share = float(arrays["test_share"][0])
 
         publish(env.obs)
         conn.send(("attached",))
@@ -181,6 +182,8 @@ class WorkerVecEnv(VecEnv):
         self.curriculum = GridCurriculum.from_config(cfg.commands)
         self.stiffness = StiffnessCurriculum.from_config(cfg.domain_rand, cfg.sim.dt * cfg.sim.substeps)
         self.bushing_scale = self.stiffness.scale if self.stiffness is not None else float(cfg.domain_rand.bushing_kp_scale)
+        self.test_column = TestColumnCurriculum.from_config(cfg.domain_rand, cfg.sim.dt * cfg.sim.substeps)
+        self.test_share = self.test_column.share if self.test_column is not None else float(cfg.domain_rand.test_share)
         ctx = mp.get_context("spawn")
         self.procs, self.conns, self._shms = [], [], {}
         self._closed = False
@@ -207,6 +210,7 @@ class WorkerVecEnv(VecEnv):
             layout = {"actions": ((n, 12), np.float32), "rew": ((n,), np.float32), "done": ((n,), np.bool_),
                       "time_outs": ((n,), np.bool_), "episode_length": ((n,), np.int64),
                       "obs": ((total,), np.float32), "grid": (grid, np.bool_), "bushing_scale": ((1,), np.float64),
+                      "test_share": ((1,), np.float64),
                       "log": ((k, max(1, len(self.log_keys))), np.float64), "ended": ((k,), np.int64)}
             self.arrays, names = {}, {}
             for key, (shape, dtype) in layout.items():
@@ -217,6 +221,7 @@ class WorkerVecEnv(VecEnv):
                 self.arrays[key] = _shm_array(shm, shape, dtype)
                 self.arrays[key][...] = 0
             self.arrays["bushing_scale"][0] = self.bushing_scale
+            self.arrays["test_share"][0] = self.test_share
             for c in self.conns:
                 c.send(("attach", names, layout, self.obs_offsets))
             for i in range(k):
@@ -285,6 +290,9 @@ class WorkerVecEnv(VecEnv):
         if self.stiffness is not None:
             self.bushing_scale = self.stiffness.scale
         self.arrays["bushing_scale"][0] = self.bushing_scale
+        if self.test_column is not None:
+            self.test_share = self.test_column.share
+        self.arrays["test_share"][0] = self.test_share
 
     # ------------------------------------------------------------------ VecEnv
     def get_observations(self) -> TensorDict:
@@ -309,11 +317,12 @@ class WorkerVecEnv(VecEnv):
                 for cmds in r[1] or ():
                     self.curriculum.update(cmds, np.ones(len(cmds), bool))
             log["Curriculum/coverage"] = self.curriculum.coverage
-        if self.stiffness is not None:
-            survived = [x for r in replies if r[3] for x in r[3]]
-            if survived:
-                self.stiffness.record(survived)
+        survived = [x for r in replies if r[3] for x in r[3]]
+        for schedule in (self.stiffness, self.test_column):          # the survival schedules
+            if schedule is not None and survived:
+                schedule.record(survived)
         log["Curriculum/bushing_scale"] = float(self.bushing_scale)
+        log["Curriculum/test_share"] = float(self.test_share)
         log.update(self.log_constants)
         self.obs = self._obs()
         t = lambda key, dt: torch.from_numpy(self.arrays[key].copy()).to(self.device, dt)

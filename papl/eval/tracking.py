@@ -79,7 +79,7 @@ def protocol_config(saved: dict, task: str | None, protocol: Protocol) -> tuple[
 
     ``task`` overrides the stored task; then the stored config is not used (it belongs to another
     task) and the task's own defaults are.  Training aids are switched back to the paper's task:
-    the bushing stiffness scale is 1 whatever training used."""
+    the bushing stiffness scale is 1 whatever training used, and x_int is drawn from the protocol's column."""
     stored, saved = split_run_config(saved)
     task = task or stored or "papl"
     cfg = get_task_config(task, saved if task == stored else None)
@@ -105,6 +105,8 @@ def protocol_config(saved: dict, task: str | None, protocol: Protocol) -> tuple[
         ("domain_rand.mode", p.domain),
         ("domain_rand.bushing_kp_scale", 1.0),                          # the paper's bushing
         ("domain_rand.bushing_curriculum.enabled", False),
+        ("domain_rand.test_share", 0.0),                                # the column asked for
+        ("domain_rand.test_curriculum.enabled", False),
         ("domain_rand.push_interval_s", float(p.perturb_every_s) if p.perturb_every_s > 0 else 1e9),
         ("domain_rand.push_deck_speed", 0.0),                           # body perturbations only
         ("termination.trunk_contact", False),

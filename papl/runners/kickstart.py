@@ -56,9 +56,9 @@ def build_teacher(env, cfg, task: str = "papl", device: str = "cpu") -> PhaseExp
     config's from scratch) are the ones the run keeps."""
     kc = cfg.runner.kickstart
     check_kickstart_cfg(kc)
-    kept = {name: getattr(env, name).state_dict() for name in ("curriculum", "stiffness")
+    kept = {name: getattr(env, name).state_dict() for name in ("curriculum", "stiffness", "test_column")
             if getattr(env, name, None) is not None}
-    bushing = getattr(env, "bushing_scale", None)
+    bushing, share = getattr(env, "bushing_scale", None), getattr(env, "test_share", None)
     assignment = parse_assignment(list(kc.experts))
     check_expert_scales(assignment.values(), task, cfg.normalization.to_dict(), "this run")
     teacher = PhaseExperts(env, cfg, assignment, device, kc.windows, kc.handoff)
@@ -66,6 +66,8 @@ def build_teacher(env, cfg, task: str = "papl", device: str = "cpu") -> PhaseExp
         getattr(env, name).load_state_dict(state)
     if bushing is not None:
         env.bushing_scale = bushing
+    if share is not None:
+        env.test_share = share
     return teacher
 
 

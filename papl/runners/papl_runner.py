@@ -160,6 +160,9 @@ class PaplRunner(OnPolicyRunner):
         stiff = getattr(self.env, "stiffness", None)
         if stiff is not None:
             infos["stiffness"] = stiff.state_dict()
+        column = getattr(self.env, "test_column", None)
+        if column is not None:
+            infos["test_column"] = column.state_dict()
         saved["infos"] = infos
         tmp = f"{path}.tmp"
         torch.save(saved, tmp)
@@ -197,6 +200,10 @@ class PaplRunner(OnPolicyRunner):
         if stiff is not None and "stiffness" in infos:
             stiff.load_state_dict(infos["stiffness"])
             self.env.bushing_scale = stiff.scale         # resets from now on (workers: published each step)
+        column = getattr(self.env, "test_column", None)
+        if column is not None and "test_column" in infos:
+            column.load_state_dict(infos["test_column"])
+            self.env.test_share = column.share
         return infos
 
 

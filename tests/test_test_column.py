@@ -1,0 +1,114 @@
+"""The testing-column curriculum (a training aid of issue 11, session 15): x_int drawn from Table I's
+training column widened toward its testing column; rule, draws, simulator, workers, checkpoints, protocol."""
+import numpy as np
+import pytest
+import torch
+
+from papl.config import load_config
+from papl.envs.curriculum import TestColumnCurriculum
+from papl.envs.domain_rand import DomainRandomizer
+from papl.envs.skate_env import SkateEnv
+from papl.envs.workers import make_env
+
+
+def test_share_rises_only_when_the_window_survived_long_enough():
+    c = TestColumnCurriculum(start=0.0, end=1.0, step=0.25, advance_survival_s=1.0, window=4, dt=0.02)  # 50 steps
+    assert not c.record([100, 100, 100]) and c.share == 0.0          # the window is not full
+    assert c.record([10]) and c.share == 0.25                          # mean 77.5 >= 50
+    assert not c.record([10, 10, 10, 10]) and c.share == 0.25         # mean 10 < 50
+    for _ in range(10):
+        c.record([60] * 4)
+    assert c.share == 1.0 and not c.record([1000] * 4)                 # stops at end
+    d = TestColumnCurriculum(0.0, 1.0, 0.25, 1.0, 4, 0.02)
+    d.load_state_dict(c.state_dict())
+    assert d.share == 1.0 and d.changes == c.changes == 4
+    for bad in ((0.5, 0.2), (0.0, 1.5), (-0.1, 1.0)):
+        with pytest.raises(ValueError, match="test_curriculum"):
+            TestColumnCurriculum(*bad, 0.1, 1.0, 4, 0.02)
+
+
+def test_draws_lie_in_the_training_range_widened_by_the_share():
+    cfg = load_config("papl")
+    d = DomainRandomizer(cfg.domain_rand.params, "train")
+    rngs = [np.random.default_rng(i) for i in range(4000)]
+    for share in (0.0, 0.5, 1.0):
+        x = d.sample(rngs, share)
+        lo = d.train_low + share * (d.test_low - d.train_low)
+        hi = d.train_high + share * (d.test_high - d.train_high)
+        assert np.all(x >= lo - 1e-12) and np.all(x <= hi + 1e-12)
+        wide = hi > lo
+        assert np.all(x.min(0)[wide] < lo[wide] + 0.01 * (hi - lo)[wide])     # the whole range is drawn
+        assert np.all(x.max(0)[wide] > hi[wide] - 0.01 * (hi - lo)[wide])
+    fresh = lambda: [np.random.default_rng(i) for i in range(3)]  # noqa: E731
+    np.testing.assert_array_equal(d.sample(fresh()), d.sample(fresh(), 0.0))      # share 0: the training column
+    with pytest.raises(ValueError, match="not 'train'"):
+        DomainRandomizer(cfg.domain_rand.params, "test").sample(rngs[:2], 0.5)
+    with pytest.raises(ValueError, match=r"\[0, 1\]"):
+        d.sample(rngs[:2], 1.5)
+
+
+def _cfg(mode="train", **column):
+    over = {"domain_rand": {"mode": mode, "test_curriculum": {"enabled": True, **column}},
+            "env": {"seed": 2, "num_envs": 4}}
+    return load_config("papl", over)
+
+
+def test_resets_draw_from_the_share_in_force_and_the_log_shows_it():
+    cfg = _cfg(start=0.0, end=1.0, step=0.5, advance_survival_s=0.02, window=1)
+    env = SkateEnv(cfg, num_envs=3)
+    d = env.domain
+    assert np.all(env.x_int >= d.train_low - 1e-12) and np.all(env.x_int <= d.train_high + 1e-12)
+    shares = []
+    for _ in range(200):
+        _, _, done, extras = env.step(torch.ones(3, 12) * 3.0)       # wild actions: episodes end
+        shares.append(extras["log"]["Curriculum/test_share"])
+        if env.test_column.share == 1.0 and done.any():
+            break
+    assert shares[0] == 0.0 and env.test_share == 1.0
+    assert np.all(env.x_int >= d.test_low - 1e-12) and np.all(env.x_int <= d.test_high + 1e-12)
+    env.close()
+    with pytest.raises(ValueError, match="need domain_rand.mode train"):
+        SkateEnv(_cfg(mode="test"), num_envs=1)
+    with pytest.raises(ValueError, match="need domain_rand.mode train"):
+        SkateEnv(load_config("papl", {"domain_rand": {"mode": "test", "test_share": 0.3}}), num_envs=1)
+
+
+def test_workers_follow_the_main_process_share_as_in_process():
+    cfg = _cfg(start=0.0, end=1.0, step=0.25, advance_survival_s=0.1, window=2)
+    runs = []
+    for k in (0, 1):
+        env = make_env(load_config("papl", cfg.to_dict()), k)
+        gen = torch.Generator().manual_seed(0)
+        seq, rews = [], []
+        for _ in range(60):
+            _, rew, _, extras = env.step(torch.randn(env.num_envs, 12, generator=gen) * 2.0)
+            seq.append(extras["log"]["Curriculum/test_share"]); rews.append(rew[:4].numpy().copy())
+        runs.append((seq, np.array(rews)))
+        env.close()
+    assert runs[0][0] == runs[1][0] and max(runs[0][0]) > 0.0
+    np.testing.assert_array_equal(runs[0][1], runs[1][1])            # the same simulation, step for step
+
+
+def test_checkpoints_carry_the_share_and_the_protocol_turns_it_off(tmp_path):
+    from papl.eval.tracking import Protocol, protocol_config
+    from papl.runners.papl_runner import PaplRunner
+    from papl.tasks import train_cfg
+    over = {"domain_rand": {"test_curriculum": {"enabled": True}}, "env": {"num_envs": 2},
+            "runner": {"actor": {"hidden_dims": [32]}, "critic": {"hidden_dims": [32]}}}
+    cfg = load_config("papl", over)
+    env = SkateEnv(cfg)
+    r = PaplRunner(env, train_cfg(cfg), log_dir=None)
+    env.test_column.value = 0.3
+    r.logger.save_model = lambda *a, **k: None
+    r.save(str(tmp_path / "model_0.pt"))
+    env.close()
+    env = SkateEnv(load_config("papl", over))
+    r = PaplRunner(env, train_cfg(cfg), log_dir=None)
+    assert env.test_share == 0.0
+    r.load(str(tmp_path / "model_0.pt"))
+    assert env.test_column.share == 0.3 and env.test_share == 0.3
+    env.close()
+    for domain in ("test", "train"):
+        _, pc = protocol_config({**cfg.to_dict(), "task": "papl"}, None, Protocol(domain=domain))
+        assert not pc.domain_rand.test_curriculum.enabled and pc.domain_rand.test_share == 0.0
+        assert pc.domain_rand.mode == domain
