@@ -12,7 +12,8 @@ centre-of-mass shift per axis), prints how the violated trials' draws differ fro
 - ``rate_inside`` / ``rate_outside``: the share violated with the draw inside the training column's
   range and outside it (n_outside trials), the question a curriculum from one column to the other asks.
 
-Sorted by |corr|.  The last line of stdout is the JSON of every row.  With 60-120 trials a |corr| below
+The mean of 12 per-joint draws spreads far less than one draw, so its outer thirds hold few trials
+and it never leaves the training range.  Sorted by |corr|.  The last line of stdout is the JSON of every row.  With 60-120 trials a |corr| below
 ~0.2 is within the noise (the 95 % band of a correlation of n independent trials is about 2 / sqrt(n)).
 
   python scripts/evaluate.py --checkpoint resources/policies/papl_wip ... --trials 20 --save_trials --out D
