@@ -2,7 +2,7 @@ task: papl
 world_size: 1
 env:
   class_name: papl.envs.skate_env:SkateEnv
-  num_envs: 64
+  num_envs: 32
   episode_length_s: 20.0
   env_spacing: 6.0
   board_start_speed:
@@ -322,20 +322,17 @@ runner:
   check_for_nan: true
   overlap_collection: true
   kickstart:
-    experts:
-    - dismount=resources/policies/papl_wip
-    - pushing=resources/policies/papl_push_wip
-    - carving,mount=resources/policies/papl_mount_wip
+    experts: []
     windows:
     - 0.8
     - 1.2
-    - 1.6
+    - 1.8
     - 2.2
     handoff: fresh
     coef: 1.0
     coef_end: 0.0
     decay_iterations: 0
-    num_epochs: 4
+    num_epochs: 2
     num_mini_batches: 4
     learning_rate: 0.0001
   obs_groups:
