@@ -2,7 +2,7 @@ task: papl
 world_size: 1
 env:
   class_name: papl.envs.skate_env:SkateEnv
-  num_envs: 32
+  num_envs: 64
   episode_length_s: 20.0
   env_spacing: 6.0
   board_start_speed:
@@ -170,6 +170,14 @@ domain_rand:
     step: 0.25
     advance_survival_s: 5.0
     window: 256
+  test_share: 0.0
+  test_curriculum:
+    enabled: true
+    start: 0.0
+    end: 1.0
+    step: 0.1
+    advance_survival_s: 12.0
+    window: 128
   push_interval_s: 3.0
   push_body_speed: 0.3
   push_deck_speed: 0.2
@@ -322,17 +330,20 @@ runner:
   check_for_nan: true
   overlap_collection: true
   kickstart:
-    experts: []
+    experts:
+    - dismount=resources/policies/papl_wip
+    - pushing=resources/policies/papl_push_wip
+    - carving,mount=resources/policies/papl_mount_wip
     windows:
     - 0.8
     - 1.2
-    - 1.8
+    - 1.6
     - 2.2
     handoff: fresh
     coef: 1.0
     coef_end: 0.0
     decay_iterations: 0
-    num_epochs: 2
+    num_epochs: 4
     num_mini_batches: 4
     learning_rate: 0.0001
   obs_groups:
