@@ -93,6 +93,8 @@ class SurvivalSchedule:
 
     state_key = "value"
     config_key = ""
+    env_attr = ""          # the environment's attribute holding the schedule (None when it is off)
+    drives = ""            # the environment's attribute its value sets (for the resets from then on)
 
     def __init__(self, start: float, end: float, step: float, advance_survival_s: float, window: int, dt: float):
         self.check(start, end, step, window)
@@ -151,6 +153,7 @@ class StiffnessCurriculum(SurvivalSchedule):
 
     state_key = "scale"
     config_key = "bushing_curriculum"
+    env_attr, drives = "stiffness", "bushing_scale"
 
     @staticmethod
     def check(start, end, step, window) -> None:
@@ -176,6 +179,7 @@ class TestColumnCurriculum(SurvivalSchedule):
     __test__ = False                     # not a pytest class
     state_key = "share"
     config_key = "test_curriculum"
+    env_attr, drives = "test_column", "test_share"
 
     @staticmethod
     def check(start, end, step, window) -> None:
@@ -185,3 +189,16 @@ class TestColumnCurriculum(SurvivalSchedule):
     @property
     def share(self) -> float:
         return self.value
+
+
+# every survival schedule an environment may own (checkpoints, the workers' main process, the kickstart)
+SURVIVAL_SCHEDULES = (StiffnessCurriculum, TestColumnCurriculum)
+
+
+def record_survival(owner, survived) -> None:
+    """Feed the ended episodes' survival to every schedule ``owner`` holds and set the values they drive."""
+    for kind in SURVIVAL_SCHEDULES:
+        schedule = getattr(owner, kind.env_attr, None)
+        if schedule is not None:
+            schedule.record(survived)
+            setattr(owner, kind.drives, schedule.value)

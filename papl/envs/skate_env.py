@@ -28,7 +28,7 @@ except ImportError:  # pragma: no cover
 
 from papl.assets.build_urdf import BOARD
 from papl.config import Config
-from papl.envs.curriculum import GridCurriculum, StiffnessCurriculum, TestColumnCurriculum
+from papl.envs.curriculum import GridCurriculum, StiffnessCurriculum, TestColumnCurriculum, record_survival
 from papl.envs.domain_rand import DomainRandomizer
 from papl.envs.references import build_references, hip_targets, in_mount_window, mode_references
 from papl.envs.rewards import CARVING, PUSHING, TRANSITION, RewardTerms  # noqa: F401  (the modes: imported from here too)
@@ -277,12 +277,7 @@ class SkateEnv(RewardTerms, VecEnv):
         if self.apply_curriculum_each_step:
             if self.curriculum is not None:
                 self.apply_curriculum()
-            if self.stiffness is not None:
-                self.stiffness.record(self.ended_survival)
-                self.bushing_scale = self.stiffness.scale       # for the resets from the next step on
-            if self.test_column is not None:
-                self.test_column.record(self.ended_survival)
-                self.test_share = self.test_column.share        # idem
+            record_survival(self, self.ended_survival)          # the values for the resets from the next step on
         # no environment was reset: the state the rewards saw is the state to observe
         self.obs = self._compute_observations(self.frames if len(env_ids) == 0 else None)
         self.extras = {"time_outs": torch.as_tensor(self.time_outs & ~self.terminated, device=self.device),

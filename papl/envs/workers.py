@@ -32,7 +32,7 @@ try:
 except ImportError:  # pragma: no cover
     VecEnv = object
 
-from papl.envs.curriculum import GridCurriculum, StiffnessCurriculum, TestColumnCurriculum
+from papl.envs.curriculum import GridCurriculum, StiffnessCurriculum, TestColumnCurriculum, record_survival
 from papl.envs.skate_env import check_actions, episode_steps
 
 
@@ -317,12 +317,11 @@ class WorkerVecEnv(VecEnv):
                 for cmds in r[1] or ():
                     self.curriculum.update(cmds, np.ones(len(cmds), bool))
             log["Curriculum/coverage"] = self.curriculum.coverage
-        survived = [x for r in replies if r[3] for x in r[3]]
-        for schedule in (self.stiffness, self.test_column):          # the survival schedules
-            if schedule is not None and survived:
-                schedule.record(survived)
-        log["Curriculum/bushing_scale"] = float(self.bushing_scale)
+        log["Curriculum/bushing_scale"] = float(self.bushing_scale)    # the values this step ran with
         log["Curriculum/test_share"] = float(self.test_share)
+        survived = [x for r in replies if r[3] for x in r[3]]
+        if survived:
+            record_survival(self, survived)                          # published to the workers next step
         log.update(self.log_constants)
         self.obs = self._obs()
         t = lambda key, dt: torch.from_numpy(self.arrays[key].copy()).to(self.device, dt)

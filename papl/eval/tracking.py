@@ -38,12 +38,10 @@ VIOLATION_WINDOWS = (("carving", 0.2, 0.8), ("dismount", 0.8, 1.2), ("pushing", 
 
 def violation_window(phase) -> np.ndarray:
     """The VIOLATION_WINDOWS name of each phase (rad; NaN: "")."""
-    phase = np.asarray(phase, float)
-    u = np.mod(phase / math.pi - 0.2, 2.0) + 0.2          # in [0.2, 2.2)
-    out = np.array([""] * phase.size, dtype=object)
-    for name, a, b in VIOLATION_WINDOWS:
+    u = np.mod(np.asarray(phase, float).ravel() / math.pi - 0.2, 2.0) + 0.2      # in [0.2, 2.2); NaN stays NaN
+    out = np.array([""] * u.size, dtype=object)
+    for name, a, b in VIOLATION_WINDOWS:                  # NaN is in none of them
         out[(u >= a) & (u < b)] = name
-    out[~np.isfinite(phase.ravel())] = ""
     return out
 
 

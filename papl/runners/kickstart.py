@@ -28,6 +28,7 @@ import torch
 
 from rsl_rl.utils.utils import reduce_gradients_in_buckets
 
+from papl.envs.curriculum import SURVIVAL_SCHEDULES
 from papl.runners.merge_runner import (HANDOFFS, WINDOW_NAMES, PhaseExperts, check_expert_scales, parse_assignment,
                                        parse_edges)
 from papl.runners.papl_runner import PaplRunner
@@ -56,18 +57,17 @@ def build_teacher(env, cfg, task: str = "papl", device: str = "cpu") -> PhaseExp
     config's from scratch) are the ones the run keeps."""
     kc = cfg.runner.kickstart
     check_kickstart_cfg(kc)
-    kept = {name: getattr(env, name).state_dict() for name in ("curriculum", "stiffness", "test_column")
+    kept = {name: getattr(env, name).state_dict()
+            for name in ("curriculum",) + tuple(kind.env_attr for kind in SURVIVAL_SCHEDULES)
             if getattr(env, name, None) is not None}
-    bushing, share = getattr(env, "bushing_scale", None), getattr(env, "test_share", None)
+    driven = {kind.drives: getattr(env, kind.drives) for kind in SURVIVAL_SCHEDULES if hasattr(env, kind.drives)}
     assignment = parse_assignment(list(kc.experts))
     check_expert_scales(assignment.values(), task, cfg.normalization.to_dict(), "this run")
     teacher = PhaseExperts(env, cfg, assignment, device, kc.windows, kc.handoff)
     for name, state in kept.items():
         getattr(env, name).load_state_dict(state)
-    if bushing is not None:
-        env.bushing_scale = bushing
-    if share is not None:
-        env.test_share = share
+    for name, value in driven.items():
+        setattr(env, name, value)
     return teacher
 
 

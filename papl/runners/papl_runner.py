@@ -32,6 +32,7 @@ import torch
 
 from rsl_rl.runners import OnPolicyRunner
 
+from papl.envs.curriculum import SURVIVAL_SCHEDULES
 from papl.runners.collector import RolloutCollector
 
 
@@ -157,12 +158,10 @@ class PaplRunner(OnPolicyRunner):
         cur = getattr(self.env, "curriculum", None)
         if cur is not None:
             infos["curriculum"] = cur.state_dict()
-        stiff = getattr(self.env, "stiffness", None)
-        if stiff is not None:
-            infos["stiffness"] = stiff.state_dict()
-        column = getattr(self.env, "test_column", None)
-        if column is not None:
-            infos["test_column"] = column.state_dict()
+        for kind in SURVIVAL_SCHEDULES:
+            schedule = getattr(self.env, kind.env_attr, None)
+            if schedule is not None:
+                infos[kind.env_attr] = schedule.state_dict()
         saved["infos"] = infos
         tmp = f"{path}.tmp"
         torch.save(saved, tmp)
@@ -196,14 +195,11 @@ class PaplRunner(OnPolicyRunner):
         cur = getattr(self.env, "curriculum", None)
         if cur is not None and "curriculum" in infos:
             cur.load_state_dict(infos["curriculum"])
-        stiff = getattr(self.env, "stiffness", None)
-        if stiff is not None and "stiffness" in infos:
-            stiff.load_state_dict(infos["stiffness"])
-            self.env.bushing_scale = stiff.scale         # resets from now on (workers: published each step)
-        column = getattr(self.env, "test_column", None)
-        if column is not None and "test_column" in infos:
-            column.load_state_dict(infos["test_column"])
-            self.env.test_share = column.share
+        for kind in SURVIVAL_SCHEDULES:
+            schedule = getattr(self.env, kind.env_attr, None)
+            if schedule is not None and kind.env_attr in infos:
+                schedule.load_state_dict(infos[kind.env_attr])
+                setattr(self.env, kind.drives, schedule.value)   # resets from now on (workers: published each step)
         return infos
 
 
