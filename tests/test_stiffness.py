@@ -1,4 +1,4 @@
-"""The bushing-stiffness curriculum (a training aid of issue 11): rule, simulator, workers, checkpoints."""
+"""The bushing-stiffness curriculum (a training aid of issue 11): rule and simulator."""
 import numpy as np
 import pytest
 import torch
@@ -6,7 +6,6 @@ import torch
 from papl.config import load_config
 from papl.envs.curriculum import StiffnessCurriculum
 from papl.envs.skate_env import SkateEnv
-from papl.envs.workers import make_env
 
 
 def test_scale_falls_only_when_the_window_survived_long_enough():
@@ -51,38 +50,4 @@ def test_simulated_bushing_is_the_draw_times_the_scale_and_resets_see_the_new_sc
     env.close()
 
 
-def test_workers_follow_the_main_process_scale_as_in_process():
-    cfg = _cfg(start=3.0, end=1.0, step=0.5, advance_survival_s=0.1, window=2)
-    runs = []
-    for k in (0, 1):
-        env = make_env(load_config("papl", cfg.to_dict()), k)
-        assert env.num_envs == 4 and getattr(env, "runs_in_workers", False) == (k == 1)
-        gen = torch.Generator().manual_seed(0)
-        seq, rews = [], []
-        for _ in range(60):
-            _, rew, _, extras = env.step(torch.randn(env.num_envs, 12, generator=gen) * 2.0)
-            seq.append(extras["log"]["Curriculum/bushing_scale"]); rews.append(rew[:4].numpy().copy())
-        runs.append((seq, np.array(rews)))
-        env.close()
-    assert runs[0][0] == runs[1][0] and min(runs[0][0]) < 3.0
-    np.testing.assert_array_equal(runs[0][1], runs[1][1])            # the same simulation, step for step
-
-
-def test_checkpoints_carry_the_scale(tmp_path):
-    from papl.runners.papl_runner import PaplRunner
-    from papl.tasks import train_cfg
-    over = {"domain_rand": {"bushing_curriculum": {"enabled": True}}, "env": {"num_envs": 2},
-            "runner": {"actor": {"hidden_dims": [32]}, "critic": {"hidden_dims": [32]}}}
-    cfg = load_config("papl", over)
-    env = SkateEnv(cfg)
-    r = PaplRunner(env, train_cfg(cfg), log_dir=None)
-    env.stiffness.scale = 1.75
-    r.logger.save_model = lambda *a, **k: None
-    r.save(str(tmp_path / "model_0.pt"))
-    env.close()
-    env = SkateEnv(load_config("papl", over))
-    r = PaplRunner(env, train_cfg(cfg), log_dir=None)
-    assert env.bushing_scale == 3.0
-    r.load(str(tmp_path / "model_0.pt"))
-    assert env.stiffness.scale == 1.75 and env.bushing_scale == 1.75
-    env.close()
+# the workers and checkpoints: tests/test_survival_schedules.py (both schedules at once)

@@ -1,5 +1,5 @@
 """The testing-column curriculum (a training aid of issue 11, session 15): x_int drawn from Table I's
-training column widened toward its testing column; rule, draws, simulator, workers, checkpoints, protocol."""
+training column widened toward its testing column; rule, draws, simulator, protocol."""
 import numpy as np
 import pytest
 import torch
@@ -8,7 +8,6 @@ from papl.config import load_config
 from papl.envs.curriculum import TestColumnCurriculum
 from papl.envs.domain_rand import DomainRandomizer
 from papl.envs.skate_env import SkateEnv
-from papl.envs.workers import make_env
 
 
 def test_share_rises_only_when_the_window_survived_long_enough():
@@ -73,42 +72,13 @@ def test_resets_draw_from_the_share_in_force_and_the_log_shows_it():
         SkateEnv(load_config("papl", {"domain_rand": {"mode": "test", "test_share": 0.3}}), num_envs=1)
 
 
-def test_workers_follow_the_main_process_share_as_in_process():
-    cfg = _cfg(start=0.0, end=1.0, step=0.25, advance_survival_s=0.1, window=2)
-    runs = []
-    for k in (0, 1):
-        env = make_env(load_config("papl", cfg.to_dict()), k)
-        gen = torch.Generator().manual_seed(0)
-        seq, rews = [], []
-        for _ in range(60):
-            _, rew, _, extras = env.step(torch.randn(env.num_envs, 12, generator=gen) * 2.0)
-            seq.append(extras["log"]["Curriculum/test_share"]); rews.append(rew[:4].numpy().copy())
-        runs.append((seq, np.array(rews)))
-        env.close()
-    assert runs[0][0] == runs[1][0] and max(runs[0][0]) > 0.0
-    np.testing.assert_array_equal(runs[0][1], runs[1][1])            # the same simulation, step for step
-
-
-def test_checkpoints_carry_the_share_and_the_protocol_turns_it_off(tmp_path):
+def test_the_protocol_turns_it_off():
     from papl.eval.tracking import Protocol, protocol_config
-    from papl.runners.papl_runner import PaplRunner
-    from papl.tasks import train_cfg
-    over = {"domain_rand": {"test_curriculum": {"enabled": True}}, "env": {"num_envs": 2},
-            "runner": {"actor": {"hidden_dims": [32]}, "critic": {"hidden_dims": [32]}}}
-    cfg = load_config("papl", over)
-    env = SkateEnv(cfg)
-    r = PaplRunner(env, train_cfg(cfg), log_dir=None)
-    env.test_column.value = 0.3
-    r.logger.save_model = lambda *a, **k: None
-    r.save(str(tmp_path / "model_0.pt"))
-    env.close()
-    env = SkateEnv(load_config("papl", over))
-    r = PaplRunner(env, train_cfg(cfg), log_dir=None)
-    assert env.test_share == 0.0
-    r.load(str(tmp_path / "model_0.pt"))
-    assert env.test_column.share == 0.3 and env.test_share == 0.3
-    env.close()
+    cfg = _cfg()
     for domain in ("test", "train"):
         _, pc = protocol_config({**cfg.to_dict(), "task": "papl"}, None, Protocol(domain=domain))
         assert not pc.domain_rand.test_curriculum.enabled and pc.domain_rand.test_share == 0.0
         assert pc.domain_rand.mode == domain
+
+
+# the workers and checkpoints: tests/test_survival_schedules.py (both schedules at once)

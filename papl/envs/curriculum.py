@@ -153,7 +153,7 @@ class StiffnessCurriculum(SurvivalSchedule):
 
     state_key = "scale"
     config_key = "bushing_curriculum"
-    env_attr, drives = "stiffness", "bushing_scale"
+    env_attr, drives, fixed_key = "stiffness", "bushing_scale", "bushing_kp_scale"
 
     @staticmethod
     def check(start, end, step, window) -> None:
@@ -179,7 +179,7 @@ class TestColumnCurriculum(SurvivalSchedule):
     __test__ = False                     # not a pytest class
     state_key = "share"
     config_key = "test_curriculum"
-    env_attr, drives = "test_column", "test_share"
+    env_attr, drives, fixed_key = "test_column", "test_share", "test_share"
 
     @staticmethod
     def check(start, end, step, window) -> None:
@@ -193,6 +193,16 @@ class TestColumnCurriculum(SurvivalSchedule):
 
 # every survival schedule an environment may own (checkpoints, the workers' main process, the kickstart)
 SURVIVAL_SCHEDULES = (StiffnessCurriculum, TestColumnCurriculum)
+
+
+def build_survival_schedules(owner, domain_cfg, dt: float) -> None:
+    """Give ``owner`` (an environment, the workers' main process) every schedule enabled in ``domain_cfg``
+    (``owner.<env_attr>``, None when off) and the value each drives (``owner.<drives>``): the schedule's
+    value, or the fixed value of ``domain_cfg.<fixed_key>`` when the schedule is off."""
+    for kind in SURVIVAL_SCHEDULES:
+        schedule = kind.from_config(domain_cfg, dt)
+        setattr(owner, kind.env_attr, schedule)
+        setattr(owner, kind.drives, schedule.value if schedule is not None else float(getattr(domain_cfg, kind.fixed_key)))
 
 
 def record_survival(owner, survived) -> None:

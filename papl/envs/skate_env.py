@@ -28,7 +28,7 @@ except ImportError:  # pragma: no cover
 
 from papl.assets.build_urdf import BOARD
 from papl.config import Config
-from papl.envs.curriculum import GridCurriculum, StiffnessCurriculum, TestColumnCurriculum, record_survival
+from papl.envs.curriculum import GridCurriculum, build_survival_schedules, record_survival
 from papl.envs.domain_rand import DomainRandomizer
 from papl.envs.references import build_references, hip_targets, in_mount_window, mode_references
 from papl.envs.rewards import CARVING, PUSHING, TRANSITION, RewardTerms  # noqa: F401  (the modes: imported from here too)
@@ -113,15 +113,12 @@ class SkateEnv(RewardTerms, VecEnv):
         self._track = {k: np.zeros(n) for k in ("sum_v", "n_v", "sum_w", "n_w")}
         self.curriculum_events: list = []
         self.apply_curriculum_each_step = True   # False in a worker: the main process owns the grid
-        # bushing-stiffness training aid: a curriculum (owned like the grid) or a fixed scale
-        self.stiffness = StiffnessCurriculum.from_config(cfg.domain_rand, self.dt)
-        self.bushing_scale = self.stiffness.scale if self.stiffness is not None else float(cfg.domain_rand.bushing_kp_scale)
+        # training aids, each a curriculum owned like the grid or a fixed value: the bushing stiffness
+        # (self.stiffness, self.bushing_scale) and the testing column's share (self.test_column, self.test_share)
+        build_survival_schedules(self, cfg.domain_rand, self.dt)
         self._survival = np.zeros(n)                 # policy steps since each environment's own reset
         self.ended_survival = np.zeros(0)            # the survival of the environments that ended this step
         self.domain = DomainRandomizer(cfg.domain_rand.params, cfg.domain_rand.mode)
-        # testing-column training aid: a curriculum (owned like the grid) or a fixed share
-        self.test_column = TestColumnCurriculum.from_config(cfg.domain_rand, self.dt)
-        self.test_share = self.test_column.share if self.test_column is not None else float(cfg.domain_rand.test_share)
         if (self.test_column is not None or self.test_share) and cfg.domain_rand.mode != "train":
             raise ValueError("domain_rand.test_share and domain_rand.test_curriculum widen the training column toward "
                              f"the testing one: they need domain_rand.mode train, not {cfg.domain_rand.mode!r}")

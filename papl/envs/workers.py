@@ -32,7 +32,7 @@ try:
 except ImportError:  # pragma: no cover
     VecEnv = object
 
-from papl.envs.curriculum import GridCurriculum, StiffnessCurriculum, TestColumnCurriculum, record_survival
+from papl.envs.curriculum import GridCurriculum, build_survival_schedules, record_survival
 from papl.envs.skate_env import check_actions, episode_steps
 
 
@@ -180,10 +180,7 @@ class WorkerVecEnv(VecEnv):
         self.slices = [s.tolist() for s in np.array_split(np.arange(n), k)]
         self.log_constants: dict = {}
         self.curriculum = GridCurriculum.from_config(cfg.commands)
-        self.stiffness = StiffnessCurriculum.from_config(cfg.domain_rand, cfg.sim.dt * cfg.sim.substeps)
-        self.bushing_scale = self.stiffness.scale if self.stiffness is not None else float(cfg.domain_rand.bushing_kp_scale)
-        self.test_column = TestColumnCurriculum.from_config(cfg.domain_rand, cfg.sim.dt * cfg.sim.substeps)
-        self.test_share = self.test_column.share if self.test_column is not None else float(cfg.domain_rand.test_share)
+        build_survival_schedules(self, cfg.domain_rand, cfg.sim.dt * cfg.sim.substeps)   # as SkateEnv's
         ctx = mp.get_context("spawn")
         self.procs, self.conns, self._shms = [], [], {}
         self._closed = False
