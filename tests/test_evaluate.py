@@ -301,6 +301,35 @@ def test_x_int_violations_finds_the_parameter_that_decides(tmp_path):
     assert top["rate_inside"] == 0.0 and top["rate_outside"] > 0.4     # training range 0-1.5 kg; 2/3 expected
 
 
+def test_compare_evals_pairs_trials_and_tests_the_discordant_ones(tmp_path):
+    """Two synthetic evaluations of the same draws: B keeps 9 trials A loses and loses 1 A keeps; the sign
+    test on 9 against 1 (p = 2 * 11 / 1024) and the Wilson intervals are the textbook values."""
+    sys.path.insert(0, os.path.join(ROOT, "scripts"))
+    import compare_evals
+    cmd = np.repeat([[0.5, 0.0], [1.0, 0.3]], 10, axis=0)
+    x = np.random.default_rng(0).uniform(size=(20, 35))
+    va = np.zeros(20, bool); va[:9] = True                           # A loses trials 0-8 (command 0)
+    vb = np.zeros(20, bool); vb[12] = True                           # B loses trial 12 (command 1)
+    for name, v in (("a", va), ("b", vb)):
+        (tmp_path / name).mkdir()
+        np.savez(tmp_path / name / "trials.npz", command=cmd, violated=v, x_int=x)
+    res = compare_evals.compare(compare_evals.load(str(tmp_path / "a")), compare_evals.load(str(tmp_path / "b")))
+    t = res["total"]
+    assert (t["kept_a"], t["kept_b"], t["a_only"], t["b_only"]) == (11, 19, 1, 9)
+    assert t["p_sign"] == round(2 * 11 / 1024, 4)
+    assert [(r["c_v"], r["kept_a"], r["kept_b"]) for r in res["commands"]] == [(0.5, 1, 10), (1.0, 10, 9)]
+    lo, hi = compare_evals.wilson(11, 20)                           # 0.55 of 20: 0.342-0.742
+    assert abs(lo - 0.342) < 0.001 and abs(hi - 0.742) < 0.001
+    assert compare_evals.sign_test(0, 0) == 1.0 and compare_evals.sign_test(5, 5) == 1.0
+    np.savez(tmp_path / "b" / "trials.npz", command=cmd, violated=vb, x_int=x + 0.1)   # other draws
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "compare_evals.py"), str(tmp_path / "a"),
+                        str(tmp_path / "b")], capture_output=True, text=True, cwd=ROOT, timeout=60)
+    assert r.returncode != 0 and "not paired" in r.stderr and "Traceback" not in r.stderr
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "compare_evals.py"), str(tmp_path / "a"),
+                        str(tmp_path)], capture_output=True, text=True, cwd=ROOT, timeout=60)
+    assert r.returncode != 0 and "save_trials" in r.stderr and "Traceback" not in r.stderr
+
+
 @pytest.mark.parametrize("args, message", [
     (["--checkpoint", "/nonexistent/run"], "checkpoint not found"),
     (["--commands", "0.5;1"], "--commands"),

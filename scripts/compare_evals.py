@@ -1,0 +1,111 @@
+#!/usr/bin/env python
+"""Is one network's protocol count really above another's?  A paired comparison of two evaluations
+(issue 11: the figures that decide what is shipped).
+
+A protocol count (trials without violation, of 60) is a sample: a 40 s ride is chaotic, so a change
+of a few ulp in an action (another network, another CPU's float kernels) redraws which trials fall.
+Two evaluations with the same ``--seed``, commands and trials draw the same Table I parameters, the
+same perturbations and the same starts for trial j of command i, so they pair trial by trial.  This
+script reads their ``trials.npz`` (``evaluate.py --save_trials``) and prints, per command and in all:
+
+- each evaluation's trials without violation, with its 95 % Wilson interval (in all);
+- the discordant pairs: ``a_only`` trials kept by A alone, ``b_only`` by B alone;
+- the exact two-sided sign test on them (McNemar's exact test): the chance of a split at least as
+  uneven if A and B kept trials equally often.  p >= 0.05: the counts do not tell the two apart.
+
+The draws must match (the same x_int for every trial): otherwise the evaluations are not paired and
+the script stops with an error naming the first trial that differs.
+
+  python scripts/evaluate.py --checkpoint A ... --save_trials --out EA
+  python scripts/evaluate.py --checkpoint B ... --save_trials --out EB
+  python scripts/compare_evals.py EA EB            # folders or their trials.npz
+"""
+import argparse
+import json
+import math
+import os
+import sys
+
+import numpy as np
+
+
+def load(path: str) -> dict:
+    f = path if path.endswith(".npz") else os.path.join(path, "trials.npz")
+    if not os.path.isfile(f):
+        raise ValueError(f"{path}: no trials.npz (write it with evaluate.py --save_trials)")
+    with np.load(f, allow_pickle=False) as z:
+        missing = {"command", "violated", "x_int"} - set(z.files)
+        if missing:
+            raise ValueError(f"{f}: not a trials.npz of evaluate.py --save_trials (lacks {sorted(missing)})")
+        return {k: z[k] for k in ("command", "violated", "x_int")}
+
+
+def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """95 % Wilson score interval of a proportion k / n."""
+    if n == 0:
+        return float("nan"), float("nan")
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def sign_test(a_only: int, b_only: int) -> float:
+    """Exact two-sided binomial test of a_only against b_only at p = 1/2 (McNemar's exact test)."""
+    n = a_only + b_only
+    if n == 0:
+        return 1.0
+    k = min(a_only, b_only)
+    tail = sum(math.comb(n, i) for i in range(k + 1)) / 2.0 ** n
+    return min(1.0, 2.0 * tail)
+
+
+def compare(a: dict, b: dict) -> dict:
+    if a["command"].shape != b["command"].shape or not np.array_equal(a["command"], b["command"]):
+        raise ValueError("the evaluations rode other commands or trial counts: not paired")
+    same = np.all(np.isclose(a["x_int"], b["x_int"], rtol=0, atol=1e-9), axis=1)
+    if not same.all():
+        raise ValueError(f"trial {int(np.argmin(same))} drew another x_int in the two evaluations "
+                         "(another --seed or --domain?): not paired")
+    keep_a, keep_b = ~a["violated"].astype(bool), ~b["violated"].astype(bool)
+
+    def row(m):
+        n, ka, kb = int(m.sum()), int(keep_a[m].sum()), int(keep_b[m].sum())
+        a_only, b_only = int((keep_a & ~keep_b)[m].sum()), int((~keep_a & keep_b)[m].sum())
+        return {"trials": n, "kept_a": ka, "kept_b": kb, "a_only": a_only, "b_only": b_only,
+                "p_sign": round(sign_test(a_only, b_only), 4)}
+
+    cmds = [tuple(c) for c in np.unique(a["command"], axis=0)]
+    per = []
+    for c in sorted(cmds, key=lambda c: (c[0], c[1])):
+        m = np.all(a["command"] == np.asarray(c), axis=1)
+        per.append({"c_v": float(c[0]), "c_omega": float(c[1]), **row(m)})
+    total = row(np.ones(len(keep_a), bool))
+    n = total["trials"]
+    total["ci_a"] = [round(x, 3) for x in wilson(total["kept_a"], n)]
+    total["ci_b"] = [round(x, 3) for x in wilson(total["kept_b"], n)]
+    return {"commands": per, "total": total}
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("a", help="evaluation A: its --out folder or its trials.npz")
+    p.add_argument("b", help="evaluation B")
+    args = p.parse_args(argv)
+    try:
+        res = compare(load(args.a), load(args.b))
+    except (OSError, ValueError) as e:
+        sys.exit(f"error: {e}")
+    print(f"A = {args.a}\nB = {args.b}")
+    print(f"{'c_v':>5}{'c_omega':>9}{'trials':>8}{'kept A':>8}{'kept B':>8}{'A only':>8}{'B only':>8}{'p':>8}")
+    for r in res["commands"] + [dict(res["total"], c_v=float("nan"), c_omega=float("nan"))]:
+        label = "  all" + " " * 9 if not np.isfinite(r["c_v"]) else f"{r['c_v']:>5.2f}{r['c_omega']:>9.2f}"
+        print(f"{label}{r['trials']:>8}{r['kept_a']:>8}{r['kept_b']:>8}{r['a_only']:>8}{r['b_only']:>8}"
+              f"{r['p_sign']:>8.3f}")
+    t = res["total"]
+    print(f"kept, 95 % Wilson: A {t['ci_a'][0]:.2f}-{t['ci_a'][1]:.2f}, B {t['ci_b'][0]:.2f}-{t['ci_b'][1]:.2f}")
+    print(json.dumps(res))
+
+
+if __name__ == "__main__":
+    main()
