@@ -111,6 +111,37 @@ def test_the_bc_term_pulls_the_policy_to_the_teacher(experts, tmp_path):
         env.close()
 
 
+def test_window_weights_leave_a_window_to_ppo(experts):
+    """With only CARVING cloned, a rollout entirely in PUSHING moves nothing; one sample in CARVING moves the
+    actor.  Negative or all-zero weights and a window that does not exist are errors naming the key."""
+    from papl.runners.kickstart import check_kickstart_cfg
+    _, a, b = experts
+    only_carving = {"carving": 1.0, "dismount": 0.0, "pushing": 0.0, "mount": 0.0}
+    cfg = _cfg(a, b, n=4, window_weights=only_carving)
+    env, runner = _runner(cfg)
+    try:
+        obs = runner.alg.storage.observations
+        targets, windows = runner.label(obs)
+        targets = targets + 0.5                                        # a large error everywhere
+        actor = runner.alg._raw_actor
+        before = {k: v.clone() for k, v in actor.state_dict().items()}
+        pushing = np.full_like(windows, WINDOW_NAMES.index("pushing"))
+        out = runner.behaviour_cloning(obs, targets, pushing, 1.0)
+        assert out["bc"] > 0.2                                         # measured, unweighted
+        assert all(torch.equal(v, actor.state_dict()[k]) for k, v in before.items())
+        pushing[0, 0] = WINDOW_NAMES.index("carving")
+        runner.behaviour_cloning(obs, targets, pushing, 1.0)
+        assert not all(torch.equal(v, actor.state_dict()[k]) for k, v in before.items())
+    finally:
+        env.close()
+    good = cfg.runner.kickstart.to_dict()
+    for weights in ({**only_carving, "carving": -1.0}, {k: 0.0 for k in only_carving}):
+        with pytest.raises(ValueError, match="window_weights"):
+            check_kickstart_cfg({**good, "window_weights": weights})
+    with pytest.raises(Exception, match="glide"):
+        _cfg(a, b, window_weights={"glide": 1.0})
+
+
 def test_the_weight_decays_linearly(experts):
     _, a, b = experts
     env, runner = _runner(_cfg(a, b, n=1, coef=1.0, coef_end=0.2, decay_iterations=4))

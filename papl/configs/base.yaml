@@ -276,6 +276,12 @@ runner:                        # rsl-rl-lib 5.5.1 train config (papl/runners/pap
     num_epochs: 2              # passes over each rollout's samples after PPO's update
     num_mini_batches: 4        # mini-batches per pass
     learning_rate: 1.0e-4      # Adam on the actor at this rate x the weight (its own optimizer: PPO's moments stay PPO's)
+    window_weights:            # each sample's squared error times its phase window's weight (session 16): 0 leaves
+                               # that window to PPO alone (where the teacher falls), the others still cloned
+      carving: 1.0
+      dismount: 1.0
+      pushing: 1.0
+      mount: 1.0
   obs_groups:                  # observation groups of each model (docs/observations.md)
     actor: [o, x_scan, x_int, x_ext]     # [o, z_per, z_int, x_ext] after the encoders: 91 inputs
     critic: [o, x_scan, x_full]

@@ -11,7 +11,8 @@ while PPO improves on it: every iteration,
    the order they were visited (so a "fresh" take-over is found as in ``evaluate.py --expert``);
 3. ``num_epochs`` passes of ``num_mini_batches`` Adam steps on mean ||mu(o) - a_teacher(o)||^2, the actor's
    mean action against the label, at the learning rate ``learning_rate`` * coef(it), coef(it) falling
-   linearly from ``coef`` to ``coef_end`` over ``decay_iterations``.  The BC steps have their own Adam
+   linearly from ``coef`` to ``coef_end`` over ``decay_iterations``; each sample's error weighted by its
+   phase window's ``window_weights`` entry (0: that window is PPO's alone).  The BC steps have their own Adam
    (PPO's moments stay PPO's), whose step does not depend on the loss's scale: the term's weight is
    its step size, so coef scales the rate, not the loss.  Under ``torch.distributed`` they average
    their gradients over the ranks like PPO's.
@@ -48,6 +49,16 @@ def check_kickstart_cfg(kc) -> None:
             raise ValueError(f"runner.kickstart.{key} must be an integer >= {low}, got {kc[key]}")
     if not kc["learning_rate"] > 0:
         raise ValueError(f"runner.kickstart.learning_rate must be > 0, got {kc['learning_rate']}")
+    weights = window_weights(kc)
+    if not (np.all(weights >= 0) and weights.sum() > 0):
+        raise ValueError("runner.kickstart.window_weights must be >= 0 and not all 0, got "
+                         f"{dict(zip(WINDOW_NAMES, weights.tolist()))}")
+
+
+def window_weights(kc) -> np.ndarray:
+    """``runner.kickstart.window_weights`` in ``WINDOW_NAMES``' order."""
+    w = kc["window_weights"]
+    return np.array([float(w[name]) for name in WINDOW_NAMES])
 
 
 def build_teacher(env, cfg, task: str = "papl", device: str = "cpu") -> PhaseExperts:
@@ -86,6 +97,7 @@ class KickstartRunner(PaplRunner):
         actor = self.alg._raw_actor
         self.bc_params = [p for n, p in actor.named_parameters() if not n.startswith("distribution.") and p.requires_grad]
         self.bc_learning_rate = float(kc["learning_rate"])
+        self.bc_window_weights = torch.as_tensor(window_weights(kc), dtype=torch.float32)
         self.bc_optimizer = torch.optim.Adam(self.bc_params, lr=self.bc_learning_rate)
         a = self.cfg["actor"]
         self.phase_group, self.phase_index = a["phase_group"], list(a["phase_index"])
@@ -138,10 +150,11 @@ class KickstartRunner(PaplRunner):
             for idx in order.chunk(self.bc_mini_batches):
                 with torch.set_grad_enabled(coef > 0):
                     err = ((actor(obs[idx.to(obs.device)]) - target[idx.to(target.device)]) ** 2).mean(-1)
-                loss = err.mean()
+                loss = err.mean()                               # the unweighted error (Loss/bc)
                 if coef > 0:
+                    w = self.bc_window_weights[torch.as_tensor(window[idx.numpy()])].to(err.device)
                     self.bc_optimizer.zero_grad()
-                    loss.backward()
+                    (err * w).mean().backward()
                     if self.is_distributed:
                         reduce_gradients_in_buckets(self.bc_params, self.gpu_world_size, self.alg.grad_reduce_bucket_mb)
                     torch.nn.utils.clip_grad_norm_(self.bc_params, self.alg.max_grad_norm)
