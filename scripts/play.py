@@ -14,7 +14,7 @@ oldest first, and the last 5 belly-camera masks (B, 5, 128, 256) and returns (jo
 (B, 12: q0 + action_scale * actions, the PD targets), actions (B, 12), z_per_hat, x_ext_hat,
 z_int_hat); its estimators run over these explicit windows (Table II's inputs), so it carries no
 recurrent state between calls.  Either export is checked against the eager module on real
-inputs (max difference 1e-5) before the ride.  --video writes an MP4 from a chase camera
+inputs (max difference 1e-5) before the ride.  --video writes an MP4 (or a GIF) from a chase camera
 (PyBullet's CPU renderer), with the student's mask inset.  --export is accepted (play always
 exports).
 """
@@ -54,31 +54,49 @@ def snapshot(env, path: str) -> str:
 
 
 class VideoWriter:
-    """MP4 of environment 0 (OpenCV), every ``every``-th policy step; an optional mask inset."""
+    """A film of environment 0, every ``every``-th policy step; an optional mask inset.  ``path`` ending in
+    .gif: an animated GIF (Pillow, matplotlib's dependency; for README pages), else an MP4 (OpenCV)."""
 
     def __init__(self, path: str, fps: float, width: int = 480, height: int = 360):
         import cv2
         os.makedirs(os.path.dirname(os.path.abspath(path)) or ".", exist_ok=True)
-        self.w = cv2.VideoWriter(path, cv2.VideoWriter_fourcc(*"mp4v"), fps, (width, height))
-        if not self.w.isOpened():
-            raise OSError(f"OpenCV cannot write {path}")
+        self.gif = path.lower().endswith(".gif")
+        self.fps, self._gif_frames = fps, []
+        if not self.gif:
+            self.w = cv2.VideoWriter(path, cv2.VideoWriter_fourcc(*"mp4v"), fps, (width, height))
+            if not self.w.isOpened():
+                raise OSError(f"OpenCV cannot write {path}")
         self.path, self.size, self.frames = path, (width, height), 0
 
     def add(self, rgb, mask=None, text: str = "") -> None:
         import cv2
         import numpy as np
         bgr = cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)
+        if bgr.shape[1::-1] != self.size:
+            bgr = cv2.resize(bgr, self.size, interpolation=cv2.INTER_AREA)
         if mask is not None:
             inset = cv2.resize((mask * 255).astype(np.uint8), (160, 80), interpolation=cv2.INTER_NEAREST)
             bgr[8:88, -168:-8] = cv2.cvtColor(inset, cv2.COLOR_GRAY2BGR)
             cv2.rectangle(bgr, (self.size[0] - 169, 7), (self.size[0] - 7, 89), (255, 255, 255), 1)
         if text:
-            cv2.putText(bgr, text, (8, self.size[1] - 10), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (255, 255, 255), 1)
-        self.w.write(bgr)
+            scale = 0.45 * self.size[0] / 480
+            cv2.putText(bgr, text, (8, self.size[1] - 10), cv2.FONT_HERSHEY_SIMPLEX, scale, (255, 255, 255), 1)
+        if self.gif:
+            self._gif_frames.append(cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB))
+        else:
+            self.w.write(bgr)
         self.frames += 1
 
     def close(self) -> None:
-        self.w.release()
+        if not self.gif:
+            self.w.release()
+            return
+        from PIL import Image
+        if not self._gif_frames:
+            raise ValueError(f"no frames for {self.path} (--steps 0?)")
+        images = [Image.fromarray(f).quantize(colors=128, method=Image.Quantize.MEDIANCUT) for f in self._gif_frames]
+        images[0].save(self.path, save_all=True, append_images=images[1:], duration=int(round(1000.0 / self.fps)),
+                       loop=0, optimize=True)
 
 
 def parse(argv=None):
@@ -99,7 +117,8 @@ def parse(argv=None):
     p.add_argument("--headless", action="store_true", help="accepted for legged_gym compatibility")
     p.add_argument("--frames", help="save PNG snapshots of environment 0 here (PyBullet's CPU renderer)")
     p.add_argument("--frame_every", type=int, default=50, help="policy steps between snapshots")
-    p.add_argument("--video", help="write an MP4 of environment 0 here (chase camera)")
+    p.add_argument("--video", help="write a film of environment 0 here (chase camera): an MP4, or a GIF if it ends in .gif")
+    p.add_argument("--video_size", default="480x360", help="the film's WIDTHxHEIGHT in pixels")
     p.add_argument("--video_every", type=int, default=2, help="policy steps between video frames (2: 25 fps)")
     p.add_argument("--command", help="hold this command 'c_v,c_omega' in every environment")
     p.add_argument("--phase_period", type=float, help="T_phi for every environment, s")
@@ -121,6 +140,11 @@ def parse(argv=None):
         p.error("--stochastic plays a PPO policy's exploration noise: a student has none")
     if a.video_every < 1 or a.num_envs < 1 or a.steps < 0:
         p.error("--video_every and --num_envs must be >= 1, --steps >= 0")
+    try:
+        a.video_size = tuple(int(v) for v in a.video_size.lower().split("x"))
+        assert len(a.video_size) == 2 and min(a.video_size) >= 64
+    except (ValueError, AssertionError):
+        p.error(f"--video_size wants WIDTHxHEIGHT, each >= 64 pixels, got {a.video_size!r}")
     return a
 
 
@@ -233,7 +257,8 @@ def main(argv=None):
     frames = []
     if a.frames:
         os.makedirs(a.frames, exist_ok=True)
-    video = VideoWriter(a.video, fps=1.0 / (env.dt * a.video_every)) if a.video else None
+    video = VideoWriter(a.video, fps=1.0 / (env.dt * a.video_every), width=a.video_size[0],
+                        height=a.video_size[1]) if a.video else None
     with torch.inference_mode():
         for t in range(a.steps):
             obs, rew, done, _ = env.step(act(obs))

@@ -229,9 +229,18 @@ def test_ship_policy_then_resume_from_it_and_play_it(trained, tmp_path):
     info2 = json.load(open(tmp_path / "p2" / "training.json"))
     assert info2["commands"] == ["train", "resume"] and len(info2["runs"]) == 2
     assert info2["env_steps_total"] == (3 + 1) * 2 * 6
+    gif = tmp_path / "ride.gif"
     p = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "play.py"), "--policy", str(shipped),
-                        "--steps", "5", "--num_envs", "1"], capture_output=True, text=True, cwd=ROOT, timeout=300)
-    assert p.returncode == 0 and json.loads(p.stdout.strip().splitlines()[-1])["export_max_abs_diff"] <= 1e-5
+                        "--steps", "5", "--num_envs", "1", "--video", str(gif), "--video_every", "1",
+                        "--video_size", "160x120"], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    out = json.loads(p.stdout.strip().splitlines()[-1])
+    assert p.returncode == 0 and out["export_max_abs_diff"] <= 1e-5 and out["video_frames"] == 5
+    from PIL import Image
+    with Image.open(gif) as im:                                      # an animated GIF of the asked size
+        assert im.format == "GIF" and im.size == (160, 120) and im.n_frames == 5
+    p = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "play.py"), "--policy", str(shipped),
+                        "--steps", "1", "--video_size", "160"], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert p.returncode != 0 and "--video_size" in p.stderr and "Traceback" not in p.stderr
 
 
 def test_window_means_reads_a_run(trained):
