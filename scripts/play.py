@@ -125,6 +125,9 @@ def parse(argv=None):
     p.add_argument("--stochastic", action="store_true",
                    help="act as in training: the policy's mean plus its Gaussian exploration noise (seeded by "
                         "--seed; not for --student); default: the mean action of the exported policy")
+    p.add_argument("--protocol", choices=("test", "train"),
+                   help="ride under the evaluation protocol (evaluate.py, Sec. V-B): x_int from this Table I "
+                        "column, phi0 = pi, T_phi = 10 s, a body perturbation every 4 s, the training aids off")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     a = p.parse_args(argv)
     a.task = a.task or ("papl_distill" if a.student else "papl")
@@ -150,9 +153,15 @@ def parse(argv=None):
 
 def load_config_for(a, saved: dict):
     """The config the policy was trained with (``saved``: config.yaml beside the checkpoint), then the flags."""
-    stored_task, saved = split_run_config(saved)
-    task = a.task if (a.policy is None or stored_task is None) else stored_task
-    cfg = get_task_config(task, saved)
+    if a.protocol is not None:                      # the evaluation's config (evaluate.py), then the flags
+        from papl.eval.tracking import Protocol, protocol_config
+        stored_task, _ = split_run_config(saved)
+        task, cfg = protocol_config(saved, a.task if (a.policy is None and stored_task is None) else None,
+                                    Protocol(domain=a.protocol, seed=a.seed))
+    else:
+        stored_task, saved = split_run_config(saved)
+        task = a.task if (a.policy is None or stored_task is None) else stored_task
+        cfg = get_task_config(task, saved)
     set_by_path(cfg, "env.num_envs", a.num_envs)
     set_by_path(cfg, "env.seed", a.seed)
     set_by_path(cfg, "env.device", a.device)
@@ -302,6 +311,7 @@ def main(argv=None):
     if video is not None:
         video.close()
     print(json.dumps({"checkpoint": path, "task": task, "student": bool(a.student), "stochastic": bool(a.stochastic),
+                      "protocol": a.protocol,
                       "exported": export_path,
                       "input_groups": groups, "input_dim": input_dim,
                       "export_max_abs_diff": diff, "steps": a.steps, "episodes_ended": len(lengths),

@@ -232,9 +232,11 @@ def test_ship_policy_then_resume_from_it_and_play_it(trained, tmp_path):
     gif = tmp_path / "ride.gif"
     p = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "play.py"), "--policy", str(shipped),
                         "--steps", "5", "--num_envs", "1", "--video", str(gif), "--video_every", "1",
-                        "--video_size", "160x120"], capture_output=True, text=True, cwd=ROOT, timeout=300)
+                        "--video_size", "160x120", "--protocol", "test"], capture_output=True, text=True, cwd=ROOT,
+                       timeout=300)
     out = json.loads(p.stdout.strip().splitlines()[-1])
     assert p.returncode == 0 and out["export_max_abs_diff"] <= 1e-5 and out["video_frames"] == 5
+    assert out["protocol"] == "test" and out["means"]["carving"] == out["means"]["pushing"] == 0.0   # phi0 = pi
     from PIL import Image
     with Image.open(gif) as im:                                      # an animated GIF of the asked size
         assert im.format == "GIF" and im.size == (160, 120) and im.n_frames == 5
