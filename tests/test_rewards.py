@@ -317,6 +317,24 @@ def test_carving_deck_roll_pays_for_the_roll_whose_turn_is_the_command(env):
         w.board_q[:] = q
 
 
+def test_coast_speed_pays_for_the_push_speed_kept_through_the_mount_and_carving(env):
+    """The coast-speed aid: exp(-max(c_v - v, 0) / 0.3) in the mount window and CARVING (c_v 0.8), nothing in
+    PUSHING (r1's) or in the dismount; one-sided."""
+    f = perfect(env, CARVING)
+    f["deck_vel_S"][0, 0] = 0.5
+    assert env._reward_coast_speed()[0] == pytest.approx(math.exp(-0.3 / 0.3))
+    f["deck_vel_S"][0, 0] = 1.2                                  # faster than c_v: full
+    assert env._reward_coast_speed()[0] == pytest.approx(1.0)
+    for phase, paid in ((1.9 * math.pi, True), (0.1 * math.pi, True), (1.0 * math.pi, False)):   # mount, dismount
+        env.phase[:] = phase
+        env._mode_now = env.mode
+        assert env._mode_now[0] == TRANSITION
+        f["deck_vel_S"][0, 0] = 0.0
+        assert env._reward_coast_speed()[0] == pytest.approx(math.exp(-0.8 / 0.3) if paid else 0.0)
+    perfect(env, PUSHING)
+    assert env._reward_coast_speed()[0] == 0.0
+
+
 def test_transition_references_run_from_one_mode_to_the_other(env):
     """rewards.transition_refs: the dismount ends in the PUSHING references, the mount in CARVING's;
     the left feet step one after the other and clear the deck's top while they step."""

@@ -206,6 +206,7 @@ rewards:
     alignment_velocity: 0.3    # r8, body velocity relative to S
     alignment_feet: 0.9        # r8, foot frames' roll and yaw relative to S
     carving_deck_roll: 0.05    # rad, the carving deck-roll aid (rewards.carving_roll; not in Table III)
+    coast_speed: 0.3           # m/s, the coast-speed aid (rewards.scales.coast_speed; not in Table III)
   carving_roll:                # training aid (issue 11; rewards.py: _reward_carving_deck_roll, on when
                                # rewards.scales.carving_deck_roll is set): CARVING pays for the deck roll psi* whose
                                # steady turn is c_omega (Eq. 1 inverted)

@@ -34,3 +34,4 @@ rewards:
     safety_joint_limit: -2.0
     # training aids (issue 11; not in Table III; 0: off)
     carving_deck_roll: 0.0                # CARVING: the deck roll whose turn is c_omega (rewards.carving_roll)
+    coast_speed: 0.0                      # the mount and CARVING: the deck's speed kept up to c_v (temperatures)

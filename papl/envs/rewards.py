@@ -21,7 +21,8 @@ from __future__ import annotations
 import numpy as np
 
 from papl.assets.build_urdf import LEGS
-from papl.envs.references import FOOT_ON_GROUND_Z, stroke_phase, stroke_targets, transition_references
+from papl.envs.references import (FOOT_ON_GROUND_Z, in_mount_window, stroke_phase, stroke_targets,
+                                  transition_references)
 from papl.envs.robot import LEFT_FEET, LEFT_JOINTS, RIGHT_FEET, RIGHT_JOINTS
 from papl.envs.skateboard import roll_for_yaw_rate
 
@@ -160,6 +161,17 @@ class RewardTerms:
                                    w.gamma1, w.gamma2, max_roll=c.max_roll)
         e = np.abs(w.board_q[:, 0] - target)
         return self._by_mode(np.exp(-e / self._temp("carving_deck_roll")), np.zeros(self.num_envs))
+
+    def _reward_coast_speed(self):
+        """Training aid (issue 11, session 16; not in Table III; scale 0 in every task): exp(-max(c_v - v, 0) / T)
+        in the mount window [1.8 pi, 0.2 pi) and in CARVING, v the deck's forward speed in S.  r1 pays for c_v
+        only in PUSHING, and CARVING can turn only at speed (Eq. 1: the yaw rate grows with v); between the
+        two lies the mount, where nothing pays for the speed the push made (the mount stopped the board,
+        session 16).  One-sided: faster than c_v costs nothing."""
+        v = self.frames["deck_vel_S"][:, 0]
+        value = np.exp(-np.maximum(self.commands[:, 0] - v, 0.0) / self._temp("coast_speed"))
+        where = (self._mode_now == CARVING) | ((self._mode_now == TRANSITION) & in_mount_window(self.phase))
+        return np.where(where, value, 0.0)
 
     # ---------------------------------------------------------------- r8 alignment (every mode)
     def _reward_alignment_body_tilt(self):
