@@ -52,6 +52,8 @@ def test_error_is_the_time_average_over_pushing_and_carving_steps():
     np.testing.assert_allclose(rec["error_v"], [0.3, 0.25])
     np.testing.assert_allclose(rec["error_w"], [0.4 / 3, 0.8 / 3])
     np.testing.assert_allclose(rec["pushing_s"], [0.04, 0.04])
+    np.testing.assert_allclose(rec["mean_speed_pushing"], [0.7, 0.25])
+    np.testing.assert_allclose(rec["mean_speed_carving"], [5.0, 5.0])          # the board's speed in CARVING
 
 
 def test_cycles_count_pushing_then_carving_segments_and_stop_at_a_violation():

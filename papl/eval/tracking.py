@@ -181,6 +181,7 @@ class TrialAccumulator:
         z = lambda: np.zeros(n)  # noqa: E731
         self.n_push, self.n_carve, self.err_v, self.err_w = z(), z(), z(), z()
         self.speed_push, self.yaw_carve, self.feet_deck_carve, self.right_deck_push = z(), z(), z(), z()
+        self.speed_carve = z()
         self.left_ground_push, self.distance = z(), z()
         self.cycles, self.cycles_ridden = np.zeros(n, int), np.zeros(n, int)
         self.alive = np.ones(n, bool)
@@ -206,6 +207,7 @@ class TrialAccumulator:
         self.err_w += np.abs(c[:, 1] - deck_yaw_rate) * carve
         self.speed_push += deck_vel_x * push
         self.yaw_carve += deck_yaw_rate * carve
+        self.speed_carve += deck_vel_x * carve                        # Eq. 1: the turn CARVING can make grows with it
         on_deck = foot_on_deck.sum(1)
         self.feet_deck_carve += on_deck * carve
         self.right_deck_push += foot_on_deck[:, RIGHT_FEET].sum(1) * push
@@ -265,6 +267,7 @@ class TrialAccumulator:
                 "distance_m": self.distance.copy(),
                 "mean_speed_pushing": div(self.speed_push, self.n_push),
                 "mean_yaw_rate_carving": div(self.yaw_carve, self.n_carve),
+                "mean_speed_carving": div(self.speed_carve, self.n_carve),
                 "feet_on_deck_carving": div(self.feet_deck_carve, self.n_carve),
                 "right_feet_on_deck_pushing": div(self.right_deck_push, self.n_push),
                 "left_feet_ground_pushing": div(self.left_ground_push, self.n_push),
@@ -281,7 +284,7 @@ def _nanmean(x) -> float:
     return float(x.mean()) if len(x) else float("nan")
 
 
-BEHAVIOUR_FIELDS = ("distance_m", "mean_speed_pushing", "mean_yaw_rate_carving", "feet_on_deck_carving",
+BEHAVIOUR_FIELDS = ("distance_m", "mean_speed_pushing", "mean_yaw_rate_carving", "mean_speed_carving", "feet_on_deck_carving",
                     "right_feet_on_deck_pushing", "left_feet_ground_pushing", "cycles", "cycles_ridden",
                     "pushing_s", "carving_s")
 
