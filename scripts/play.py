@@ -74,7 +74,7 @@ class VideoWriter:
         bgr = cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)
         if bgr.shape[1::-1] != self.size:
             bgr = cv2.resize(bgr, self.size, interpolation=cv2.INTER_AREA)
-        if mask is not None:
+        if mask is not None and self.size[0] >= 176 and self.size[1] >= 96:    # room for the 160 x 80 inset
             inset = cv2.resize((mask * 255).astype(np.uint8), (160, 80), interpolation=cv2.INTER_NEAREST)
             bgr[8:88, -168:-8] = cv2.cvtColor(inset, cv2.COLOR_GRAY2BGR)
             cv2.rectangle(bgr, (self.size[0] - 169, 7), (self.size[0] - 7, 89), (255, 255, 255), 1)
@@ -307,7 +307,8 @@ def main(argv=None):
                 else:
                     text = (f"t {t * env.dt:5.1f} s  c=({env.commands[0, 0]:.2f}, {env.commands[0, 1]:.2f}, "
                             f"{env.commands[0, 2]:+.2f})  v {f['body_vel_B'][0, 0]:+.2f} m/s")
-                video.add(chase_image(env), runner.mask_hist[0, -1] if a.student else None, text)
+                video.add(chase_image(env, width=a.video_size[0], height=a.video_size[1]),
+                          runner.mask_hist[0, -1] if a.student else None, text)
     if video is not None:
         video.close()
     print(json.dumps({"checkpoint": path, "task": task, "student": bool(a.student), "stochastic": bool(a.stochastic),
