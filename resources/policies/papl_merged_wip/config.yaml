@@ -174,7 +174,7 @@ domain_rand:
   test_curriculum:
     enabled: true
     start: 0.0
-    end: 1.0
+    end: 0.8
     step: 0.1
     advance_survival_s: 12.0
     window: 128
@@ -275,6 +275,7 @@ rewards:
     termination: -6.0
     safety_joint_limit: -2.0
     carving_deck_roll: 3.0
+    coast_speed: 2.0
   scale_by_dt: true
   only_positive_rewards: false
   exp_negative:
@@ -291,6 +292,7 @@ rewards:
     alignment_velocity: 0.3
     alignment_feet: 0.9
     carving_deck_roll: 0.05
+    coast_speed: 0.3
   carving_roll:
     max_roll: 0.15
     min_speed: 0.3
@@ -340,12 +342,17 @@ runner:
     - 1.6
     - 2.2
     handoff: fresh
-    coef: 1.0
+    coef: 0.2
     coef_end: 0.0
     decay_iterations: 0
     num_epochs: 4
     num_mini_batches: 4
     learning_rate: 0.0001
+    window_weights:
+      carving: 1.0
+      dismount: 1.0
+      pushing: 1.0
+      mount: 1.0
   obs_groups:
     actor:
     - o
