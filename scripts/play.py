@@ -117,7 +117,8 @@ def parse(argv=None):
     p.add_argument("--headless", action="store_true", help="accepted for legged_gym compatibility")
     p.add_argument("--frames", help="save PNG snapshots of environment 0 here (PyBullet's CPU renderer)")
     p.add_argument("--frame_every", type=int, default=50, help="policy steps between snapshots")
-    p.add_argument("--video", help="write a film of environment 0 here (chase camera): an MP4, or a GIF if it ends in .gif")
+    p.add_argument("--video", help="write a film of environment 0 here (chase camera): an MP4, or a GIF if the "
+                                   "name ends in .gif")
     p.add_argument("--video_size", default="480x360", help="the film's WIDTHxHEIGHT in pixels")
     p.add_argument("--video_every", type=int, default=2, help="policy steps between video frames (2: 25 fps)")
     p.add_argument("--command", help="hold this command 'c_v,c_omega' in every environment")

@@ -138,7 +138,8 @@ def test_window_weights_leave_a_window_to_ppo(experts):
     for weights in ({**only_carving, "carving": -1.0}, {k: 0.0 for k in only_carving}):
         with pytest.raises(ValueError, match="window_weights"):
             check_kickstart_cfg({**good, "window_weights": weights})
-    with pytest.raises(Exception, match="glide"):
+    from papl.config import ConfigError
+    with pytest.raises(ConfigError, match="unknown config key 'runner.kickstart.window_weights.glide'"):
         _cfg(a, b, window_weights={"glide": 1.0})
 
 

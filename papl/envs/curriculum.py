@@ -202,7 +202,8 @@ def build_survival_schedules(owner, domain_cfg, dt: float) -> None:
     for kind in SURVIVAL_SCHEDULES:
         schedule = kind.from_config(domain_cfg, dt)
         setattr(owner, kind.env_attr, schedule)
-        setattr(owner, kind.drives, schedule.value if schedule is not None else float(getattr(domain_cfg, kind.fixed_key)))
+        fixed = float(getattr(domain_cfg, kind.fixed_key))
+        setattr(owner, kind.drives, schedule.value if schedule is not None else fixed)
 
 
 def record_survival(owner, survived) -> None:

@@ -284,8 +284,8 @@ def _nanmean(x) -> float:
     return float(x.mean()) if len(x) else float("nan")
 
 
-BEHAVIOUR_FIELDS = ("distance_m", "mean_speed_pushing", "mean_yaw_rate_carving", "mean_speed_carving", "feet_on_deck_carving",
-                    "right_feet_on_deck_pushing", "left_feet_ground_pushing", "cycles", "cycles_ridden",
+BEHAVIOUR_FIELDS = ("distance_m", "mean_speed_pushing", "mean_yaw_rate_carving", "mean_speed_carving",
+                    "feet_on_deck_carving", "right_feet_on_deck_pushing", "left_feet_ground_pushing", "cycles", "cycles_ridden",
                     "pushing_s", "carving_s")
 
 
