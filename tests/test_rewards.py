@@ -335,6 +335,25 @@ def test_coast_speed_pays_for_the_push_speed_kept_through_the_mount_and_carving(
     assert env._reward_coast_speed()[0] == 0.0
 
 
+def test_coast_speed_on_deck_pays_only_a_rider_on_the_deck(env):
+    """rewards.coast_speed_on_deck: the aid times the share of the feet on the deck; a rider beside a rolling
+    board (two feet on it) earns half, one off it nothing."""
+    rc = env.cfg.rewards
+    old = rc.coast_speed_on_deck
+    try:
+        f = perfect(env, CARVING)
+        f["deck_vel_S"][0, 0] = 0.5
+        full = math.exp(-0.3 / 0.3)
+        rc.coast_speed_on_deck = True
+        for on, share in (([True] * 4, 1.0), ([True, False, True, False], 0.5), ([False] * 4, 0.0)):
+            f["foot_on_deck"] = np.array([on])
+            assert env._reward_coast_speed()[0] == pytest.approx(share * full)
+        rc.coast_speed_on_deck = False
+        assert env._reward_coast_speed()[0] == pytest.approx(full)          # off: the feet do not matter
+    finally:
+        rc.coast_speed_on_deck = old
+
+
 def test_transition_references_run_from_one_mode_to_the_other(env):
     """rewards.transition_refs: the dismount ends in the PUSHING references, the mount in CARVING's;
     the left feet step one after the other and clear the deck's top while they step."""

@@ -213,6 +213,9 @@ rewards:
     max_roll: 0.15             # rad, psi* is clipped to +- this
     min_speed: 0.3             # m/s, psi* is computed at the board's speed, at least this (a slow board would ask
                                # for a large lean)
+  coast_speed_on_deck: false   # the coast-speed aid (rewards.scales.coast_speed) times the share of the feet on
+                               # the deck (#on / 4): paid for speed kept by a rider that mounts, not by one that
+                               # stays beside a rolling board (session 17; false: paid whatever the feet do)
   clearance_height: 0.1        # m, r7: PUSHING left feet in the air should be at least this high
   contact_force_limit: 80.0    # N, r11: foot contact force above this is penalised per newton
   edge_margin: 0.02            # m, r11: a foot on the deck closer than this to its rim is "on edge"

@@ -167,9 +167,12 @@ class RewardTerms:
         in the mount window [1.8 pi, 0.2 pi) and in CARVING, v the deck's forward speed in S.  r1 pays for c_v
         only in PUSHING, and CARVING can turn only at speed (Eq. 1: the yaw rate grows with v); between the
         two lies the mount, where nothing pays for the speed the push made (the mount stopped the board,
-        session 16).  One-sided: faster than c_v costs nothing."""
+        session 16).  One-sided: faster than c_v costs nothing.  With ``rewards.coast_speed_on_deck`` the value is
+        weighed by the share of the feet on the deck, so that a rider beside a rolling board earns at most half."""
         v = self.frames["deck_vel_S"][:, 0]
         value = np.exp(-np.maximum(self.commands[:, 0] - v, 0.0) / self._temp("coast_speed"))
+        if self.cfg.rewards.coast_speed_on_deck:
+            value = value * self.frames["foot_on_deck"].sum(1) / 4.0
         where = (self._mode_now == CARVING) | ((self._mode_now == TRANSITION) & in_mount_window(self.phase))
         return np.where(where, value, 0.0)
 
