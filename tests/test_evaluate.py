@@ -72,6 +72,22 @@ def test_cycles_count_pushing_then_carving_segments_and_stop_at_a_violation():
     assert rec["violated"].tolist() == [False, True]
 
 
+def test_mount_speeds_are_the_deck_speed_leaving_pushing_and_entering_carving():
+    """speed_mount_start: v at the last PUSHING step of each push; speed_mount_end: v at the first CARVING step
+    after a push (a CARVING not reached from a push, as at the trial's start, does not count)."""
+    acc = TrialAccumulator(np.zeros((1, 2)), dt=0.02)
+    no_feet = np.zeros((1, 4), bool)
+    seq = [(CARVING, 9.0), (TRANSITION, 9.0), (PUSHING, 0.2), (PUSHING, 0.6), (TRANSITION, 0.1), (CARVING, 0.3),
+           (CARVING, 0.5), (TRANSITION, 0.0), (PUSHING, 1.0), (TRANSITION, 0.0), (CARVING, 0.1)]
+    for m, v in seq:
+        acc.update(np.full(1, m), np.array([v]), np.zeros(1), no_feet, no_feet, np.zeros((1, 2)))
+    rec = acc.trial_records()
+    np.testing.assert_allclose(rec["speed_mount_start"], [(0.6 + 1.0) / 2])
+    np.testing.assert_allclose(rec["speed_mount_end"], [(0.3 + 0.1) / 2])
+    fresh = TrialAccumulator(np.zeros((1, 2)), dt=0.02).trial_records()
+    assert np.isnan(fresh["speed_mount_start"][0]) and np.isnan(fresh["speed_mount_end"][0])   # no mount: NaN
+
+
 def test_violation_window_names_the_phase_windows_of_sec_iv_a():
     from papl.eval.tracking import violation_window
     phases = np.array([0.0, 0.19, 0.2, 0.5, 0.79, 0.8, 1.0, 1.19, 1.2, 1.5, 1.79, 1.8, 1.99]) * math.pi

@@ -182,6 +182,9 @@ class TrialAccumulator:
         self.n_push, self.n_carve, self.err_v, self.err_w = z(), z(), z(), z()
         self.speed_push, self.yaw_carve, self.feet_deck_carve, self.right_deck_push = z(), z(), z(), z()
         self.speed_carve = z()
+        # the mount (Sec. IV-A's TRANSITION from PUSHING to CARVING): the deck's speed as a PUSHING segment
+        # ends and as the next CARVING segment starts, summed over the trial's mounts
+        self.mount_v_in, self.mount_v_out, self.n_mount_in, self.n_mount_out = z(), z(), z(), z()
         self.left_ground_push, self.distance = z(), z()
         self.cycles, self.cycles_ridden = np.zeros(n, int), np.zeros(n, int)
         self.alive = np.ones(n, bool)
@@ -191,7 +194,7 @@ class TrialAccumulator:
         self.steps = 0
         # cycle state: the last step's mode, whether a PUSHING segment ended since the last cycle,
         # and the running statistics of the current segments
-        self._prev_mode = np.full(n, -1)
+        self._prev_mode, self._prev_v = np.full(n, -1), z()
         self._pushed, self._push_ok = np.zeros(n, bool), np.zeros(n, bool)
         self._seg_n, self._seg_left, self._seg_feet = z(), z(), z()
         self._prev_xy = None if board_xy is None else np.array(board_xy, float)
@@ -222,6 +225,9 @@ class TrialAccumulator:
         end_push = live & (prev == PUSHING) & (mode != PUSHING)
         end_carve = live & (prev == CARVING) & (mode != CARVING)
         seg_mean = lambda x: x / np.maximum(self._seg_n, 1)  # noqa: E731
+        self.mount_v_in += self._prev_v * end_push; self.n_mount_in += end_push
+        start_carve = start & (mode == CARVING) & self._pushed          # a CARVING reached from a push
+        self.mount_v_out += deck_vel_x * start_carve; self.n_mount_out += start_carve
         self._push_ok = np.where(end_push, seg_mean(self._seg_left) >= 0.3, self._push_ok)
         self._pushed |= end_push
         done = end_carve & self._pushed
@@ -234,6 +240,7 @@ class TrialAccumulator:
         self._seg_left += left_ground * live
         self._seg_feet += on_deck * live
         self._prev_mode = np.where(live, mode, self._prev_mode)
+        self._prev_v = np.asarray(deck_vel_x, float).copy()
         self.steps += 1
 
     def violate(self, mask, causes: dict | None = None, phase=None) -> None:
@@ -268,6 +275,8 @@ class TrialAccumulator:
                 "mean_speed_pushing": div(self.speed_push, self.n_push),
                 "mean_yaw_rate_carving": div(self.yaw_carve, self.n_carve),
                 "mean_speed_carving": div(self.speed_carve, self.n_carve),
+                "speed_mount_start": div(self.mount_v_in, self.n_mount_in),
+                "speed_mount_end": div(self.mount_v_out, self.n_mount_out),
                 "feet_on_deck_carving": div(self.feet_deck_carve, self.n_carve),
                 "right_feet_on_deck_pushing": div(self.right_deck_push, self.n_push),
                 "left_feet_ground_pushing": div(self.left_ground_push, self.n_push),
@@ -285,6 +294,7 @@ def _nanmean(x) -> float:
 
 
 BEHAVIOUR_FIELDS = ("distance_m", "mean_speed_pushing", "mean_yaw_rate_carving", "mean_speed_carving",
+                    "speed_mount_start", "speed_mount_end",
                     "feet_on_deck_carving", "right_feet_on_deck_pushing", "left_feet_ground_pushing", "cycles", "cycles_ridden",
                     "pushing_s", "carving_s")
 
