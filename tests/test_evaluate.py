@@ -439,3 +439,34 @@ def test_in_blocks_makes_each_row_independent_of_its_batch():
     tag = np.arange(37) % 3                                            # row arguments split alongside
     mean, std = in_blocks(lambda o, t: (net(o), torch.as_tensor(t)[:, None] * 1.0), x, tag, block=8)
     assert torch.equal(mean, whole) and torch.equal(std[:, 0], torch.as_tensor(tag) * 1.0)
+
+
+# ------------------------------------------------------------------ scripts/trace_ride.py
+def test_trace_ride_mounts_pair_each_push_end_with_the_next_carving_start():
+    sys.path.insert(0, os.path.join(ROOT, "scripts"))
+    from trace_ride import mounts
+    T, P, C = TRANSITION, PUSHING, CARVING
+    mode = np.array([[P, P, T, C, C, T, P, T, T]]).T
+    speed = np.array([[0.1, 0.7, 0.5, 0.6, 0.6, 0.0, 0.9, 0.2, 0.0]]).T
+    feet = np.array([[2, 2, 3, 4, 4, 2, 2, 2, 2]]).T
+    violated = np.zeros_like(mode, bool)
+    m = mounts(mode, speed, feet, violated)
+    assert len(m) == 1                                               # the second push never reaches CARVING
+    assert (m[0]["push_end_step"], m[0]["carving_start_step"], m[0]["feet_on_deck"]) == (1, 3, 4)
+    assert (m[0]["speed_push_end"], m[0]["speed_carving_start"]) == (0.7, 0.6)
+    violated[2:] = True                                              # violated before CARVING: no mount
+    assert mounts(mode, speed, feet, violated) == []
+
+
+def test_trace_ride_cli_prints_the_timeline_and_names_a_bad_command(policy_dir, tmp_path):
+    script = os.path.join(ROOT, "scripts", "trace_ride.py")
+    r = subprocess.run([sys.executable, script, "--checkpoint", str(policy_dir), "--trials", "2", "--duration_s", "1",
+                        "--out", str(tmp_path / "t.npz")], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    summary = json.loads(r.stdout.strip().splitlines()[-1])
+    assert summary["trials"] == 2 and summary["command"] == [1.0, 0.0]
+    arrays = np.load(tmp_path / "t.npz")
+    assert arrays["deck_speed"].shape == (50, 2) and arrays["violated"].dtype == bool
+    bad = subprocess.run([sys.executable, script, "--checkpoint", str(policy_dir), "--command", "0.5,0.0;1.0,0.0"],
+                         capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert bad.returncode == 2 and "one command" in bad.stderr and "Traceback" not in bad.stderr

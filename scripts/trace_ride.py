@@ -1,0 +1,117 @@
+#!/usr/bin/env python
+"""Timelines of a few protocol trials: what the board and the feet do, step by step (issue 11).
+
+evaluate.py gives a trial's means; this gives its course.  It rides --trials trials of one command under
+the protocol (the same settings, the same Table I draws as evaluate.py's trials of that command when
+that command is first in its --commands: trial j is environment j) and prints, every --every_s seconds,
+each trial's deck speed v^S_D,x and its feet on the deck (of 4), 'xx' once it has violated.  Below the
+table, for every mount (a PUSHING segment's end) of every trial: the deck speed at its last PUSHING step,
+at the first CARVING step after it and the feet on the deck there, which tells a mount that keeps the
+push's speed from a robot that stays beside the board and stops it (session 17).
+
+  python scripts/trace_ride.py --checkpoint resources/policies/papl_merged_wip --command 1.0,0.0
+  python scripts/trace_ride.py --checkpoint <ckpt> --command 0.5,0.3 --trials 4 --duration_s 20 --out trace.npz
+
+--out writes the per-step arrays (t, phase, deck_speed, feet_on_deck, left_feet_ground, violated: (steps, trials)).
+The last line of stdout is a JSON summary (the mounts and their means).
+"""
+import argparse
+import json
+import os
+import sys
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+
+from papl.config import ConfigError  # noqa: E402
+from papl.envs.robot import LEFT_FEET  # noqa: E402
+from papl.envs.skate_env import CARVING, PUSHING  # noqa: E402
+from papl.eval.report import Evaluation  # noqa: E402
+from papl.eval.tracking import Protocol, run_trials  # noqa: E402
+from papl.runners.papl_runner import CheckpointError, resolve_policy  # noqa: E402
+
+
+def mounts(mode, speed, feet, violated) -> list[dict]:
+    """Every PUSHING segment's end followed by a CARVING start before a violation: (trial, time step of each,
+    the deck speed at both, the feet on the deck at the CARVING start).  Arrays (steps, trials)."""
+    out = []
+    for i in range(mode.shape[1]):
+        end = None
+        for k in range(1, mode.shape[0]):
+            if violated[k, i]:
+                break
+            if mode[k - 1, i] == PUSHING and mode[k, i] != PUSHING:
+                end = k - 1
+            elif end is not None and mode[k, i] == CARVING and mode[k - 1, i] != CARVING:
+                out.append({"trial": i, "push_end_step": end, "carving_start_step": k,
+                            "speed_push_end": float(speed[end, i]), "speed_carving_start": float(speed[k, i]),
+                            "feet_on_deck": int(feet[k, i])})
+                end = None
+    return out
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--checkpoint", required=True, help="a model_N.pt, a run folder or a shipped policy folder")
+    p.add_argument("--command", default="1.0,0.0", help="c_v,c_omega")
+    p.add_argument("--trials", type=int, default=6)
+    p.add_argument("--duration_s", type=float, default=40.0)
+    p.add_argument("--every_s", type=float, default=0.5, help="seconds between the table's columns")
+    p.add_argument("--domain", default="test", choices=("test", "train", "nominal"))
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default=None, help="write the per-step arrays here (.npz)")
+    a = p.parse_args(argv)
+    try:
+        if a.every_s <= 0:
+            raise ValueError("--every_s must be > 0")
+        ckpt, saved = resolve_policy(a.checkpoint)
+        protocol = Protocol(trials=a.trials, duration_s=a.duration_s, domain=a.domain, seed=a.seed)
+        ev = Evaluation(ckpt, saved, None, protocol, a.command, None)
+        if len(ev.commands) != 1:
+            raise ValueError(f"--command takes one command 'c_v,c_omega', got {a.command!r}")
+    except (ValueError, ConfigError, CheckpointError, FileNotFoundError) as e:
+        print(f"trace_ride.py: error: {e}", file=sys.stderr)
+        return 2
+    log = {k: [] for k in ("phase", "mode", "deck_speed", "feet_on_deck", "left_feet_ground", "ended")}
+
+    def hook(env, t):
+        f = env.frames
+        log["phase"].append(env.phase.copy()); log["mode"].append(env.mode.copy())
+        log["deck_speed"].append(f["deck_vel_S"][:, 0].copy())
+        log["feet_on_deck"].append(f["foot_on_deck"].sum(1))
+        log["left_feet_ground"].append(f["foot_on_ground"][:, LEFT_FEET].sum(1))
+        log["ended"].append(env.terminated.copy())
+
+    dt = ev.cfg.sim.dt * ev.cfg.sim.substeps
+    run_trials(ev.cfg.to_dict(), ckpt, ev.commands, 0, a.trials, None, a.trials, a.duration_s, hook=hook)
+    arr = {k: np.stack(v) for k, v in log.items()}
+    violated = np.cumsum(arr.pop("ended"), 0) > 0
+    t = dt * np.arange(1, len(violated) + 1)
+    every = max(1, int(round(a.every_s / dt)))
+    cols = range(every - 1, len(t), every)
+    print("t (s)    " + " ".join(f"{t[k]:5.1f}" for k in cols))
+    for i in range(a.trials):
+        print(f"v {i:<6d} " + " ".join("   xx" if violated[k, i] else f"{arr['deck_speed'][k, i]:+5.2f}" for k in cols))
+        print(f"feet {i:<3d} " + " ".join("   xx" if violated[k, i] else f"{arr['feet_on_deck'][k, i]:5d}" for k in cols))
+    ms = mounts(arr["mode"], arr["deck_speed"], arr["feet_on_deck"], violated)
+    for m in ms:
+        print(f"mount: trial {m['trial']} at {t[m['push_end_step']]:.2f} s: v {m['speed_push_end']:+.2f} -> "
+              f"{m['speed_carving_start']:+.2f} m/s at {t[m['carving_start_step']]:.2f} s, "
+              f"{m['feet_on_deck']} feet on the deck")
+    if a.out:
+        np.savez_compressed(a.out, t=t, violated=violated, **arr)
+    on = [m for m in ms if m["feet_on_deck"] == 4]
+    mean = lambda xs: float(np.mean(xs)) if xs else None  # noqa: E731
+    print(json.dumps({"checkpoint": os.path.abspath(ckpt), "command": ev.commands[0].tolist(), "trials": a.trials,
+                      "violated": int(violated[-1].sum()), "mounts": len(ms), "mounted": len(on),
+                      "speed_push_end": mean([m["speed_push_end"] for m in ms]),
+                      "speed_carving_start_mounted": mean([m["speed_carving_start"] for m in on]),
+                      "speed_carving_start_not_mounted": mean([m["speed_carving_start"] for m in ms if m not in on]),
+                      "mount_list": ms}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
