@@ -79,13 +79,15 @@ def test_mount_speeds_are_the_deck_speed_leaving_pushing_and_entering_carving():
     no_feet = np.zeros((1, 4), bool)
     seq = [(CARVING, 9.0), (TRANSITION, 9.0), (PUSHING, 0.2), (PUSHING, 0.6), (TRANSITION, 0.1), (CARVING, 0.3),
            (CARVING, 0.5), (TRANSITION, 0.0), (PUSHING, 1.0), (TRANSITION, 0.0), (CARVING, 0.1)]
-    for m, v in seq:
-        acc.update(np.full(1, m), np.array([v]), np.zeros(1), no_feet, no_feet, np.zeros((1, 2)))
+    for k, (m, v) in enumerate(seq):
+        feet = np.ones((1, 4), bool) if k == 5 else no_feet               # the first mount on the deck, the second not
+        acc.update(np.full(1, m), np.array([v]), np.zeros(1), feet, no_feet, np.zeros((1, 2)))
     rec = acc.trial_records()
     np.testing.assert_allclose(rec["speed_mount_start"], [(0.6 + 1.0) / 2])
     np.testing.assert_allclose(rec["speed_mount_end"], [(0.3 + 0.1) / 2])
+    np.testing.assert_allclose(rec["mounted_share"], [0.5])
     fresh = TrialAccumulator(np.zeros((1, 2)), dt=0.02).trial_records()
-    assert np.isnan(fresh["speed_mount_start"][0]) and np.isnan(fresh["speed_mount_end"][0])   # no mount: NaN
+    assert np.isnan(fresh["speed_mount_start"][0]) and np.isnan(fresh["mounted_share"][0])   # no mount: NaN
 
 
 def test_violation_window_names_the_phase_windows_of_sec_iv_a():

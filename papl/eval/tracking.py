@@ -185,6 +185,7 @@ class TrialAccumulator:
         # the mount (Sec. IV-A's TRANSITION from PUSHING to CARVING): the deck's speed as a PUSHING segment
         # ends and as the next CARVING segment starts, summed over the trial's mounts
         self.mount_v_in, self.mount_v_out, self.n_mount_in, self.n_mount_out = z(), z(), z(), z()
+        self.n_mounted = z()                                             # of them, all four feet on the deck
         self.left_ground_push, self.distance = z(), z()
         self.cycles, self.cycles_ridden = np.zeros(n, int), np.zeros(n, int)
         self.alive = np.ones(n, bool)
@@ -228,6 +229,7 @@ class TrialAccumulator:
         self.mount_v_in += self._prev_v * end_push; self.n_mount_in += end_push
         start_carve = start & (mode == CARVING) & self._pushed          # a CARVING reached from a push
         self.mount_v_out += deck_vel_x * start_carve; self.n_mount_out += start_carve
+        self.n_mounted += start_carve & (foot_on_deck.sum(1) == 4)
         self._push_ok = np.where(end_push, seg_mean(self._seg_left) >= 0.3, self._push_ok)
         self._pushed |= end_push
         done = end_carve & self._pushed
@@ -277,6 +279,7 @@ class TrialAccumulator:
                 "mean_speed_carving": div(self.speed_carve, self.n_carve),
                 "speed_mount_start": div(self.mount_v_in, self.n_mount_in),
                 "speed_mount_end": div(self.mount_v_out, self.n_mount_out),
+                "mounted_share": div(self.n_mounted, self.n_mount_out),
                 "feet_on_deck_carving": div(self.feet_deck_carve, self.n_carve),
                 "right_feet_on_deck_pushing": div(self.right_deck_push, self.n_push),
                 "left_feet_ground_pushing": div(self.left_ground_push, self.n_push),
@@ -294,7 +297,7 @@ def _nanmean(x) -> float:
 
 
 BEHAVIOUR_FIELDS = ("distance_m", "mean_speed_pushing", "mean_yaw_rate_carving", "mean_speed_carving",
-                    "speed_mount_start", "speed_mount_end",
+                    "speed_mount_start", "speed_mount_end", "mounted_share",
                     "feet_on_deck_carving", "right_feet_on_deck_pushing", "left_feet_ground_pushing", "cycles", "cycles_ridden",
                     "pushing_s", "carving_s")
 
