@@ -11,7 +11,12 @@ script reads their ``trials.npz`` (``evaluate.py --save_trials``) and prints, pe
 - each evaluation's trials without violation, with its 95 % Wilson interval (in all);
 - the discordant pairs: ``a_only`` trials kept by A alone, ``b_only`` by B alone;
 - the exact two-sided sign test on them (McNemar's exact test): the chance of a split at least as
-  uneven if A and B kept trials equally often.  p >= 0.05: the counts do not tell the two apart.
+  uneven if A and B kept trials equally often.  p >= 0.05: the counts do not tell the two apart;
+- for every behaviour field both files hold (``FIELDS``: the mount's share and speeds, the board's speed
+  in CARVING, its yaw rate in the direction of c_omega, the feet on the deck, the cycles ridden, ...), its mean over the trials where both
+  evaluations have it, A's and B's, and the paired sign-flip permutation test of the mean difference
+  (``permutation_p``: each trial's B - A flips sign at random; 20,000 draws of a fixed seed).  A skill
+  can change while the count does not (session 17: the mounts).
 
 The draws must match (the same x_int for every trial): otherwise the evaluations are not paired and
 the script stops with an error naming the first trial that differs.
@@ -28,6 +33,12 @@ import sys
 
 import numpy as np
 
+# per-trial behaviour fields of evaluate.py's trials.npz (papl/eval/tracking.py: BEHAVIOUR_FIELDS), compared in pairs
+FIELDS = ("mounted_share", "speed_mount_start", "speed_mount_end", "mean_speed_carving", "mean_speed_pushing",
+          "yaw_rate_along_command", "feet_on_deck_carving", "left_feet_ground_pushing", "cycles", "cycles_ridden",
+          "error", "distance_m")
+PERMUTATIONS = 20000
+
 
 def load(path: str) -> dict:
     f = path if path.endswith(".npz") else os.path.join(path, "trials.npz")
@@ -37,7 +48,38 @@ def load(path: str) -> dict:
         missing = {"command", "violated", "x_int"} - set(z.files)
         if missing:
             raise ValueError(f"{f}: not a trials.npz of evaluate.py --save_trials (lacks {sorted(missing)})")
-        return {k: z[k] for k in ("command", "violated", "x_int")}
+        out = {k: z[k] for k in ("command", "violated", "x_int") + FIELDS if k in z.files}
+        if "mean_yaw_rate_carving" in z.files:        # the turn in c_omega's direction (NaN for c_omega = 0)
+            sign = np.sign(out["command"][:, 1])
+            out["yaw_rate_along_command"] = np.where(sign != 0, z["mean_yaw_rate_carving"] * sign, np.nan)
+        return out
+
+
+def permutation_p(diff: np.ndarray, draws: int = PERMUTATIONS, seed: int = 0) -> float:
+    """Two-sided paired sign-flip permutation test of mean(diff) = 0: the share of random sign flips of the
+    pairs' differences whose |mean| is at least the observed one (the observed counted once, so p > 0)."""
+    diff = np.asarray(diff, float)
+    if diff.size == 0:
+        return float("nan")
+    signs = np.random.default_rng(seed).choice((-1.0, 1.0), size=(draws, diff.size))
+    observed = abs(diff.mean())
+    hits = int((np.abs((signs * diff).mean(1)) >= observed - 1e-12).sum())
+    return (hits + 1) / (draws + 1)
+
+
+def compare_fields(a: dict, b: dict) -> list[dict]:
+    """The paired comparison of every FIELDS entry in both evaluations (trials where both are finite)."""
+    out = []
+    for k in FIELDS:
+        if k not in a or k not in b:
+            continue
+        x, y = a[k].astype(float), b[k].astype(float)
+        ok = np.isfinite(x) & np.isfinite(y)
+        n = int(ok.sum())
+        out.append({"field": k, "trials": n, "mean_a": round(float(x[ok].mean()), 4) if n else None,
+                    "mean_b": round(float(y[ok].mean()), 4) if n else None,
+                    "p_permutation": round(permutation_p(y[ok] - x[ok]), 4) if n else None})
+    return out
 
 
 def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -84,7 +126,7 @@ def compare(a: dict, b: dict) -> dict:
     n = total["trials"]
     total["ci_a"] = [round(x, 3) for x in wilson(total["kept_a"], n)]
     total["ci_b"] = [round(x, 3) for x in wilson(total["kept_b"], n)]
-    return {"commands": per, "total": total}
+    return {"commands": per, "total": total, "fields": compare_fields(a, b)}
 
 
 def main(argv=None):
@@ -104,6 +146,11 @@ def main(argv=None):
               f"{r['p_sign']:>8.3f}")
     t = res["total"]
     print(f"kept, 95 % Wilson: A {t['ci_a'][0]:.2f}-{t['ci_a'][1]:.2f}, B {t['ci_b'][0]:.2f}-{t['ci_b'][1]:.2f}")
+    if res["fields"]:
+        print(f"{'field (paired means)':<26}{'trials':>7}{'A':>9}{'B':>9}{'p':>8}")
+        for f in res["fields"]:
+            if f["trials"]:
+                print(f"{f['field']:<26}{f['trials']:>7}{f['mean_a']:>9.3f}{f['mean_b']:>9.3f}{f['p_permutation']:>8.3f}")
     print(json.dumps(res))
 
 

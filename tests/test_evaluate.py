@@ -341,6 +341,18 @@ def test_compare_evals_pairs_trials_and_tests_the_discordant_ones(tmp_path):
     lo, hi = compare_evals.wilson(11, 20)                           # 0.55 of 20: 0.342-0.742
     assert abs(lo - 0.342) < 0.001 and abs(hi - 0.742) < 0.001
     assert compare_evals.sign_test(0, 0) == 1.0 and compare_evals.sign_test(5, 5) == 1.0
+    assert res["fields"] == []                                      # the synthetic files hold no behaviour field
+    shift = np.linspace(0.1, 0.3, 20)                               # B mounts more in every trial
+    share = np.full(20, 0.2); share[3] = np.nan                     # trial 3: no mount in A
+    np.savez(tmp_path / "a" / "trials.npz", command=cmd, violated=va, x_int=x, mounted_share=share, cycles=np.ones(20))
+    np.savez(tmp_path / "b" / "trials.npz", command=cmd, violated=vb, x_int=x, mounted_share=0.2 + shift,
+             cycles=np.ones(20) + np.where(np.arange(20) % 2, 1.0, -1.0))
+    fields = {f["field"]: f for f in compare_evals.compare(compare_evals.load(str(tmp_path / "a")),
+                                                           compare_evals.load(str(tmp_path / "b")))["fields"]}
+    m = fields["mounted_share"]
+    assert m["trials"] == 19 and m["mean_a"] == 0.2 and m["p_permutation"] < 0.001   # 19 positive differences
+    assert fields["cycles"]["mean_b"] == 1.0 and fields["cycles"]["p_permutation"] > 0.5   # +-1 alternating
+    assert compare_evals.permutation_p(np.array([])) != compare_evals.permutation_p(np.array([]))   # NaN
     np.savez(tmp_path / "b" / "trials.npz", command=cmd, violated=vb, x_int=x + 0.1)   # other draws
     r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "compare_evals.py"), str(tmp_path / "a"),
                         str(tmp_path / "b")], capture_output=True, text=True, cwd=ROOT, timeout=60)
