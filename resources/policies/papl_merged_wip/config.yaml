@@ -275,7 +275,7 @@ rewards:
     termination: -6.0
     safety_joint_limit: -2.0
     carving_deck_roll: 3.0
-    coast_speed: 2.0
+    coast_speed: 5.0
   scale_by_dt: true
   only_positive_rewards: false
   exp_negative:
@@ -296,6 +296,7 @@ rewards:
   carving_roll:
     max_roll: 0.15
     min_speed: 0.3
+  coast_speed_on_deck: true
   clearance_height: 0.1
   contact_force_limit: 80.0
   edge_margin: 0.02
