@@ -13,8 +13,9 @@ script reads their ``trials.npz`` (``evaluate.py --save_trials``) and prints, pe
 - the exact two-sided sign test on them (McNemar's exact test): the chance of a split at least as
   uneven if A and B kept trials equally often.  p >= 0.05: the counts do not tell the two apart;
 - for every behaviour field both files hold (``FIELDS``: the mount's share and speeds, the board's speed
-  in CARVING, its yaw rate in the direction of c_omega, the feet on the deck, the cycles ridden, ...), its mean over the trials where both
-  evaluations have it, A's and B's, and the paired sign-flip permutation test of the mean difference
+  in CARVING, its yaw rate in the direction of c_omega, the feet on the deck, the cycles ridden, ...),
+  its mean over the trials where both evaluations have it, A's and B's, and the paired sign-flip
+  permutation test of the mean difference
   (``permutation_p``: each trial's B - A flips sign at random; 20,000 draws of a fixed seed).  A skill
   can change while the count does not (session 17: the mounts).
 
@@ -150,7 +151,8 @@ def main(argv=None):
         print(f"{'field (paired means)':<26}{'trials':>7}{'A':>9}{'B':>9}{'p':>8}")
         for f in res["fields"]:
             if f["trials"]:
-                print(f"{f['field']:<26}{f['trials']:>7}{f['mean_a']:>9.3f}{f['mean_b']:>9.3f}{f['p_permutation']:>8.3f}")
+                print(f"{f['field']:<26}{f['trials']:>7}{f['mean_a']:>9.3f}{f['mean_b']:>9.3f}"
+                      f"{f['p_permutation']:>8.3f}")
     print(json.dumps(res))
 
 

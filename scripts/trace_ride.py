@@ -92,9 +92,12 @@ def main(argv=None) -> int:
     every = max(1, int(round(a.every_s / dt)))
     cols = range(every - 1, len(t), every)
     print("t (s)    " + " ".join(f"{t[k]:5.1f}" for k in cols))
+    def row(label, values, i, fmt):
+        return label + " ".join("   xx" if violated[k, i] else format(values[k, i], fmt) for k in cols)
+
     for i in range(a.trials):
-        print(f"v {i:<6d} " + " ".join("   xx" if violated[k, i] else f"{arr['deck_speed'][k, i]:+5.2f}" for k in cols))
-        print(f"feet {i:<3d} " + " ".join("   xx" if violated[k, i] else f"{arr['feet_on_deck'][k, i]:5d}" for k in cols))
+        print(row(f"v {i:<6d} ", arr["deck_speed"], i, "+5.2f"))
+        print(row(f"feet {i:<3d} ", arr["feet_on_deck"], i, "5d"))
     ms = mounts(arr["mode"], arr["deck_speed"], arr["feet_on_deck"], violated)
     for m in ms:
         print(f"mount: trial {m['trial']} at {t[m['push_end_step']]:.2f} s: v {m['speed_push_end']:+.2f} -> "
