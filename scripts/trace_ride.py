@@ -12,7 +12,8 @@ push's speed from a robot that stays beside the board and stops it (session 17).
   python scripts/trace_ride.py --checkpoint resources/policies/papl_merged_wip --command 1.0,0.0
   python scripts/trace_ride.py --checkpoint <ckpt> --command 0.5,0.3 --trials 4 --duration_s 20 --out trace.npz
 
---out writes the per-step arrays (t, phase, deck_speed, feet_on_deck, left_feet_ground, violated: (steps, trials)).
+--out writes the per-step arrays (t, phase, deck_speed, feet_on_deck, left_feet_ground, violated: (steps, trials));
+the ride stops early once every trial has violated.
 The last line of stdout is a JSON summary (the mounts and their means).
 """
 import argparse

@@ -480,7 +480,9 @@ def test_trace_ride_cli_prints_the_timeline_and_names_a_bad_command(policy_dir, 
     summary = json.loads(r.stdout.strip().splitlines()[-1])
     assert summary["trials"] == 2 and summary["command"] == [1.0, 0.0]
     arrays = np.load(tmp_path / "t.npz")
-    assert arrays["deck_speed"].shape == (50, 2) and arrays["violated"].dtype == bool
+    steps, trials = arrays["deck_speed"].shape                      # 1 s = 50 steps, fewer if both trials fell
+    assert trials == 2 and arrays["violated"].dtype == bool
+    assert steps == 50 or (steps < 50 and arrays["violated"][-1].all())
     bad = subprocess.run([sys.executable, script, "--checkpoint", str(policy_dir), "--command", "0.5,0.0;1.0,0.0"],
                          capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert bad.returncode == 2 and "one command" in bad.stderr and "Traceback" not in bad.stderr
