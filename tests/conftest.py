@@ -47,3 +47,41 @@ def experts(tmp_path_factory):
     torch.manual_seed(1)
     b = untrained_policy("papl", root / "b")
     return root, a, b
+
+
+def run_script(script: str, *args):
+    """Run ``scripts/<script>``'s ``main(argv)`` in this process and return what ``subprocess.run(...,
+    capture_output=True, text=True)`` would: a CompletedProcess with the exit code, stdout and stderr.
+
+    A new interpreter spends ~5 s importing torch, pybullet and papl before it does anything (more in a
+    slow spell of the machine); the suite runs scripts dozens of times.  The CLI's contract is kept:
+    ``sys.exit(message)`` (the one-line errors) is exit code 1 with the message on stderr, argparse's
+    errors their code 2, and any other exception propagates, failing the test with its traceback (where
+    a subprocess would print "Traceback").  torch's thread count is restored afterwards (some scripts set
+    one thread).  train.py and the benchmarks stay subprocesses: they own threads, workers and writers."""
+    import contextlib
+    import importlib
+    import io
+    import subprocess
+    scripts = os.path.join(ROOT, "scripts")
+    if scripts not in sys.path:
+        sys.path.insert(0, scripts)
+    module = importlib.import_module(script[:-3] if script.endswith(".py") else script)
+    import torch
+    out, err, code = io.StringIO(), io.StringIO(), 0
+    cwd, threads = os.getcwd(), torch.get_num_threads()
+    try:
+        os.chdir(ROOT)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                module.main([str(a) for a in args])
+            except SystemExit as e:
+                if isinstance(e.code, str):
+                    print(e.code, file=sys.stderr)
+                    code = 1
+                else:
+                    code = int(e.code or 0)
+    finally:
+        os.chdir(cwd)
+        torch.set_num_threads(threads)                 # some scripts set one thread for themselves
+    return subprocess.CompletedProcess([script, *args], code, out.getvalue(), err.getvalue())

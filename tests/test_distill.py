@@ -12,7 +12,7 @@ import yaml
 
 from papl.modules.estimators import HistoryEstimator, PerceptionEstimator
 from papl.runners.dagger_runner import DaggerDataset, eq3_loss
-from conftest import untrained_policy
+from conftest import run_script, untrained_policy
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 FAST = ["--num_envs", "2", "--set", "distill.num_steps_per_env=4", "--set", "distill.batch_size=16",
@@ -24,8 +24,11 @@ def _teacher(task, d, nets=None):
 
 
 def run(script, *args, check=True, timeout=600):
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", script), *args], capture_output=True,
-                       text=True, cwd=ROOT, timeout=timeout)
+    if script == "train.py":                                       # its own process: threads, workers, writers
+        r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", script), *args], capture_output=True,
+                           text=True, cwd=ROOT, timeout=timeout)
+    else:
+        r = run_script(script, *args)                              # main(argv) in this process (conftest)
     if check and r.returncode != 0:
         raise AssertionError(r.stdout[-2000:] + r.stderr[-3000:])
     return r

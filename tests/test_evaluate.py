@@ -12,7 +12,7 @@ import yaml
 
 from papl.config import load_config
 from papl.envs.skate_env import CARVING, PUSHING, TRANSITION
-from conftest import untrained_policy
+from conftest import run_script, untrained_policy
 from papl.eval.tracking import (Protocol, TrialAccumulator, area, check_commands, command_records, grid_commands,
                                 parse_commands, protocol_config, run_trials)
 
@@ -26,8 +26,7 @@ def policy_dir(tmp_path_factory):
 
 
 def evaluate_cli(*args, check=True):
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "evaluate.py"), *args], capture_output=True,
-                       text=True, cwd=ROOT, timeout=300)
+    r = run_script("evaluate.py", *args)                          # main(argv) in this process (conftest)
     if check and r.returncode != 0:
         raise AssertionError(r.stdout[-2000:] + r.stderr[-3000:])
     return r
@@ -286,14 +285,12 @@ def test_save_trials_writes_each_trials_draw_and_x_int_violations_reads_it(polic
     assert np.all(f["x_int"] >= f["test_low"] - 1e-9) and np.all(f["x_int"] <= f["test_high"] + 1e-9)
     assert int(f["violated"].sum()) == summary["violations"]
     assert len(set(map(tuple, f["x_int"].round(6)))) == 9           # every trial its own draw
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "x_int_violations.py"), str(out / "trials.npz")],
-                       capture_output=True, text=True, cwd=ROOT, timeout=120)
+    r = run_script("x_int_violations.py", str(out / "trials.npz"))
     assert r.returncode == 0, r.stderr[-2000:]
     table = json.loads(r.stdout.strip().splitlines()[-1])
-    assert table["trials"] == 9 and {"payload_mass", "bushing_kp", "joint_kp", "com_shift[2]"} <= \
+    assert table["trials"] == 9 and table["evaluations"] == 1 and {"payload_mass", "bushing_kp", "joint_kp", "com_shift[2]"} <= \
         {row["parameter"] for row in table["rows"]}
-    bad = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "x_int_violations.py"), str(out / "summary.json")],
-                         capture_output=True, text=True, cwd=ROOT, timeout=120)
+    bad = run_script("x_int_violations.py", str(out / "summary.json"))
     assert bad.returncode != 0 and "save_trials" in bad.stderr and "Traceback" not in bad.stderr
 
 
@@ -313,12 +310,25 @@ def test_x_int_violations_finds_the_parameter_that_decides(tmp_path):
         names[i] = f"other[{i}]"
     np.savez(tmp_path / "s.npz", x_int=x, violated=x[:, 0] > 2.0, x_int_names=np.array(names),
              train_low=d.train_low, train_high=d.train_high, test_low=d.test_low, test_high=d.test_high)
-    table, n, bad = x_int_violations.rows([str(tmp_path / "s.npz")])
-    assert n == 200 and bad == int((x[:, 0] > 2.0).sum())
+    table, n = x_int_violations.rows([str(tmp_path / "s.npz")], shuffles=5000)
+    assert n["draws"] == 200 and n["evaluations"] == 1 and n["violated"] == int((x[:, 0] > 2.0).sum())
     top = table[0]
     assert top["parameter"] == "payload_mass" and top["corr"] > 0.7
     assert top["rate_high"] == 1.0 and top["rate_low"] == 0.0
     assert top["rate_inside"] == 0.0 and top["rate_outside"] > 0.4     # training range 0-1.5 kg; 2/3 expected
+    assert top["p"] < 0.001 and top["p_adj"] < 0.01                  # the smallest p of 5000 shuffles: 1/5001
+    assert sum(r["p_adj"] < 0.05 for r in table if r["p_adj"] is not None) == 1     # the others are noise
+    # a second evaluation of the same draws (half the payload falls kept) pools by draw: 200 draws, not 400
+    half = (x[:, 0] > 2.0) & (np.arange(200) % 2 == 0)
+    np.savez(tmp_path / "t.npz", x_int=x, violated=half, x_int_names=np.array(names),
+             train_low=d.train_low, train_high=d.train_high, test_low=d.test_low, test_high=d.test_high)
+    table2, n2 = x_int_violations.rows([str(tmp_path / "s.npz"), str(tmp_path / "t.npz")], shuffles=500)
+    assert n2["draws"] == 200 and n2["evaluations"] == 2
+    assert n2["violated"] == (n["violated"] + half.sum()) / 2 and table2[0]["parameter"] == "payload_mass"
+    np.savez(tmp_path / "u.npz", x_int=x[:50] + 0.01, violated=half[:50], x_int_names=np.array(names),
+             train_low=d.train_low, train_high=d.train_high, test_low=d.test_low, test_high=d.test_high)
+    _, n3 = x_int_violations.rows([str(tmp_path / "s.npz"), str(tmp_path / "u.npz")], shuffles=500)
+    assert n3["draws"] == 250                                          # other draws add theirs
 
 
 def test_compare_evals_pairs_trials_and_tests_the_discordant_ones(tmp_path):
@@ -354,11 +364,9 @@ def test_compare_evals_pairs_trials_and_tests_the_discordant_ones(tmp_path):
     assert fields["cycles"]["mean_b"] == 1.0 and fields["cycles"]["p_permutation"] > 0.5   # +-1 alternating
     assert compare_evals.permutation_p(np.array([])) != compare_evals.permutation_p(np.array([]))   # NaN
     np.savez(tmp_path / "b" / "trials.npz", command=cmd, violated=vb, x_int=x + 0.1)   # other draws
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "compare_evals.py"), str(tmp_path / "a"),
-                        str(tmp_path / "b")], capture_output=True, text=True, cwd=ROOT, timeout=60)
+    r = run_script("compare_evals.py", str(tmp_path / "a"), str(tmp_path / "b"))
     assert r.returncode != 0 and "not paired" in r.stderr and "Traceback" not in r.stderr
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "compare_evals.py"), str(tmp_path / "a"),
-                        str(tmp_path)], capture_output=True, text=True, cwd=ROOT, timeout=60)
+    r = run_script("compare_evals.py", str(tmp_path / "a"), str(tmp_path))
     assert r.returncode != 0 and "save_trials" in r.stderr and "Traceback" not in r.stderr
 
 
@@ -387,9 +395,9 @@ def _untrained(task, d):
 
 def test_ablate_writes_one_table_and_an_overlay(policy_dir, tmp_path):
     other = _untrained("papl_no_film", tmp_path / "nofilm")
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "ablate.py"), "--runs", f"papl={policy_dir}",
-                        f"papl_no_film={other}", "--commands", "0.5,0.0;1.0,0.3", "--trials", "1", "--duration_s",
-                        "0.3", "--out", str(tmp_path / "abl")], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    r = run_script("ablate.py", "--runs", f"papl={policy_dir}",
+                   f"papl_no_film={other}", "--commands", "0.5,0.0;1.0,0.3", "--trials", "1", "--duration_s",
+                   "0.3", "--out", str(tmp_path / "abl"))
     assert r.returncode == 0, r.stderr[-3000:]
     table = json.loads(r.stdout.strip().splitlines()[-1])
     assert [row["task"] for row in table["rows"]] == ["papl", "papl_no_film"]
@@ -398,15 +406,14 @@ def test_ablate_writes_one_table_and_an_overlay(policy_dir, tmp_path):
     assert "papl_no_film" in md and "area_0.3" in md
     assert (tmp_path / "abl" / "command_area.png").stat().st_size > 1000
     assert (tmp_path / "abl" / "papl_no_film" / "summary.json").is_file()
-    bad = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "ablate.py"), "--runs", f"papl_x={other}"],
-                         capture_output=True, text=True, cwd=ROOT, timeout=60)
+    bad = run_script("ablate.py", "--runs", f"papl_x={other}")
     assert bad.returncode != 0 and "unknown task 'papl_x'" in bad.stderr and "Traceback" not in bad.stderr
 
 
 def test_analyze_modes_writes_the_figure_and_the_arrays(policy_dir, tmp_path):
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "analyze_modes.py"), "--checkpoint",
-                        str(policy_dir), "--duration_s", "2", "--num_envs", "2", "--max_points", "60", "--out",
-                        str(tmp_path / "m")], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    r = run_script("analyze_modes.py", "--checkpoint",
+                   str(policy_dir), "--duration_s", "2", "--num_envs", "2", "--max_points", "60", "--out",
+                   str(tmp_path / "m"))
     assert r.returncode == 0, r.stderr[-3000:]
     s = json.loads(r.stdout.strip().splitlines()[-1])
     assert s["steps_recorded"] == 200 and s["points_embedded"] == 60
@@ -425,15 +432,13 @@ def test_criteria_summary_reads_the_three_folders(tmp_path):
     (tmp_path / "x_criteria" / "commands.csv").write_text(head + "0.5,0.3,10,2,0.25,0.4,0.2,3.9,0.5,3.2\n"
                                                           + "1.0,0.0,10,10,,,,,,0.0\n")
     (tmp_path / "x_carving" / "commands.csv").write_text(head + "1.0,0.3,10,1,0.1,,0.25,4.0,,0.0\n")
-    r = subprocess.run([sys.executable, "scripts/criteria_summary.py", str(tmp_path / "x")], capture_output=True,
-                       text=True, cwd=root, timeout=60)
+    r = run_script("criteria_summary.py", str(tmp_path / "x"))
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     assert out["ok_total"] == 8 and out["of_total"] == 20
     assert out["criteria"][0]["left_feet_ground_pushing"] == 0.5 and out["criteria"][1]["error"] is None
     assert out["carving"][0]["mean_yaw_rate_carving"] == 0.25 and "pushing" not in out
-    r = subprocess.run([sys.executable, "scripts/criteria_summary.py", str(tmp_path / "typo")], capture_output=True,
-                       text=True, cwd=root, timeout=60)
+    r = run_script("criteria_summary.py", str(tmp_path / "typo"))
     assert r.returncode == 2 and "no evaluation under" in r.stderr
     r = subprocess.run(["bash", "scripts/eval_criteria.sh"], capture_output=True, text=True, cwd=root, timeout=60)
     assert r.returncode == 2 and "usage" in r.stderr

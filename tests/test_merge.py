@@ -12,6 +12,8 @@ import torch
 
 from papl.runners.merge_runner import WINDOW_NAMES, parse_assignment, parse_edges, phase_window
 
+from conftest import run_script
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PI = math.pi
 
@@ -164,8 +166,7 @@ def test_student_starts_from_another_checkpoint_in_inits_environment(experts, tm
 
 
 def run(*args, check=True):
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "merge_experts.py"), *args],
-                       capture_output=True, text=True, cwd=ROOT, timeout=300)
+    r = run_script("merge_experts.py", *args)
     if check and r.returncode != 0:
         raise AssertionError(r.stdout[-2000:] + r.stderr[-3000:])
     return r
@@ -182,9 +183,8 @@ def test_merge_experts_writes_a_run_that_train_resumes(experts, tmp_path):
         ["model_0.pt", "model_1.pt"]
     assert "merge_experts.py" in open(os.path.join(run_dir, "git.txt")).read()
     # shipped, its budget is the merge's own: 2 iterations x 2 environments x 4 steps
-    s = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "ship_policy.py"), "--checkpoint",
-                        os.path.join(run_dir, "model_1.pt"), "--name", "merged", "--dest", str(tmp_path / "ship")],
-                       capture_output=True, text=True, cwd=ROOT, timeout=300)
+    s = run_script("ship_policy.py", "--checkpoint",
+                   os.path.join(run_dir, "model_1.pt"), "--name", "merged", "--dest", str(tmp_path / "ship"))
     assert s.returncode == 0, s.stderr[-3000:]
     info = json.load(open(tmp_path / "ship" / "merged" / "training.json"))
     assert info["runs"][0]["iterations"] == [0, 1] and info["env_steps_total"] == 16, info["runs"]
@@ -226,9 +226,8 @@ def test_evaluate_rides_a_composition_of_experts(experts, tmp_path):
     _, a, b = experts
 
     def evaluate(*args):
-        r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "evaluate.py"), "--checkpoint", str(a),
-                            "--commands", "0.5,0.0;1.0,0.3", "--trials", "2", "--duration_s", "1.0", *args],
-                           capture_output=True, text=True, cwd=ROOT, timeout=300)
+        r = run_script("evaluate.py", "--checkpoint", str(a),
+                       "--commands", "0.5,0.0;1.0,0.3", "--trials", "2", "--duration_s", "1.0", *args)
         assert r.returncode == 0, r.stderr[-3000:]
         return json.loads(r.stdout.strip().splitlines()[-1])
     plain = evaluate("--out", str(tmp_path / "plain"))
@@ -259,15 +258,11 @@ def test_evaluate_rides_a_composition_of_experts(experts, tmp_path):
     fresh = evaluate("--out", str(tmp_path / "fresh"), *hand, "--handoff", "fresh")
     assert shared["handoff"] == "shared" and fresh["handoff"] == "fresh" and "handoff" not in plain
     assert [x["distance_m"] for x in rec(fresh)] != [x["distance_m"] for x in rec(shared)]
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "evaluate.py"), "--checkpoint", str(a),
-                        "--commands", "0.5,0.0", "--windows", "0.3,1.2,1.8,2.2"], capture_output=True, text=True,
-                       cwd=ROOT)
+    r = run_script("evaluate.py", "--checkpoint", str(a), "--commands", "0.5,0.0", "--windows", "0.3,1.2,1.8,2.2")
     assert r.returncode != 0 and "needs --expert" in r.stderr and "Traceback" not in r.stderr
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "evaluate.py"), "--checkpoint", str(a),
-                        "--commands", "0.5,0.0", "--handoff", "fresh"], capture_output=True, text=True, cwd=ROOT)
+    r = run_script("evaluate.py", "--checkpoint", str(a), "--commands", "0.5,0.0", "--handoff", "fresh")
     assert r.returncode != 0 and "--handoff" in r.stderr and "needs --expert" in r.stderr and "Traceback" not in r.stderr
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "evaluate.py"), "--checkpoint", str(a),
-                        "--commands", "0.5,0.0", "--expert", f"pushing={a}"], capture_output=True, text=True, cwd=ROOT)
+    r = run_script("evaluate.py", "--checkpoint", str(a), "--commands", "0.5,0.0", "--expert", f"pushing={a}")
     assert r.returncode != 0 and "without an expert" in r.stderr and "Traceback" not in r.stderr
 
 

@@ -2,14 +2,14 @@
 import json
 import math
 import os
-import subprocess
-import sys
+
+from conftest import run_script
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-def run(*args):
-    r = subprocess.run([sys.executable, *args], capture_output=True, text=True, cwd=ROOT, timeout=300)
+def run(script, *args):
+    r = run_script(os.path.basename(script), *args)               # main(argv) in this process (conftest)
     assert r.returncode == 0, r.stderr[-3000:]
     return json.loads(r.stdout.strip().splitlines()[-1])
 
@@ -25,8 +25,7 @@ def test_probe_kl_reports_a_positive_kl_per_tensor_and_in_all():
 def test_probe_deck_yaw_reports_one_rate_per_environment():
     out = run("scripts/probe_deck_yaw.py", "--num_envs", "2", "--steps", "25", "--bushing_scale", "3.0")
     assert len(out["yaw_rate_per_env"]) == 2 and out["yaw_rate_min"] <= out["yaw_rate_max"]
-    r = subprocess.run([sys.executable, "scripts/probe_deck_yaw.py", "--steps", "5"], capture_output=True, text=True,
-                       cwd=ROOT, timeout=120)
+    r = run_script("probe_deck_yaw.py", "--steps", "5")
     assert r.returncode != 0 and "--steps must be > 20" in r.stderr
 
 
@@ -65,8 +64,7 @@ def test_probe_stage_rides_the_runs_own_config_per_mode(tmp_path):
                 "--stochastic")
     assert noisy["stochastic"] and noisy["modes"]["PUSHING"]["reward"] != push["reward"]
     os.replace(d / "config.yaml", tmp_path / "stage.yaml")
-    r = subprocess.run([sys.executable, "scripts/probe_stage.py", "--checkpoint", str(d / "model_0.pt")],
-                       capture_output=True, text=True, cwd=ROOT, timeout=120)
+    r = run_script("probe_stage.py", "--checkpoint", str(d / "model_0.pt"))
     assert r.returncode != 0 and "no config.yaml beside" in r.stderr
     other = run("scripts/probe_stage.py", "--checkpoint", str(d / "model_0.pt"), "--config", str(tmp_path / "stage.yaml"),
                 "--num_envs", "2", "--steps", "10")
@@ -79,8 +77,7 @@ def test_probe_mount_reports_where_the_scripted_mount_ends():
     assert len(out["first_end_phase_over_pi"]) == 2 and 0 <= out["survivors"] <= 2
     if out["survivors"]:
         assert 0.0 <= out["feet_on_deck_end"] <= 4.0 and 0.0 <= out["left_feet_ground_end"] <= 2.0
-    r = subprocess.run([sys.executable, "scripts/probe_mount.py", "--phase0", "1.0"], capture_output=True, text=True,
-                       cwd=ROOT, timeout=120)
+    r = run_script("probe_mount.py", "--phase0", "1.0")
     assert r.returncode != 0 and "is not in PUSHING" in r.stderr
 
 
@@ -95,9 +92,7 @@ def test_probe_mount_with_a_policy_from_mid_mount():
     if out["survivors"]:
         assert len(out["foot_on_deck_end"]) == 4 and all(0.0 <= v <= 1.0 for v in out["foot_on_deck_end"])
         assert abs(sum(out["foot_on_deck_end"]) - out["feet_on_deck_end"]) < 1e-6
-    r = subprocess.run([sys.executable, "scripts/probe_mount.py", "--progress", "1.5"], capture_output=True, text=True,
-                       cwd=ROOT, timeout=120)
+    r = run_script("probe_mount.py", "--progress", "1.5")
     assert r.returncode != 0 and "--progress 1.5 is not in [0, 1]" in r.stderr
-    r = subprocess.run([sys.executable, "scripts/probe_mount.py", "--command", "1.0"], capture_output=True, text=True,
-                       cwd=ROOT, timeout=120)
+    r = run_script("probe_mount.py", "--command", "1.0")
     assert r.returncode != 0 and "--command must be c_v,c_omega" in r.stderr

@@ -2,14 +2,12 @@
 import json
 import math
 import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 import torch
 
-from conftest import untrained_policy
+from conftest import run_script, untrained_policy
 from papl.config import load_config
 from papl.envs.skate_env import O_LAST_ACTION, SkateEnv
 from papl.envs.snapshots import SNAPSHOT_SHAPES, load_snapshots, save_snapshots
@@ -89,18 +87,15 @@ def test_snapshot_probability_and_clear_errors(tmp_path):
 def test_record_starts_writes_states_at_the_phase(tmp_path):
     pol = untrained_policy("papl", tmp_path / "pol")
     out = tmp_path / "rec.npz"
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "record_starts.py"), "--checkpoint", str(pol),
-                        "--at", "4.8", "--count", "3", "--num_envs", "3", "--max_steps", "200", "--out", str(out),
-                        "--set", "env.init_phase=[4.6, 4.7]", "--set", "phase.period_range=[10.0, 10.0]"],
-                       capture_output=True, text=True, cwd=ROOT, timeout=300)
+    r = run_script("record_starts.py", "--checkpoint", str(pol),
+                   "--at", "4.8", "--count", "3", "--num_envs", "3", "--max_steps", "200", "--out", str(out),
+                   "--set", "env.init_phase=[4.6, 4.7]", "--set", "phase.period_range=[10.0, 10.0]")
     assert r.returncode == 0, r.stderr[-3000:]
     summary = json.loads(r.stdout.strip().splitlines()[-1])
     s = load_snapshots(str(out))
     assert summary["states"] == len(s["phase"]) >= 1
     assert np.all(np.abs(s["phase"] - 4.8) < 2 * math.pi * 0.02 / 10.0 + 1e-9)   # within one step of --at
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "record_starts.py"), "--checkpoint",
-                        str(tmp_path / "none"), "--at", "1", "--out", str(out)], capture_output=True, text=True,
-                       cwd=ROOT, timeout=120)
+    r = run_script("record_starts.py", "--checkpoint", str(tmp_path / "none"), "--at", "1", "--out", str(out))
     assert r.returncode != 0 and "not found" in r.stderr and "Traceback" not in r.stderr
 
 
@@ -108,9 +103,9 @@ def test_record_starts_under_the_protocol_starts_at_pi(tmp_path):
     pol = untrained_policy("papl", tmp_path / "pol")
     out = tmp_path / "rec.npz"
     # the protocol's clock starts at pi with T_phi = 10 s: 3.3 rad is crossed in the 13th step (0.26 s)
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "record_starts.py"), "--checkpoint", str(pol),
-                        "--protocol", "--at", "3.3", "--count", "2", "--num_envs", "2", "--max_steps", "40",
-                        "--out", str(out)], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    r = run_script("record_starts.py", "--checkpoint", str(pol),
+                   "--protocol", "--at", "3.3", "--count", "2", "--num_envs", "2", "--max_steps", "40",
+                   "--out", str(out))
     assert r.returncode == 0, r.stderr[-3000:]
     summary = json.loads(r.stdout.strip().splitlines()[-1])
     assert summary["steps"] == math.ceil((3.3 - math.pi) / (2 * math.pi) * 10.0 / 0.02)     # the first crossing
@@ -130,19 +125,16 @@ def test_the_protocol_starts_in_rho_0_whatever_start_training_used(tmp_path):
 def test_probe_mount_starts_a_policy_in_recorded_states(tmp_path):
     path, _ = _recorded(tmp_path, n=2)
     pol = untrained_policy("papl", tmp_path / "pol")
-    cmd = [sys.executable, os.path.join(ROOT, "scripts", "probe_mount.py"), "--snapshots", path, "--steps", "25",
-           "--num_envs", "2"]
-    r = subprocess.run(cmd + ["--checkpoint", str(pol)], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    cmd = ["probe_mount.py", "--snapshots", path, "--steps", "25", "--num_envs", "2"]
+    r = run_script(*cmd, "--checkpoint", str(pol))
     assert r.returncode == 0, r.stderr[-3000:]
     out = json.loads(r.stdout.strip().splitlines()[-1])
     assert out["snapshots"] == path and out["ends"] + out["survivors"] >= 2
-    r = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=120)        # the script cannot
+    r = run_script(*cmd)                                                                 # the script cannot
     assert r.returncode != 0 and "--snapshots needs --checkpoint" in r.stderr
-    r = subprocess.run(cmd + ["--checkpoint", str(pol), "--without", "qdd"], capture_output=True, text=True, cwd=ROOT,
-                       timeout=120)
+    r = run_script(*cmd, "--checkpoint", str(pol), "--without", "qdd")
     assert r.returncode != 0 and "not parts of the dynamic state" in r.stderr and "Traceback" not in r.stderr
-    r = subprocess.run(cmd + ["--checkpoint", str(pol), "--without", "last_action,qd"], capture_output=True, text=True,
-                       cwd=ROOT, timeout=300)
+    r = run_script(*cmd, "--checkpoint", str(pol), "--without", "last_action,qd")
     assert r.returncode == 0, r.stderr[-3000:]
     out = json.loads(r.stdout.strip().splitlines()[-1])
     assert out["snapshots"] == path and out["without"] == "last_action,qd"
@@ -183,8 +175,7 @@ def test_compare_starts_finds_the_references_in_states_that_start_on_them(tmp_pa
         s = {k: v.copy() for k, v in states.items()}
         s["body_pos_S"][:, 1] += shift
         save_snapshots(str(tmp_path / name), s)
-        r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "compare_starts.py"), str(tmp_path / name)],
-                           capture_output=True, text=True, cwd=ROOT, timeout=120)
+        r = run_script("compare_starts.py", str(tmp_path / name))
         assert r.returncode == 0, r.stderr[-2000:]
         out = json.loads(r.stdout.strip().splitlines()[-1])
         pos = out["body_pos_S"]

@@ -8,6 +8,8 @@ import sys
 import pytest
 import torch
 
+from conftest import run_script
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SMALL = ["--num_envs", "2", "--set", "runner.num_steps_per_env=6", "--set", "runner.save_interval=1",
          "--set", "runner.critic.hidden_dims=[64,32]", "--set", "runner.actor.hidden_dims=[64,32]"]
@@ -110,9 +112,8 @@ def test_atomic_save_keeps_the_last_good_checkpoint(tmp_path, monkeypatch):
 
 def test_play_exports_a_torchscript_policy_that_rides(trained):
     root, run = trained
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "play.py"), "--task", "papl", "--log_root",
-                        str(root), "--load_run", os.path.basename(run), "--steps", "20", "--num_envs", "2"],
-                       capture_output=True, text=True, cwd=ROOT, timeout=300)
+    r = run_script("play.py", "--task", "papl", "--log_root",
+                   str(root), "--load_run", os.path.basename(run), "--steps", "20", "--num_envs", "2")
     assert r.returncode == 0, r.stderr[-3000:]
     import json
     out = json.loads(r.stdout.strip().splitlines()[-1])
@@ -124,17 +125,13 @@ def test_play_exports_a_torchscript_policy_that_rides(trained):
 def test_compare_runs_reads_the_runs(trained):
     root, run = trained
     import json
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "compare_runs.py"), f"a={run}", f"b={run}",
-                        "--tags", "Loss/value,Perf/total_fps"],
-                       capture_output=True, text=True, cwd=ROOT, timeout=120)
+    r = run_script("compare_runs.py", f"a={run}", f"b={run}", "--tags", "Loss/value,Perf/total_fps")
     assert r.returncode == 0, r.stderr[-2000:]
     out = json.loads(r.stdout)
     assert out["common_iterations"] == 3 and out["runs"]["a"] == out["runs"]["b"]
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "compare_runs.py"), f"a={run}",
-                        "--tags", "Loss/nope"], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    r = run_script("compare_runs.py", f"a={run}", "--tags", "Loss/nope")
     assert r.returncode != 0 and "has no scalar 'Loss/nope'" in r.stderr
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "compare_runs.py"), f"a={root}"],
-                       capture_output=True, text=True, cwd=ROOT, timeout=120)
+    r = run_script("compare_runs.py", f"a={root}")
     assert r.returncode != 0 and "no tensorboard event file" in r.stderr and "Traceback" not in r.stderr
 
 
@@ -178,8 +175,7 @@ def test_cuda_without_cuda_is_a_one_line_error_and_leaves_no_run_folder(tmp_path
     r = train(tmp_path, "--task", "papl", "--max_iterations", "1", "--device", "cuda", *SMALL, check=False)
     assert r.returncode != 0 and "no CUDA" in r.stderr and "Traceback" not in r.stderr
     assert not os.path.exists(os.path.join(tmp_path, "papl"))
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "play.py"), "--log_root", str(tmp_path),
-                        "--device", "cuda:0"], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    r = run_script("play.py", "--log_root", str(tmp_path), "--device", "cuda:0")
     assert r.returncode != 0 and "no CUDA" in r.stderr and "Traceback" not in r.stderr
 
 
@@ -207,9 +203,8 @@ def test_resume_with_a_fixed_schedule_takes_the_configured_learning_rate(trained
 
 def test_ship_policy_then_resume_from_it_and_play_it(trained, tmp_path):
     root, run = trained
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "ship_policy.py"), "--checkpoint",
-                        os.path.join(run, "model_2.pt"), "--name", "p", "--dest", str(tmp_path), "--command", "train"],
-                       capture_output=True, text=True, cwd=ROOT, timeout=300)
+    r = run_script("ship_policy.py", "--checkpoint",
+                   os.path.join(run, "model_2.pt"), "--name", "p", "--dest", str(tmp_path), "--command", "train")
     assert r.returncode == 0, r.stderr[-2000:]
     shipped = tmp_path / "p"
     assert sorted(os.listdir(shipped)) == ["config.yaml", "model.pt", "policy.pt", "training.json"]
@@ -221,34 +216,30 @@ def test_ship_policy_then_resume_from_it_and_play_it(trained, tmp_path):
     r = train(root, "--task", "papl_moe", "--max_iterations", "1", "--resume_from", str(shipped), *SMALL, check=False)
     assert r.returncode != 0 and "was trained as task 'papl'" in r.stderr
     resumed = sorted(glob.glob(os.path.join(root, "papl", "*")))[-1]          # the run that continued it
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "ship_policy.py"), "--checkpoint",
-                        os.path.join(resumed, "model_3.pt"), "--name", "p2", "--dest", str(tmp_path), "--history",
-                        str(shipped / "training.json"), "--command", "resume"], capture_output=True, text=True,
-                       cwd=ROOT, timeout=300)
+    r = run_script("ship_policy.py", "--checkpoint",
+                   os.path.join(resumed, "model_3.pt"), "--name", "p2", "--dest", str(tmp_path), "--history",
+                   str(shipped / "training.json"), "--command", "resume")
     assert r.returncode == 0, r.stderr[-2000:]
     info2 = json.load(open(tmp_path / "p2" / "training.json"))
     assert info2["commands"] == ["train", "resume"] and len(info2["runs"]) == 2
     assert info2["env_steps_total"] == (3 + 1) * 2 * 6
     gif = tmp_path / "ride.gif"
-    p = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "play.py"), "--policy", str(shipped),
-                        "--steps", "5", "--num_envs", "1", "--video", str(gif), "--video_every", "1",
-                        "--video_size", "160x120", "--protocol", "test"], capture_output=True, text=True, cwd=ROOT,
-                       timeout=300)
+    p = run_script("play.py", "--policy", str(shipped),
+                   "--steps", "5", "--num_envs", "1", "--video", str(gif), "--video_every", "1",
+                   "--video_size", "160x120", "--protocol", "test")
     out = json.loads(p.stdout.strip().splitlines()[-1])
     assert p.returncode == 0 and out["export_max_abs_diff"] <= 1e-5 and out["video_frames"] == 5
     assert out["protocol"] == "test" and out["means"]["carving"] == out["means"]["pushing"] == 0.0   # phi0 = pi
     from PIL import Image
     with Image.open(gif) as im:                                      # an animated GIF of the asked size
         assert im.format == "GIF" and im.size == (160, 120) and im.n_frames == 5
-    p = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "play.py"), "--policy", str(shipped),
-                        "--steps", "1", "--video_size", "160"], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    p = run_script("play.py", "--policy", str(shipped), "--steps", "1", "--video_size", "160")
     assert p.returncode != 0 and "--video_size" in p.stderr and "Traceback" not in p.stderr
 
 
 def test_window_means_reads_a_run(trained):
     _, run = trained
-    r = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "window_means.py"), run, "--tags",
-                        "Loss/value,No/such_tag", "--window", "2"], capture_output=True, text=True, timeout=120)
+    r = run_script("window_means.py", run, "--tags", "Loss/value,No/such_tag", "--window", "2")
     assert r.returncode == 0, r.stderr
     lines = r.stdout.strip().splitlines()
     assert lines[0].startswith("value 0:") and " 2:" in lines[0] and lines[1] == "No/such_tag (no events)"

@@ -15,6 +15,8 @@ from papl.envs.registry import env_class
 from papl.envs.walk_env import WalkEnv
 from papl.tasks import get_task_config, train_cfg
 
+from conftest import run_script
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
@@ -109,34 +111,29 @@ def test_train_with_a_worker_then_play_exports_and_reports_walking_figures(tmp_p
     assert r.returncode == 0, r.stderr[-3000:]
     run = os.path.join(tmp_path, "go1_walk", os.listdir(os.path.join(tmp_path, "go1_walk"))[0])
     assert os.path.isfile(os.path.join(run, "model_1.pt"))
-    r = subprocess.run([sys.executable, "scripts/play.py", "--policy", os.path.join(run, "model_1.pt"), "--steps", "20",
-                        "--num_envs", "2", "--command", "1.0,0.0,0.0"], capture_output=True, text=True, cwd=ROOT,
-                       timeout=300)
+    r = run_script("play.py", "--policy", os.path.join(run, "model_1.pt"), "--steps", "20",
+                   "--num_envs", "2", "--command", "1.0,0.0,0.0")
     assert r.returncode == 0, r.stderr[-3000:]
     out = json.loads(r.stdout.strip().splitlines()[-1])
     assert out["task"] == "go1_walk" and out["input_dim"] == 48 and out["export_max_abs_diff"] < 1e-5
     assert out["means"]["command_vx"] == 1.0 and math.isfinite(out["means"]["body_speed_x"])
     assert out["stochastic"] is False
     # --stochastic: the training-time policy (mean plus its std-1 noise) moves otherwise than the mean
-    r = subprocess.run([sys.executable, "scripts/play.py", "--policy", os.path.join(run, "model_1.pt"), "--steps", "20",
-                        "--num_envs", "2", "--command", "1.0,0.0,0.0", "--stochastic"], capture_output=True, text=True,
-                       cwd=ROOT, timeout=300)
+    r = run_script("play.py", "--policy", os.path.join(run, "model_1.pt"), "--steps", "20",
+                   "--num_envs", "2", "--command", "1.0,0.0,0.0", "--stochastic")
     assert r.returncode == 0, r.stderr[-3000:]
     noisy = json.loads(r.stdout.strip().splitlines()[-1])
     assert noisy["stochastic"] is True and noisy["means"]["body_speed_x"] != out["means"]["body_speed_x"]
-    r = subprocess.run([sys.executable, "scripts/play.py", "--student", "--stochastic", "--steps", "1"],
-                       capture_output=True, text=True, cwd=ROOT, timeout=300)
+    r = run_script("play.py", "--student", "--stochastic", "--steps", "1")
     assert r.returncode != 0 and "a student has none" in r.stderr
-    r = subprocess.run([sys.executable, "scripts/play.py", "--policy", os.path.join(run, "model_1.pt"), "--steps", "1",
-                        "--command", "1.0,0.0"], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    r = run_script("play.py", "--policy", os.path.join(run, "model_1.pt"), "--steps", "1", "--command", "1.0,0.0")
     assert r.returncode != 0 and "wants 3 values" in r.stderr
 
 
 def test_evaluate_refuses_a_walking_policy_with_one_line(tmp_path):
     from tests.conftest import untrained_policy
     d = untrained_policy("go1_walk", tmp_path / "walk")
-    r = subprocess.run([sys.executable, "scripts/evaluate.py", "--checkpoint", str(d / "model_0.pt"),
-                        "--commands", "1.0,0.0", "--trials", "1"], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    r = run_script("evaluate.py", "--checkpoint", str(d / "model_0.pt"), "--commands", "1.0,0.0", "--trials", "1")
     assert r.returncode != 0 and "has no skateboard" in r.stderr and "Traceback" not in r.stderr
 
 
