@@ -12,18 +12,29 @@ centre-of-mass shift per axis), prints how the violated trials' draws differ fro
 - ``rate_inside`` / ``rate_outside``: the share violated with the draw inside the training column's
   range and outside it (n_outside trials), the question a curriculum from one column to the other asks.
 
+- ``p``: the two-sided permutation p of ``corr`` (the outcomes shuffled over the draws; 20,000 shuffles
+  of a fixed seed), and ``p_adj`` = p times the parameters tested (Bonferroni, capped at 1): among 25
+  parameters one reaches p < 0.05 by chance alone, so read ``p_adj``.
+
 The mean of 12 per-joint draws spreads far less than one draw, so its outer thirds hold few trials
-and it never leaves the training range.  Sorted by |corr|.  The last line of stdout is the JSON of every row.  With 60-120 trials a |corr| below
-~0.2 is within the noise (the 95 % band of a correlation of n independent trials is about 2 / sqrt(n)).
+and it never leaves the training range.  Sorted by |corr|.  The last line of stdout is the JSON of every row.
+
+Evaluations of the same draws (the same ``--seed``, commands and trials: other networks, session 18)
+pool by draw: the draw is the unit and its outcome the share of those evaluations that violated it, so a
+draw repeated by five evaluations is not counted as five trials.  Evaluations of other draws add their
+draws.
 
   python scripts/evaluate.py --checkpoint resources/policies/papl_wip ... --trials 20 --save_trials --out D
-  python scripts/x_int_violations.py D/trials.npz
+  python scripts/x_int_violations.py D/trials.npz [E ...]       # trials.npz files or evaluate.py's --out folders
 """
 import argparse
 import json
+import os
 import sys
 
 import numpy as np
+
+SHUFFLES = 20000
 
 
 def parameters(f) -> dict:
@@ -42,47 +53,82 @@ def parameters(f) -> dict:
     return out
 
 
-def rows(files) -> list[dict]:
-    loaded = [np.load(p, allow_pickle=False) for p in files]
+def draws_and_outcomes(files) -> tuple:
+    """The evaluations grouped by their draws: (one trials.npz of each group, each group's share violated
+    per draw (N,), the number of evaluations)."""
+    paths = [os.path.join(p, "trials.npz") if os.path.isdir(p) else p for p in files]
+    loaded = [np.load(p, allow_pickle=False) for p in paths]
     names = [str(n) for n in loaded[0]["x_int_names"]]
-    for p, f in zip(files, loaded):
+    groups: list = []                                 # [(first file, [violated arrays])]
+    for p, f in zip(paths, loaded):
         if [str(n) for n in f["x_int_names"]] != names:
-            raise ValueError(f"{p}: another x_int layout than {files[0]}")
-    violated = np.concatenate([f["violated"].astype(bool) for f in loaded])
-    params = [parameters(f) for f in loaded]
+            raise ValueError(f"{p}: another x_int layout than {paths[0]}")
+        for g in groups:
+            x0 = g[0]["x_int"]
+            if x0.shape == f["x_int"].shape and np.allclose(x0, f["x_int"], rtol=0, atol=1e-9):
+                g[1].append(f["violated"].astype(float))
+                break
+        else:
+            groups.append((f, [f["violated"].astype(float)]))
+    return [g[0] for g in groups], [np.mean(g[1], axis=0) for g in groups], len(loaded)
+
+
+def permutation_p(x: np.ndarray, v: np.ndarray, shuffles: int = SHUFFLES, seed: int = 0) -> float:
+    """Two-sided: the share of shuffles of v whose |correlation with x| reaches the observed one."""
+    if x.std() == 0 or v.std() == 0:
+        return float("nan")
+    xc, vc = (x - x.mean()) / x.std(), (v - v.mean()) / v.std()
+    r = abs(float(xc @ vc)) / len(x)
+    perm = np.random.default_rng(seed).permuted(np.broadcast_to(vc, (shuffles, len(vc))), axis=1)
+    return float((np.sum(np.abs(perm @ xc) / len(x) >= r - 1e-12) + 1) / (shuffles + 1))
+
+
+def rows(files, shuffles: int = SHUFFLES) -> tuple:
+    firsts, outcomes, evaluations = draws_and_outcomes(files)
+    v = np.concatenate(outcomes)                     # per draw: the share of its evaluations violated
+    params = [parameters(f) for f in firsts]
     out = []
     for key in params[0]:
         x = np.concatenate([p[key][0] for p in params])
         (tr_lo, tr_hi), (te_lo, te_hi) = params[0][key][1], params[0][key][2]
-        v = violated.astype(float)
         corr = float(np.corrcoef(x, v)[0, 1]) if x.std() > 0 and v.std() > 0 else float("nan")
         edges = np.linspace(te_lo, te_hi, 4)
         third = np.clip(np.digitize(x, edges[1:-1]), 0, 2)
         rate = lambda m: float(v[m].mean()) if m.any() else None  # noqa: E731
         inside = (x >= tr_lo) & (x <= tr_hi)
-        out.append({"parameter": key, "corr": round(corr, 3),
+        out.append({"parameter": key, "corr": round(corr, 3), "p": permutation_p(x, v, shuffles),
                     "rate_low": rate(third == 0), "rate_mid": rate(third == 1), "rate_high": rate(third == 2),
                     "rate_inside": rate(inside), "rate_outside": rate(~inside), "n_outside": int((~inside).sum()),
                     "train": [float(tr_lo), float(tr_hi)], "test": [float(te_lo), float(te_hi)]})
+    tested = sum(np.isfinite(r["p"]) for r in out)
+    for r in out:
+        r["p_adj"] = round(min(1.0, r["p"] * tested), 5) if np.isfinite(r["p"]) else None
+        r["p"] = round(r["p"], 5) if np.isfinite(r["p"]) else None
     out.sort(key=lambda r: -abs(r["corr"]) if np.isfinite(r["corr"]) else 0.0)
-    return out, int(len(violated)), int(violated.sum())
+    return out, {"draws": int(len(v)), "evaluations": evaluations, "violated": round(float(v.sum()), 3)}
 
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("trials", nargs="+", help="trials.npz files written by evaluate.py --save_trials")
+    p.add_argument("--shuffles", type=int, default=SHUFFLES, help="permutations of the test of corr")
     a = p.parse_args(argv)
     try:
-        table, n, bad = rows(a.trials)
+        table, n = rows(a.trials, a.shuffles)
     except (OSError, KeyError, ValueError) as e:
         sys.exit(f"error: {e} (a trials.npz written by evaluate.py --save_trials is expected)")
     fmt = lambda r: "  -  " if r is None else f"{r:.2f}"  # noqa: E731
-    print(f"{n} trials, {bad} violated")
-    print(f"{'parameter':<16}{'corr':>7}{'low':>7}{'mid':>7}{'high':>7}{'inside':>8}{'outside':>8}{'n_out':>7}")
+    print(f"{n['draws']} draws of {n['evaluations']} evaluation(s), {n['violated']:g} violated "
+          f"(per draw: the share of its evaluations)")
+    print(f"{'parameter':<16}{'corr':>7}{'p':>8}{'p_adj':>8}{'low':>7}{'mid':>7}{'high':>7}{'inside':>8}{'outside':>8}"
+          f"{'n_out':>7}")
     for r in table:
-        print(f"{r['parameter']:<16}{r['corr']:>7.2f}{fmt(r['rate_low']):>7}{fmt(r['rate_mid']):>7}"
-              f"{fmt(r['rate_high']):>7}{fmt(r['rate_inside']):>8}{fmt(r['rate_outside']):>8}{r['n_outside']:>7}")
-    print(json.dumps({"trials": n, "violated": bad, "rows": table}))
+        pv = lambda x: "   -" if x is None else f"{x:.4f}"  # noqa: E731
+        print(f"{r['parameter']:<16}{r['corr']:>7.2f}{pv(r['p']):>8}{pv(r['p_adj']):>8}{fmt(r['rate_low']):>7}"
+              f"{fmt(r['rate_mid']):>7}{fmt(r['rate_high']):>7}{fmt(r['rate_inside']):>8}{fmt(r['rate_outside']):>8}"
+              f"{r['n_outside']:>7}")
+    print(json.dumps({"trials": n["draws"], "evaluations": n["evaluations"], "violated": n["violated"],
+                      "rows": table}))
 
 
 if __name__ == "__main__":
