@@ -138,6 +138,11 @@ domain_rand:
     step: 0.1                  # the share rises by this at every advance
     advance_survival_s: 12.0   # s: advance when the mean survival of the last `window` ended episodes reaches it
     window: 256                # ended episodes averaged for the advance (emptied at every advance)
+  failure_replay:              # training aid (issue 11, session 18; papl/envs/domain_rand.py: FailureReplay): a share
+                               # of resets redraws x_int from recent episodes that fell (Prioritized Level Replay)
+    enabled: false
+    probability: 0.3           # chance that a reset takes a kept draw instead of a fresh one (once any is kept)
+    buffer: 256                # newest fallen draws kept, per environment process
   push_interval_s: 3.0         # s between random impulses to the body and the deck (Sec. IV-D)
   push_body_speed: 0.3         # m/s, max horizontal velocity change of the body per impulse
   push_deck_speed: 0.2         # m/s, max horizontal velocity change of the deck per impulse

@@ -89,3 +89,49 @@ class DomainRandomizer:
         """The columns of parameter ``name`` from raw x_int (N, 35); 1-dim parameters come back as (N,)."""
         out = x[:, self.slices[name]]
         return out[:, 0] if out.shape[1] == 1 else out
+
+
+class FailureReplay:
+    """Redraw a share of resets from the x_int of recent episodes that fell (issue 11, session 18; a
+    training aid, not in the paper; base.yaml: domain_rand.failure_replay).
+
+    The testing column's falls concentrate in a corner of Table I (scripts/violation_factors.py:
+    a trunk CoM shifted right), which uniform draws visit no more often than any other.  As
+    Prioritized Level Replay (Jiang et al. 2021) replays the levels an agent does worst on, this keeps
+    the newest ``buffer`` draws whose episodes ended in a fall (time-outs and blow-ups excluded) and
+    gives each reset, with ``probability``, one of them instead of a fresh draw.  A draw that falls
+    again re-enters, so the persistently hard draws are replayed most.  Draws kept under an earlier
+    test-column share lie inside the current ranges (the share only rises).  The buffer belongs to
+    each environment process and is not checkpointed: a resumed run refills it within a few hundred steps."""
+
+    def __init__(self, probability: float, buffer: int):
+        if not 0.0 <= float(probability) <= 1.0 or int(buffer) < 1:
+            raise ValueError(f"domain_rand.failure_replay needs 0 <= probability <= 1 and buffer >= 1, "
+                             f"got probability {probability}, buffer {buffer}")
+        self.probability, self.size = float(probability), int(buffer)
+        self.kept = np.zeros((0, X_INT_DIM))
+        self.replayed = 0                         # resets given a kept draw (logged)
+
+    @classmethod
+    def from_config(cls, domain_cfg):
+        c = domain_cfg.failure_replay
+        return cls(c.probability, c.buffer) if c.enabled else None
+
+    def record(self, x_fallen: np.ndarray) -> None:
+        """Keep the draws (rows of raw x_int) of episodes that just fell; the oldest leave first."""
+        x_fallen = np.asarray(x_fallen, float).reshape(-1, X_INT_DIM)
+        if len(x_fallen):
+            self.kept = np.concatenate([self.kept, x_fallen])[-self.size:]
+
+    def draw(self, x_fresh: np.ndarray, rngs) -> np.ndarray:
+        """``x_fresh`` (len(rngs), 35) with each row replaced, at ``probability``, by a kept draw chosen
+        uniformly; every choice from that environment's own generator."""
+        if not len(self.kept) or not len(rngs):
+            return x_fresh
+        u = np.array([r.random() for r in rngs])
+        pick = np.array([r.integers(len(self.kept)) for r in rngs])
+        take = u < self.probability
+        out = x_fresh.copy()
+        out[take] = self.kept[pick[take]]
+        self.replayed += int(take.sum())
+        return out

@@ -29,7 +29,7 @@ except ImportError:  # pragma: no cover
 from papl.assets.build_urdf import BOARD
 from papl.config import Config
 from papl.envs.curriculum import GridCurriculum, build_survival_schedules, record_survival
-from papl.envs.domain_rand import DomainRandomizer
+from papl.envs.domain_rand import DomainRandomizer, FailureReplay
 from papl.envs.references import build_references, hip_targets, in_mount_window, mode_references
 from papl.envs.rewards import CARVING, PUSHING, TRANSITION, RewardTerms  # noqa: F401  (the modes: imported from here too)
 from papl.envs.robot import LEFT_FEET, crouch_posture, postures
@@ -123,6 +123,10 @@ class SkateEnv(RewardTerms, VecEnv):
             raise ValueError("domain_rand.test_share and domain_rand.test_curriculum widen the training column toward "
                              f"the testing one: they need domain_rand.mode train, not {cfg.domain_rand.mode!r}")
         self.x_int = self.domain.sample(self.rngs, self.test_share)
+        self.failure_replay = FailureReplay.from_config(cfg.domain_rand)     # training aid (None when off)
+        if self.failure_replay is not None and cfg.domain_rand.mode != "train":
+            raise ValueError("domain_rand.failure_replay replays training draws: it needs domain_rand.mode train, "
+                             f"not {cfg.domain_rand.mode!r}")
         self._scan_grid = np.stack(np.meshgrid(np.asarray(cfg.scan.x_points, float),
                                                np.asarray(cfg.scan.y_points, float), indexing="ij"), -1).reshape(-1, 2)
         self.num_scan_points = len(self._scan_grid)
@@ -265,6 +269,9 @@ class SkateEnv(RewardTerms, VecEnv):
         self._survival += 1
         self.ended_survival = self._survival[env_ids].copy()
         self._survival[env_ids] = 0
+        if self.failure_replay is not None and len(env_ids):   # the draws that fell (blow-ups excluded), replayed
+            fell = env_ids[self.terminated[env_ids] & ~self.term_causes["blowup"][env_ids]]
+            self.failure_replay.record(self.x_int[fell])
         log = self._episode_log(env_ids)
         if len(env_ids):
             self._judge_commands(env_ids, self.terminated[env_ids])
@@ -338,7 +345,8 @@ class SkateEnv(RewardTerms, VecEnv):
         if len(env_ids) == 0:
             return
         rngs = [self.rngs[k] for k in env_ids]
-        self.x_int[env_ids] = self.domain.sample(rngs, self.test_share)
+        x = self.domain.sample(rngs, self.test_share)
+        self.x_int[env_ids] = x if self.failure_replay is None else self.failure_replay.draw(x, rngs)
         self._apply_domain(env_ids)
         self.actions[env_ids] = 0.0; self.last_actions[env_ids] = 0.0    # a snapshot start sets its a_{t-1} in _place
         self._place(env_ids, rngs)
@@ -758,6 +766,9 @@ class SkateEnv(RewardTerms, VecEnv):
             log["Curriculum/coverage"] = self.curriculum.coverage
         log["Curriculum/bushing_scale"] = float(self.bushing_scale)
         log["Curriculum/test_share"] = float(self.test_share)
+        if self.failure_replay is not None:
+            log["Curriculum/failure_replay_kept"] = float(len(self.failure_replay.kept))
+            log["Curriculum/failure_replayed_total"] = float(self.failure_replay.replayed)
         log.update(self.log_constants)
         return log
 
