@@ -5,9 +5,10 @@ evaluate.py gives a trial's means; this gives its course.  It rides --trials tri
 the protocol (the same settings, the same Table I draws as evaluate.py's trials of that command when
 that command is first in its --commands: trial j is environment j) and prints, every --every_s seconds,
 each trial's deck speed v^S_D,x and its feet on the deck (of 4), 'xx' once it has violated.  Below the
-table, for every mount (a PUSHING segment's end) of every trial: the deck speed at its last PUSHING step,
-at the first CARVING step after it and the feet on the deck there, which tells a mount that keeps the
-push's speed from a robot that stays beside the board and stops it (session 17).
+table, for every mount of every trial (``TrialAccumulator.mount_events``: a PUSHING segment's end, the last
+before the next CARVING start, reached without a violation): the deck speed at its last PUSHING step, at
+the first CARVING step after it and the feet on the deck there, which tells a mount that keeps the push's
+speed from a robot that stays beside the board and stops it (session 17).
 
   python scripts/trace_ride.py --checkpoint resources/policies/papl_merged_wip --command 1.0,0.0
   python scripts/trace_ride.py --checkpoint <ckpt> --command 0.5,0.3 --trials 4 --duration_s 20 --out trace.npz
@@ -28,29 +29,9 @@ sys.path.insert(0, ROOT)
 
 from papl.config import ConfigError  # noqa: E402
 from papl.envs.robot import LEFT_FEET  # noqa: E402
-from papl.envs.skate_env import CARVING, PUSHING  # noqa: E402
 from papl.eval.report import Evaluation  # noqa: E402
 from papl.eval.tracking import Protocol, run_trials  # noqa: E402
 from papl.runners.papl_runner import CheckpointError, resolve_policy  # noqa: E402
-
-
-def mounts(mode, speed, feet, violated) -> list[dict]:
-    """Every PUSHING segment's end followed by a CARVING start before a violation: (trial, time step of each,
-    the deck speed at both, the feet on the deck at the CARVING start).  Arrays (steps, trials)."""
-    out = []
-    for i in range(mode.shape[1]):
-        end = None
-        for k in range(1, mode.shape[0]):
-            if violated[k, i]:
-                break
-            if mode[k - 1, i] == PUSHING and mode[k, i] != PUSHING:
-                end = k - 1
-            elif end is not None and mode[k, i] == CARVING and mode[k - 1, i] != CARVING:
-                out.append({"trial": i, "push_end_step": end, "carving_start_step": k,
-                            "speed_push_end": float(speed[end, i]), "speed_carving_start": float(speed[k, i]),
-                            "feet_on_deck": int(feet[k, i])})
-                end = None
-    return out
 
 
 def main(argv=None) -> int:
@@ -86,7 +67,9 @@ def main(argv=None) -> int:
         log["ended"].append(env.terminated.copy())
 
     dt = ev.cfg.sim.dt * ev.cfg.sim.substeps
-    run_trials(ev.cfg.to_dict(), ckpt, ev.commands, 0, a.trials, None, a.trials, a.duration_s, hook=hook)
+    ms: list = []                                         # the accumulator's mount events
+    run_trials(ev.cfg.to_dict(), ckpt, ev.commands, 0, a.trials, None, a.trials, a.duration_s, hook=hook,
+               mount_events=ms)
     arr = {k: np.stack(v) for k, v in log.items()}
     violated = np.cumsum(arr.pop("ended"), 0) > 0
     t = dt * np.arange(1, len(violated) + 1)
@@ -99,7 +82,6 @@ def main(argv=None) -> int:
     for i in range(a.trials):
         print(row(f"v {i:<6d} ", arr["deck_speed"], i, "+5.2f"))
         print(row(f"feet {i:<3d} ", arr["feet_on_deck"], i, "5d"))
-    ms = mounts(arr["mode"], arr["deck_speed"], arr["feet_on_deck"], violated)
     for m in ms:
         print(f"mount: trial {m['trial']} at {t[m['push_end_step']]:.2f} s: v {m['speed_push_end']:+.2f} -> "
               f"{m['speed_carving_start']:+.2f} m/s at {t[m['carving_start_step']]:.2f} s, "

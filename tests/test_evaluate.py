@@ -461,26 +461,32 @@ def test_in_blocks_makes_each_row_independent_of_its_batch():
 
 
 # ------------------------------------------------------------------ scripts/trace_ride.py
-def test_trace_ride_mounts_pair_each_push_end_with_the_next_carving_start():
-    sys.path.insert(0, os.path.join(ROOT, "scripts"))
-    from trace_ride import mounts
+def test_mount_events_pair_each_push_end_with_the_next_carving_start():
+    """TrialAccumulator.mount_events (trace_ride.py's mounts): the last push's end before a CARVING start,
+    with the deck speeds at both and the feet on the deck there; none once the trial is violated."""
     T, P, C = TRANSITION, PUSHING, CARVING
-    mode = np.array([[P, P, T, C, C, T, P, T, T]]).T
-    speed = np.array([[0.1, 0.7, 0.5, 0.6, 0.6, 0.0, 0.9, 0.2, 0.0]]).T
-    feet = np.array([[2, 2, 3, 4, 4, 2, 2, 2, 2]]).T
-    violated = np.zeros_like(mode, bool)
-    m = mounts(mode, speed, feet, violated)
+    mode = [P, P, T, C, C, T, P, T, T]
+    speed = [0.1, 0.7, 0.5, 0.6, 0.6, 0.0, 0.9, 0.2, 0.0]
+    feet = [2, 2, 3, 4, 4, 2, 2, 2, 2]
+
+    def ride(violate_at=None):
+        acc = TrialAccumulator(np.array([[1.0, 0.0]]), dt=0.02)
+        for k, (m, v, f) in enumerate(zip(mode, speed, feet)):
+            if k == violate_at:
+                acc.violate(np.array([True]))
+            on = np.zeros((1, 4), bool); on[0, :f] = True
+            acc.update(np.array([m]), np.array([v]), np.zeros(1), on, ~on, np.zeros((1, 2)))
+        return acc.mount_events
+    m = ride()
     assert len(m) == 1                                               # the second push never reaches CARVING
-    assert (m[0]["push_end_step"], m[0]["carving_start_step"], m[0]["feet_on_deck"]) == (1, 3, 4)
+    assert (m[0]["trial"], m[0]["push_end_step"], m[0]["carving_start_step"], m[0]["feet_on_deck"]) == (0, 1, 3, 4)
     assert (m[0]["speed_push_end"], m[0]["speed_carving_start"]) == (0.7, 0.6)
-    violated[2:] = True                                              # violated before CARVING: no mount
-    assert mounts(mode, speed, feet, violated) == []
+    assert ride(violate_at=2) == []                                  # violated before CARVING: no mount
 
 
 def test_trace_ride_cli_prints_the_timeline_and_names_a_bad_command(policy_dir, tmp_path):
-    script = os.path.join(ROOT, "scripts", "trace_ride.py")
-    r = subprocess.run([sys.executable, script, "--checkpoint", str(policy_dir), "--trials", "2", "--duration_s", "1",
-                        "--out", str(tmp_path / "t.npz")], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    r = run_script("trace_ride.py", "--checkpoint", str(policy_dir), "--trials", "2", "--duration_s", "1",
+                   "--out", str(tmp_path / "t.npz"))
     assert r.returncode == 0, r.stderr[-3000:]
     summary = json.loads(r.stdout.strip().splitlines()[-1])
     assert summary["trials"] == 2 and summary["command"] == [1.0, 0.0]
@@ -488,6 +494,5 @@ def test_trace_ride_cli_prints_the_timeline_and_names_a_bad_command(policy_dir, 
     steps, trials = arrays["deck_speed"].shape                      # 1 s = 50 steps, fewer if both trials fell
     assert trials == 2 and arrays["violated"].dtype == bool
     assert steps == 50 or (steps < 50 and arrays["violated"][-1].all())
-    bad = subprocess.run([sys.executable, script, "--checkpoint", str(policy_dir), "--command", "0.5,0.0;1.0,0.0"],
-                         capture_output=True, text=True, cwd=ROOT, timeout=300)
+    bad = run_script("trace_ride.py", "--checkpoint", str(policy_dir), "--command", "0.5,0.0;1.0,0.0")
     assert bad.returncode == 2 and "one command" in bad.stderr and "Traceback" not in bad.stderr

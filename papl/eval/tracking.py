@@ -187,6 +187,9 @@ class TrialAccumulator:
         # ends and as the next CARVING segment starts, summed over the trial's mounts
         self.mount_v_in, self.mount_v_out, self.n_mount_in, self.n_mount_out = z(), z(), z(), z()
         self.n_mounted = z()                                             # of them, all four feet on the deck
+        # each mount as an event (scripts/trace_ride.py): the last push's end before a CARVING start
+        self.mount_events: list = []
+        self._push_end_step, self._push_end_v = np.full(n, -1), z()
         self.left_ground_push, self.distance = z(), z()
         self.cycles, self.cycles_ridden = np.zeros(n, int), np.zeros(n, int)
         self.alive = np.ones(n, bool)
@@ -228,9 +231,14 @@ class TrialAccumulator:
         end_carve = live & (prev == CARVING) & (mode != CARVING)
         seg_mean = lambda x: x / np.maximum(self._seg_n, 1)  # noqa: E731
         self.mount_v_in += self._prev_v * end_push; self.n_mount_in += end_push
+        self._push_end_step[end_push] = self.steps - 1; self._push_end_v[end_push] = self._prev_v[end_push]
         start_carve = start & (mode == CARVING) & self._pushed          # a CARVING reached from a push
         self.mount_v_out += deck_vel_x * start_carve; self.n_mount_out += start_carve
-        self.n_mounted += start_carve & (foot_on_deck.sum(1) == 4)
+        self.n_mounted += start_carve & (on_deck == 4)
+        for i in np.nonzero(start_carve)[0]:                            # (a few a trial)
+            self.mount_events.append({"trial": int(i), "push_end_step": int(self._push_end_step[i]),
+                                      "carving_start_step": self.steps, "speed_push_end": float(self._push_end_v[i]),
+                                      "speed_carving_start": float(deck_vel_x[i]), "feet_on_deck": int(on_deck[i])})
         self._push_ok = np.where(end_push, seg_mean(self._seg_left) >= 0.3, self._push_ok)
         self._pushed |= end_push
         done = end_carve & self._pushed
@@ -337,7 +345,8 @@ def area(records: list[dict], threshold: float) -> float:
 # ---------------------------------------------------------------------- running trials
 def run_trials(cfg_dict: dict, checkpoint: str | dict, commands: np.ndarray, first_command: int, num_trials: int,
                hold_phase: float | None, total_trials: int, duration_s: float, device: str = "cpu",
-               hook=None, stochastic: bool = False, noise_seed: int = 0, composition: dict | None = None) -> dict:
+               hook=None, stochastic: bool = False, noise_seed: int = 0, composition: dict | None = None,
+               mount_events: list | None = None) -> dict:
     """Ride ``commands`` (rows ``first_command``.. of the whole set) with ``num_trials`` environments
     each, in one SkateEnv.  Trial j of command i is global environment (first_command + i) * num_trials
     + j, so its random stream does not depend on how the commands are batched.  ``stochastic``: the
@@ -346,7 +355,7 @@ def run_trials(cfg_dict: dict, checkpoint: str | dict, commands: np.ndarray, fir
     (tests) runs after every step.  ``checkpoint`` may be a composition of experts instead, {phase window:
     checkpoint file} (``merge_runner.PhaseExperts``; mean actions only), ``composition`` its keyword
     arguments (``edges``, the windows' ends in units of pi; ``handoff``).  Returns the per-trial arrays of
-    ``TrialAccumulator``."""
+    ``TrialAccumulator``; ``mount_events``, a list, receives its mount events (steps counted from 0)."""
     import torch
     from papl.config import _wrap
     from papl.envs.skate_env import SkateEnv
@@ -405,6 +414,8 @@ def run_trials(cfg_dict: dict, checkpoint: str | dict, commands: np.ndarray, fir
             if not acc.alive.any():                       # every trial of the batch is over
                 break
         rec = acc.trial_records()
+        if mount_events is not None:
+            mount_events.extend(acc.mount_events)
         rec["steps_simulated"] = np.full(n, acc.steps)    # per trial: the batch's simulated steps
         rec["x_int"] = x_int
         return rec
