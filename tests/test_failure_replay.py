@@ -50,7 +50,7 @@ def test_the_environment_replays_the_draws_of_episodes_that_fell():
         d = done.numpy().astype(bool)
         fell = d & env.terminated & ~env.term_causes["blowup"]
         fallen += list(before[fell])
-        assert extras["log"]["Curriculum/failure_replay_kept"] == len(env.failure_replay.kept)
+        assert extras["log"]["DomainRand/failure_replay_kept"] == len(env.failure_replay.kept)
         if had:                      # probability 1: every reset once a fall is kept takes a kept draw
             for x in env.x_int[d]:
                 assert in_rows(x, np.asarray(fallen))
@@ -60,10 +60,25 @@ def test_the_environment_replays_the_draws_of_episodes_that_fell():
     assert replays >= 3, "too few resets after a fall"
     assert all(in_rows(k, np.asarray(fallen)) for k in env.failure_replay.kept)   # only fallen draws are kept
     assert env.failure_replay.replayed >= replays       # (a reset in the step of the first fall replays it too)
-    assert 1 <= extras["log"]["Curriculum/failure_replayed_total"] <= env.failure_replay.replayed   # logged before the resets
+    assert 1 <= extras["log"]["DomainRand/failure_replayed_total"] <= env.failure_replay.replayed   # logged before the resets
     env.close()
     with pytest.raises(ValueError, match="needs domain_rand.mode train"):
         SkateEnv(_cfg(mode="test"), num_envs=1)
+
+
+def test_workers_report_the_replay_summed_over_them():
+    from papl.envs.workers import make_env
+    env = make_env(_cfg(), 2)                                     # 3 environments in 2 worker processes
+    try:
+        kept = []
+        for _ in range(200):
+            _, _, done, extras = env.step(torch.ones(3, 12) * 3.0)
+            kept.append(extras["log"].get("DomainRand/failure_replay_kept", 0.0))
+            if kept[-1] >= 2:
+                break
+        assert "DomainRand/failure_replayed_total" in extras["log"] and max(kept) >= 2   # reported through the workers
+    finally:
+        env.close()
 
 
 def test_the_protocol_turns_it_off():

@@ -767,8 +767,8 @@ class SkateEnv(RewardTerms, VecEnv):
         log["Curriculum/bushing_scale"] = float(self.bushing_scale)
         log["Curriculum/test_share"] = float(self.test_share)
         if self.failure_replay is not None:
-            log["Curriculum/failure_replay_kept"] = float(len(self.failure_replay.kept))
-            log["Curriculum/failure_replayed_total"] = float(self.failure_replay.replayed)
+            log["DomainRand/failure_replay_kept"] = float(len(self.failure_replay.kept))
+            log["DomainRand/failure_replayed_total"] = float(self.failure_replay.replayed)
         log.update(self.log_constants)
         return log
 

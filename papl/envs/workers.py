@@ -36,7 +36,7 @@ from papl.envs.curriculum import GridCurriculum, build_survival_schedules, recor
 from papl.envs.skate_env import check_actions, episode_steps
 
 
-MERGED_LOG_PREFIXES = ("Episode_Reward/", "Episode_Skill/", "Episode_Termination/", "Sim/")   # what workers report
+MERGED_LOG_PREFIXES = ("Episode_Reward/", "Episode_Skill/", "Episode_Termination/", "Sim/", "DomainRand/")  # workers report
 MEAN_LOG_PREFIXES = ("Episode_Reward/", "Episode_Skill/")    # merged as episode means (the others: summed counts)
 
 
