@@ -1,0 +1,13 @@
+# The kickstarted main line's flags since session 17 (docs/RESULTS.md: kick_deck5), sourced by the commands there:
+#   source scripts/kick_recipe.sh
+#   DENSE=1 RESUME=resources/policies/papl_merged_wip nohup bash scripts/ride.sh 4000 64 --run_name X "${K[@]}" "${A[@]}" ...
+# K: the three experts cloned by phase window (kickstarting, runner.kickstart), the testing column's share
+#    rising to 0.8 (domain_rand.test_curriculum)
+# A: the BC weight held at 0.2, the coast-speed aid at 5 paid for a rider on the deck only
+# C: the protocol's six commands (issue 11), for evaluate.py --commands
+K=(--set 'runner.kickstart.experts=["dismount=resources/policies/papl_wip", "pushing=resources/policies/papl_push_wip", "carving,mount=resources/policies/papl_mount_wip"]'
+   --set 'runner.kickstart.windows=[0.8, 1.2, 1.6, 2.2]' --set runner.kickstart.num_epochs=4
+   --set domain_rand.test_curriculum.enabled=true --set domain_rand.test_curriculum.window=128
+   --set domain_rand.test_curriculum.end=0.8)
+A=(--set runner.kickstart.coef=0.2 --set rewards.scales.coast_speed=5.0 --set rewards.coast_speed_on_deck=true)
+C="0.5,-0.3;0.5,0.0;0.5,0.3;1.0,-0.3;1.0,0.0;1.0,0.3"
