@@ -1,0 +1,73 @@
+"""scripts/probe_x_int.py: how much a policy's action follows each Table I parameter it is told."""
+import json
+import os
+import sys
+
+import numpy as np
+import pytest
+import torch
+from tensordict import TensorDict
+
+from conftest import run_script
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scripts"))
+import probe_x_int  # noqa: E402
+
+from papl.config import load_config  # noqa: E402
+from papl.envs.domain_rand import X_INT_DIM, DomainRandomizer  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def domain():
+    cfg = load_config("papl")
+    return DomainRandomizer(cfg.domain_rand.params, "test")
+
+
+def test_only_the_parameter_an_actor_reads_moves_its_action(domain):
+    """An actor whose FL hip target is 2 x (normalised com_shift[1]) and nothing else: com_shift[1]'s
+    sensitivity is 2 x (its normalised testing span) x action_scale on that one joint (of 12; of the 4
+    hips), every other parameter's is 0, and clipping moves it only on samples outside [-1, 1]."""
+    names = probe_x_int.x_int_names()
+    j = names.index("com_shift[1]")
+    assert len(names) == X_INT_DIM
+
+    def actor(obs):
+        a = torch.zeros(len(obs["x_int"]), 12)
+        a[:, 3] = 2.0 * obs["x_int"][:, j]                        # joint 3: FL hip
+        return a
+    x = torch.zeros(40, X_INT_DIM)
+    x[:20, j] = torch.linspace(-0.5, 0.5, 20)                     # inside the training column
+    x[20:, j] = torch.linspace(1.2, 2.0, 20)                      # outside it
+    obs = TensorDict({"x_int": x, "o": torch.zeros(40, 45)}, batch_size=[40])
+    r = probe_x_int.sensitivities(actor, obs, domain, action_scale=0.25)
+    lo, hi = (domain.normalise(v[None])[0][j] for v in (domain.test_low, domain.test_high))
+    expected = 2.0 * (hi - lo) * 0.25 * 1000.0                    # mrad on the one joint
+    assert r["com_shift[1]"]["all"] == pytest.approx(expected / 12, rel=1e-5)
+    assert r["com_shift[1]"]["hip"] == pytest.approx(expected / 4, rel=1e-5)
+    assert all(v["all"] == 0.0 for k, v in r.items() if k not in ("com_shift[1]", "shuffled", "clip +-1"))
+    clip = r["clip +-1"]
+    assert clip["samples"] == 20                                  # the rows with a column outside [-1, 1]
+    moved = 2.0 * (x[20:, j] - 1.0).abs().mean().item() * 0.25 * 1000.0
+    assert clip["all"] == pytest.approx(moved / 12, rel=1e-5)
+
+
+def test_probe_cli_rides_and_probes_two_networks_and_names_a_bad_flag(policy_pair):
+    a, b = policy_pair
+    r = run_script("probe_x_int.py", "--checkpoint", str(a), "--checkpoint", str(b), "--trials", "2",
+                   "--duration_s", "0.5", "--every", "5")
+    assert r.returncode == 0, r.stderr[-3000:]
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert out["trials"] == 2 and out["observations"] == 2 * 5    # 25 steps, every 5th kept, 2 trials
+    nets = list(out["networks"].values())
+    assert len(nets) == 2 and set(nets[0]) == set(nets[1])
+    assert "com_shift[1]" in nets[0] and "joint_kp" in nets[0] and "joint_kp[0]" not in nets[0]
+    assert all(v["all"] >= 0 for v in nets[0].values() if v["all"] is not None)
+    assert nets[0]["shuffled"] != nets[1]["shuffled"]             # two networks of different weights
+    bad = run_script("probe_x_int.py", "--checkpoint", str(a), "--every", "0")
+    assert bad.returncode == 2 and "--every" in bad.stderr and "Traceback" not in bad.stderr
+
+
+@pytest.fixture(scope="module")
+def policy_pair(experts):
+    root, a, b = experts
+    return a, b
