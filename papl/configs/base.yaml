@@ -256,6 +256,14 @@ rewards:
     two_sided: false           # stance x error on both sides of the sweeping point: a planted foot must move back
                                # relative to the board, so the board rolls forward under it (a push), where the
                                # one-sided error lets the foot stand still behind the point (session 7)
+  com_references:              # training aid (issue 11, session 19; references.py: com_shifted_postures): Table I's
+                               # shifted trunk CoM c moves r2's body references (every mode, TRANSITION too) by
+                               # -gain x (c_x, c_y) in S and r4's joint references with them (leg IK, feet kept), so
+                               # that the references put the whole-body CoM back over the feet instead of paying for
+                               # the nominal posture that carries it off-centre.  false: Table III's references
+    enabled: false
+    gain: 0.5                  # the trunk moves this share of -c: the trunk's mass over the mass that moves with it
+                               # when the feet stay (Go1: 4.8 kg / ~9.7 kg; tests/test_com_references.py)
   transition_refs:             # training aid (issue 11; papl/envs/references.py: transition_references): r2 and r3
                                # also pay in TRANSITION (Table III: nothing), for a body and feet that move from
                                # one mode's reference to the other's: the dismount on [0.8 pi, 1.2 pi], the mount

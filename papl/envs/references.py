@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from papl.assets.build_urdf import BOARD, GO1, LEGS
-from papl.envs.robot import posture
+from papl.envs.robot import posture, postures
 
 FOOT_RADIUS = GO1["foot_radius"]
 FOOT_ON_DECK_Z = BOARD["deck_top"] - BOARD["wheel_radius"] + FOOT_RADIUS      # 0.122 in S
@@ -104,6 +104,19 @@ def _feet_3d(refs: References) -> tuple:
     carving = np.concatenate([refs.feet_carving, np.full((4, 1), FOOT_ON_DECK_Z)], 1)
     pushing = np.concatenate([refs.feet_pushing, np.where(LEFT, FOOT_ON_GROUND_Z, FOOT_ON_DECK_Z)[:, None]], 1)
     return carving, pushing
+
+
+def com_shifted_postures(refs: References, offset: np.ndarray) -> tuple:
+    """r4's joint references (N, 12) of CARVING and PUSHING with the body moved by ``offset`` (N, 3) in S
+    from its references and the feet kept on theirs (``rewards.com_references``: the trunk moved against
+    Table I's CoM shift), by ``robot.postures``' leg IK, the trunk level; a zero offset gives
+    ``refs.q_carving`` and ``refs.q_pushing``."""
+    offset = np.asarray(offset, float).reshape(-1, 3)
+    carving, pushing = _feet_3d(refs)
+    n = len(offset)
+    q_c = postures(hip_targets(refs.body_carving + offset, np.broadcast_to(carving, (n, 4, 3)).copy()))
+    q_p = postures(hip_targets(refs.body_pushing + offset, np.broadcast_to(pushing, (n, 4, 3)).copy()))
+    return q_c, q_p
 
 
 def in_mount_window(phase) -> np.ndarray:

@@ -62,8 +62,9 @@ class RewardTerms:
 
     def _reward_body_position(self):
         """r2 = exp(-eps2 / 0.2): body over the board centre at the carving height / at p^pushing_B
-        (with ``rewards.transition_refs``, TRANSITION too: |p - p^transition_B|)."""
-        p, r = self.frames["body_pos_S"], self.refs
+        (with ``rewards.transition_refs``, TRANSITION too: |p - p^transition_B|).  Every reference is moved by
+        ``com_offset`` (``rewards.com_references``; zero without it)."""
+        p, r = self.frames["body_pos_S"] - self.com_offset, self.refs
         e_c = np.abs(p[:, 0]) + 0.2 * np.abs(p[:, 1]) + np.abs(p[:, 2] - r.body_carving[2])
         e_p = _norm(p - r.body_pushing)
         t = self._temp("body_position")
@@ -117,10 +118,10 @@ class RewardTerms:
 
     def _reward_riding_posture(self):
         """r4 = exp(-eps4 / 0.4): joints at q^carving (L1) / at q^pushing (right legs 0.7, left 0.3;
-        ``rewards.riding_posture_pushing``)."""
-        q, r = self.world.q, self.refs
-        e_c = np.abs(q - r.q_carving).sum(1)
-        d = np.abs(q - r.q_pushing)
+        ``rewards.riding_posture_pushing``); per environment, moved with the trunk by ``rewards.com_references``."""
+        q = self.world.q
+        e_c = np.abs(q - self.q_ref_carving).sum(1)
+        d = np.abs(q - self.q_ref_pushing)
         w_right, w_left = self.cfg.rewards.riding_posture_pushing
         e_p = w_right * d[:, RIGHT_JOINTS].sum(1) + w_left * d[:, LEFT_JOINTS].sum(1)
         t = self._temp("riding_posture")

@@ -30,7 +30,8 @@ from papl.assets.build_urdf import BOARD
 from papl.config import Config
 from papl.envs.curriculum import GridCurriculum, build_survival_schedules, record_survival
 from papl.envs.domain_rand import DomainRandomizer, FailureReplay
-from papl.envs.references import build_references, hip_targets, in_mount_window, mode_references
+from papl.envs.references import (build_references, com_shifted_postures, hip_targets, in_mount_window,
+                                  mode_references)
 from papl.envs.rewards import CARVING, PUSHING, TRANSITION, RewardTerms  # noqa: F401  (the modes: imported from here too)
 from papl.envs.robot import LEFT_FEET, crouch_posture, postures
 from papl.envs.snapshots import DYNAMIC_SHAPES, load_snapshots, resolve_snapshot_file
@@ -107,6 +108,10 @@ class SkateEnv(RewardTerms, VecEnv):
         rp = cfg.rewards.pushing
         self.refs = build_references(cfg.robot.crouch.hip_to_foot, cfg.robot.crouch.foot_inset, rp.body_y,
                                      rp.body_height, rp.left_foot_out, rp.right_foot_in)
+        # r2's body and r4's joint references per environment (rewards.com_references: moved against the CoM shift)
+        self.com_offset = np.zeros((n, 3))
+        self.q_ref_carving = np.tile(self.refs.q_carving, (n, 1))
+        self.q_ref_pushing = np.tile(self.refs.q_pushing, (n, 1))
         self._deck_half = DECK_HALF
         self.curriculum = GridCurriculum.from_config(cfg.commands)
         # per-command tracking accumulators for the curriculum: sums and counts per mode
@@ -155,6 +160,9 @@ class SkateEnv(RewardTerms, VecEnv):
                              f"three weights (x, y, z), got {st.to_dict()}")
         if cfg.rewards.transition_refs.lift < 0:
             raise ValueError(f"rewards.transition_refs.lift must be >= 0, got {cfg.rewards.transition_refs.lift}")
+        cref = cfg.rewards.com_references
+        if not (isinstance(cref.gain, (int, float)) and not isinstance(cref.gain, bool) and 0.0 <= cref.gain <= 1.0):
+            raise ValueError(f"rewards.com_references.gain must be a number in [0, 1], got {cref.gain!r}")
         cr = cfg.rewards.carving_roll
         if not (cr.max_roll > 0 and cr.min_speed > 0):
             raise ValueError(f"rewards.carving_roll needs max_roll > 0 and min_speed > 0, got {cr.to_dict()}")
@@ -470,6 +478,9 @@ class SkateEnv(RewardTerms, VecEnv):
         w.joint_kp[env_ids] = d.get(x[env_ids], "joint_kp")
         w.joint_kd[env_ids] = d.get(x[env_ids], "joint_kd")
         w.com_shift[env_ids] = d.get(x[env_ids], "com_shift")
+        if self.cfg.rewards.com_references.enabled:          # aid: the references move against the shift
+            self.com_offset[env_ids, :2] = -self.cfg.rewards.com_references.gain * w.com_shift[env_ids, :2]
+            self.q_ref_carving[env_ids], self.q_ref_pushing[env_ids] = com_shifted_postures(self.refs, self.com_offset[env_ids])
         bp = w.board_params
         for name in ("truck_kp", "truck_kd", "bushing_kp", "bushing_kd"):
             getattr(bp, name)[env_ids] = d.get(x[env_ids], name)
