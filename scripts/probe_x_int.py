@@ -16,6 +16,10 @@ policy steps, and then, for every network given, on those same observations:
   column outside it: what the network does with draws beyond those its experts were trained on
   (``normalization.clip_x_int``, the kickstart's teachers).
 
+The column ``ref`` is what ``rewards.com_references`` asks for (session 19): the change of r4's CARVING joint
+reference, moved against the CoM shift at the config's ``gain``, from the shift's testing low to its high
+(com_shift[0] and [1] only; on the same scale).
+
   python scripts/probe_x_int.py --checkpoint resources/policies/papl_merged_wip \\
       --checkpoint resources/policies/papl_wip --commands "1.0,0.0;0.5,0.3" --trials 5
 
@@ -88,6 +92,23 @@ def sensitivities(actor, obs, domain, action_scale: float, seed: int = 0) -> dic
     return out
 
 
+def moved_reference_span(env, gain: float) -> dict:
+    """{com_shift[i]: {"all", "hip"}}: mean |change| (mrad) of r4's CARVING joint reference moved against the
+    trunk's CoM shift (``references.com_shifted_postures``, offset -gain c), the shift along axis i going from
+    the testing column's low to its high."""
+    from papl.envs.references import com_shifted_postures
+    d = env.domain
+    lo, hi = d.test_low[d.slices["com_shift"]], d.test_high[d.slices["com_shift"]]
+    out = {}
+    for i in (0, 1):
+        ends = np.zeros((2, 3))
+        ends[0, i], ends[1, i] = -gain * lo[i], -gain * hi[i]
+        q, _ = com_shifted_postures(env.refs, ends)
+        dq = np.abs(q[1] - q[0]) * 1000.0
+        out[f"com_shift[{i}]"] = {"all": float(dq.mean()), "hip": float(dq[HIP].mean())}
+    return out
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--checkpoint", action="append", required=True,
@@ -131,6 +152,7 @@ def main(argv=None) -> int:
         for ckpt, _ in ckpts:
             actor = loaded_runner(env, ev.cfg, ckpt).alg.get_policy()
             results[ckpt] = sensitivities(actor, obs, env.domain, float(ev.cfg.robot.action_scale), a.seed)
+        reference = moved_reference_span(env, float(ev.cfg.rewards.com_references.gain))
     finally:
         env.close()
     labels = [os.path.relpath(c, ROOT) for c, _ in ckpts]
@@ -138,15 +160,19 @@ def main(argv=None) -> int:
           f"joint target, all joints / hips, from the parameter's testing low to its high")
     for i, lab in enumerate(labels):
         print(f"  [{i}] {lab}")
-    print(f"{'parameter':<16}" + "".join(f"{f'[{i}] all':>10}{'hip':>7}" for i in range(len(labels))))
+    print(f"{'parameter':<16}" + "".join(f"{f'[{i}] all':>10}{'hip':>7}" for i in range(len(labels)))
+          + f"{'ref all':>10}{'hip':>7}")
     for name in next(iter(results.values())):
         cells = ""
         for ckpt, _ in ckpts:
             r = results[ckpt][name]
             cells += f"{r['all']:10.1f}{r['hip']:7.1f}" if r["all"] is not None else f"{'-':>10}{'-':>7}"
+        if name in reference:
+            cells += f"{reference[name]['all']:10.1f}{reference[name]['hip']:7.1f}"
         print(f"{name:<16}" + cells)
     print(json.dumps({"observations": int(len(obs)), "trials": n, "domain": a.domain, "commands": ev.commands.tolist(),
-                      "networks": {lab: results[c] for lab, (c, _) in zip(labels, ckpts)}}))
+                      "networks": {lab: results[c] for lab, (c, _) in zip(labels, ckpts)},
+                      "moved_reference": reference}))
     return 0
 
 

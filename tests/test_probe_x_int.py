@@ -63,6 +63,9 @@ def test_probe_cli_rides_and_probes_two_networks_and_names_a_bad_flag(policy_pai
     assert "com_shift[1]" in nets[0] and "joint_kp" in nets[0] and "joint_kp[0]" not in nets[0]
     assert all(v["all"] >= 0 for v in nets[0].values() if v["all"] is not None)
     assert nets[0]["shuffled"] != nets[1]["shuffled"]             # two networks of different weights
+    ref = out["moved_reference"]                                  # rewards.com_references' ask, gain 0.5:
+    assert set(ref) == {"com_shift[0]", "com_shift[1]"}           # 5 cm each way turns the hips ~0.23 rad
+    assert 400 < ref["com_shift[1]"]["hip"] < 520 and ref["com_shift[1]"]["hip"] > ref["com_shift[0]"]["hip"]
     bad = run_script("probe_x_int.py", "--checkpoint", str(a), "--every", "0")
     assert bad.returncode == 2 and "--every" in bad.stderr and "Traceback" not in bad.stderr
 
