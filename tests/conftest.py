@@ -56,8 +56,8 @@ def run_script(script: str, *args):
     A new interpreter spends ~5 s importing torch, pybullet and papl before it does anything (more in a
     slow spell of the machine); the suite runs scripts dozens of times.  The CLI's contract is kept:
     ``sys.exit(message)`` (the one-line errors) is exit code 1 with the message on stderr, argparse's
-    errors their code 2, a code main returns is the exit code, and any other exception propagates, failing the test with its traceback (where
-    a subprocess would print "Traceback").  torch's thread count is restored afterwards (some scripts set
+    errors their code 2, a code main returns is the exit code, and any other exception propagates, failing the
+    test with its traceback (where a subprocess would print "Traceback").  torch's thread count is restored afterwards (some scripts set
     one thread).  train.py and the benchmarks stay subprocesses: they own threads, workers and writers."""
     import contextlib
     import importlib

@@ -101,7 +101,8 @@ def test_in_the_simulator_the_moved_posture_puts_the_whole_body_com_back_over_th
     try:
         _set_com_shift(env, 0, [0.1, -0.1, 0.0])
         _set_com_shift(env, 1, [0.0, 0.0, 0.0])
-        for q_nominal, q_moved in ((env.refs.q_carving, env.q_ref_carving[0]), (env.refs.q_pushing, env.q_ref_pushing[0])):
+        pairs = ((env.refs.q_carving, env.q_ref_carving[0]), (env.refs.q_pushing, env.q_ref_pushing[0]))
+        for q_nominal, q_moved in pairs:
             centred = _whole_body_com_over_feet(env, 1, q_nominal)          # no shift: the reference's own offset
             shifted = _whole_body_com_over_feet(env, 0, q_nominal) - centred
             moved = _whole_body_com_over_feet(env, 0, q_moved) - centred

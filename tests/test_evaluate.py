@@ -288,8 +288,8 @@ def test_save_trials_writes_each_trials_draw_and_x_int_violations_reads_it(polic
     r = run_script("x_int_violations.py", str(out / "trials.npz"))
     assert r.returncode == 0, r.stderr[-2000:]
     table = json.loads(r.stdout.strip().splitlines()[-1])
-    assert table["trials"] == 9 and table["evaluations"] == 1 and {"payload_mass", "bushing_kp", "joint_kp", "com_shift[2]"} <= \
-        {row["parameter"] for row in table["rows"]}
+    assert table["trials"] == 9 and table["evaluations"] == 1
+    assert {"payload_mass", "bushing_kp", "joint_kp", "com_shift[2]"} <= {row["parameter"] for row in table["rows"]}
     bad = run_script("x_int_violations.py", str(out / "summary.json"))
     assert bad.returncode != 0 and "save_trials" in bad.stderr and "Traceback" not in bad.stderr
 

@@ -60,7 +60,8 @@ def test_the_environment_replays_the_draws_of_episodes_that_fell():
     assert replays >= 3, "too few resets after a fall"
     assert all(in_rows(k, np.asarray(fallen)) for k in env.failure_replay.kept)   # only fallen draws are kept
     assert env.failure_replay.replayed >= replays       # (a reset in the step of the first fall replays it too)
-    assert 1 <= extras["log"]["DomainRand/failure_replayed_total"] <= env.failure_replay.replayed   # logged before the resets
+    replayed = extras["log"]["DomainRand/failure_replayed_total"]
+    assert 1 <= replayed <= env.failure_replay.replayed             # logged before the resets
     env.close()
     with pytest.raises(ValueError, match="needs domain_rand.mode train"):
         SkateEnv(_cfg(mode="test"), num_envs=1)

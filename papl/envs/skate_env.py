@@ -480,7 +480,8 @@ class SkateEnv(RewardTerms, VecEnv):
         w.com_shift[env_ids] = d.get(x[env_ids], "com_shift")
         if self.cfg.rewards.com_references.enabled:          # aid: the references move against the shift
             self.com_offset[env_ids, :2] = -self.cfg.rewards.com_references.gain * w.com_shift[env_ids, :2]
-            self.q_ref_carving[env_ids], self.q_ref_pushing[env_ids] = com_shifted_postures(self.refs, self.com_offset[env_ids])
+            q_c, q_p = com_shifted_postures(self.refs, self.com_offset[env_ids])
+            self.q_ref_carving[env_ids], self.q_ref_pushing[env_ids] = q_c, q_p
         bp = w.board_params
         for name in ("truck_kp", "truck_kd", "bushing_kp", "bushing_kd"):
             getattr(bp, name)[env_ids] = d.get(x[env_ids], name)

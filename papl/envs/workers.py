@@ -36,7 +36,8 @@ from papl.envs.curriculum import GridCurriculum, build_survival_schedules, recor
 from papl.envs.skate_env import check_actions, episode_steps
 
 
-MERGED_LOG_PREFIXES = ("Episode_Reward/", "Episode_Skill/", "Episode_Termination/", "Sim/", "DomainRand/")  # workers report
+# the log keys the workers report (summed or averaged over them); the Curriculum/ keys come from the main process
+MERGED_LOG_PREFIXES = ("Episode_Reward/", "Episode_Skill/", "Episode_Termination/", "Sim/", "DomainRand/")
 MEAN_LOG_PREFIXES = ("Episode_Reward/", "Episode_Skill/")    # merged as episode means (the others: summed counts)
 
 
