@@ -103,7 +103,7 @@ def moved_reference_span(env, gain: float) -> dict:
     for i in (0, 1):
         ends = np.zeros((2, 3))
         ends[0, i], ends[1, i] = -gain * lo[i], -gain * hi[i]
-        q, _ = com_shifted_postures(env.refs, ends)
+        q, _, _ = com_shifted_postures(env.refs, ends)
         dq = np.abs(q[1] - q[0]) * 1000.0
         out[f"com_shift[{i}]"] = {"all": float(dq.mean()), "hip": float(dq[HIP].mean())}
     return out

@@ -12,8 +12,12 @@ from papl.envs.references import com_shifted_postures
 from papl.envs.skate_env import CARVING, SkateEnv
 
 
-def _env(enabled=True, gain=0.5, n=2, **over):
-    cfg = load_config("papl", {"rewards": {"com_references": {"enabled": enabled, "gain": gain}},
+DENSE_PUSHING = {"body_y": 0.0, "left_foot_out": 0.09, "right_foot_in": 0.06}   # scripts/dense_recipe.sh
+
+
+def _env(enabled=True, gain=0.5, n=2, pushing=None, **over):
+    cfg = load_config("papl", {"rewards": {"com_references": {"enabled": enabled, "gain": gain},
+                                           **({"pushing": pushing} if pushing else {})},
                                "domain_rand": {"mode": "nominal", **over.pop("domain_rand", {})},
                                "env": {"seed": 0, "num_envs": n, "init_phase": [0.5 * np.pi, 0.5 * np.pi],
                                        "phase_rate": 0.0, "board_start_speed": [0.0, 0.0]}, **over})
@@ -29,7 +33,8 @@ def _set_com_shift(env, k, c):
 def test_a_zero_offset_gives_table_iii_references_and_the_offset_follows_the_shift():
     env = _env()
     try:
-        qc, qp = com_shifted_postures(env.refs, np.zeros((3, 3)))
+        qc, qp, used = com_shifted_postures(env.refs, np.zeros((3, 3)))
+        np.testing.assert_array_equal(used, 0.0)
         np.testing.assert_allclose(qc, np.tile(env.refs.q_carving, (3, 1)), atol=1e-12)
         np.testing.assert_allclose(qp, np.tile(env.refs.q_pushing, (3, 1)), atol=1e-12)
         np.testing.assert_allclose(env.com_offset, 0.0)                     # nominal draws: no shift
@@ -132,5 +137,28 @@ def test_in_the_simulator_the_moved_crouch_keeps_a_stiff_deck_level():
             peak = np.where(alive, np.maximum(peak, env.world.board_q[:, 0]), peak)
         assert not alive[0] and peak[0] > 0.1                              # Table III's crouch: tipped right, fell
         assert alive[1] and np.abs(env.world.board_q[1, 0]) < 0.08 and peak[1] < 0.08
+    finally:
+        env.close()
+
+
+def test_the_moved_postures_stay_within_the_joint_limits_at_every_corner_of_the_testing_column():
+    """The testing column's CoM shifts up to 0.1 m each way.  With the main line's PUSHING references (the
+    dense recipe's: the left feet 0.09 m out on the ground) a trunk moved 5 cm right leaves the left legs out
+    of reach; that row's offset shrinks until both postures are feasible, and the others keep theirs."""
+    from papl.envs.robot import JOINT_LOWER, JOINT_UPPER
+    env = _env(n=1, pushing=DENSE_PUSHING)
+    try:
+        corners = np.array([[x, y, 0.0] for x in (-0.1, 0.0, 0.1) for y in (-0.1, 0.0, 0.1)])
+        wanted = -0.5 * corners * [1.0, 1.0, 0.0]
+        qc, qp, used = com_shifted_postures(env.refs, wanted)
+        for q in (qc, qp):
+            assert np.all(np.isfinite(q)) and np.all(q >= JOINT_LOWER) and np.all(q <= JOINT_UPPER)
+        size = np.abs(wanted).sum(1)
+        scale = np.where(size > 0, np.abs(used).sum(1) / np.maximum(size, 1e-12), 1.0)
+        assert np.all(np.isin(np.round(scale, 6), [1.0, 0.75, 0.5, 0.25, 0.0]))
+        assert scale[corners[:, 1] == 0.1].max() < 1.0                 # CoM left: trunk right, left legs short
+        assert np.all(scale[corners[:, 1] == -0.1] == 1.0)             # CoM right: the whole offset
+        _set_com_shift(env, 0, [0.0, 0.1, 0.0])
+        assert 0.0 > env.com_offset[0, 1] > -0.05                      # the environment keeps the feasible one
     finally:
         env.close()

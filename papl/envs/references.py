@@ -106,17 +106,38 @@ def _feet_3d(refs: References) -> tuple:
     return carving, pushing
 
 
+COM_OFFSET_SCALES = (1.0, 0.75, 0.5, 0.25, 0.0)     # tried in turn where a moved posture is out of reach
+
+
 def com_shifted_postures(refs: References, offset: np.ndarray) -> tuple:
     """r4's joint references (N, 12) of CARVING and PUSHING with the body moved by ``offset`` (N, 3) in S
     from its references and the feet kept on theirs (``rewards.com_references``: the trunk moved against
     Table I's CoM shift), by ``robot.postures``' leg IK, the trunk level; a zero offset gives
-    ``refs.q_carving`` and ``refs.q_pushing``."""
+    ``refs.q_carving`` and ``refs.q_pushing``.  Where a moved posture is beyond the joint limits or the
+    leg's reach (PUSHING's left legs, already stretched to the ground, when the trunk moves right), that
+    row's offset is scaled down by the first of ``COM_OFFSET_SCALES`` that both postures allow.
+    Returns (q_carving, q_pushing, the offset used (N, 3))."""
     offset = np.asarray(offset, float).reshape(-1, 3)
     carving, pushing = _feet_3d(refs)
-    n = len(offset)
-    q_c = postures(hip_targets(refs.body_carving + offset, np.broadcast_to(carving, (n, 4, 3)).copy()))
-    q_p = postures(hip_targets(refs.body_pushing + offset, np.broadcast_to(pushing, (n, 4, 3)).copy()))
-    return q_c, q_p
+
+    def both(off):
+        n = len(off)
+        return (postures(hip_targets(refs.body_carving + off, np.broadcast_to(carving, (n, 4, 3)).copy())),
+                postures(hip_targets(refs.body_pushing + off, np.broadcast_to(pushing, (n, 4, 3)).copy())))
+    try:
+        return (*both(offset), offset.copy())
+    except ValueError:
+        pass
+    q_c, q_p, used = np.zeros((len(offset), 12)), np.zeros((len(offset), 12)), np.zeros_like(offset)
+    for k, off in enumerate(offset):                      # resets only: a few rows, each tried in turn
+        for s in COM_OFFSET_SCALES:
+            try:
+                (c,), (p,) = both(s * off[None])
+            except ValueError:
+                continue
+            q_c[k], q_p[k], used[k] = c, p, s * off
+            break
+    return q_c, q_p, used
 
 
 def in_mount_window(phase) -> np.ndarray:

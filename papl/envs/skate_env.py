@@ -479,8 +479,9 @@ class SkateEnv(RewardTerms, VecEnv):
         w.joint_kd[env_ids] = d.get(x[env_ids], "joint_kd")
         w.com_shift[env_ids] = d.get(x[env_ids], "com_shift")
         if self.cfg.rewards.com_references.enabled:          # aid: the references move against the shift
-            self.com_offset[env_ids, :2] = -self.cfg.rewards.com_references.gain * w.com_shift[env_ids, :2]
-            q_c, q_p = com_shifted_postures(self.refs, self.com_offset[env_ids])
+            wanted = np.zeros((len(env_ids), 3))
+            wanted[:, :2] = -self.cfg.rewards.com_references.gain * w.com_shift[env_ids, :2]
+            q_c, q_p, self.com_offset[env_ids] = com_shifted_postures(self.refs, wanted)   # within reach
             self.q_ref_carving[env_ids], self.q_ref_pushing[env_ids] = q_c, q_p
         bp = w.board_params
         for name in ("truck_kp", "truck_kd", "bushing_kp", "bushing_kd"):
