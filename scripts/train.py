@@ -156,7 +156,10 @@ def main(argv=None):
         except (CheckpointError, ValueError) as e:
             env.close()
             sys.exit(f"error: runner.kickstart.experts: {e}")
-        runner = KickstartRunner(env, train_cfg(cfg), log_dir=log_dir, device=a.device, teacher=teacher)
+        from papl.runners.com_correction import ComCorrection
+        correction = ComCorrection(cfg) if cfg.runner.kickstart.com_correction else None
+        runner = KickstartRunner(env, train_cfg(cfg), log_dir=log_dir, device=a.device, teacher=teacher,
+                                 correction=correction)
     else:
         runner = PaplRunner(env, train_cfg(cfg), log_dir=log_dir, device=a.device)
     if resume_path:

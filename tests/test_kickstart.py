@@ -172,3 +172,63 @@ def test_train_py_kickstarts_and_bad_experts_are_one_line_errors(experts, tmp_pa
     assert set(glob.glob(str(tmp_path / "papl" / "*"))) == runs            # refused before a run folder is made
     r = train("--set", f"runner.kickstart.experts=[\"pushing,dismount={a}\"]")
     assert r.returncode != 0 and "without an expert" in r.stderr and "Traceback" not in r.stderr
+
+
+# ------------------------------------------------------------------ com_correction (session 19)
+def test_the_com_correction_is_the_moved_references_joint_change_to_first_order():
+    """ComCorrection.delta_actions against SkateEnv's moved references (rewards.com_references) for a 3 cm
+    shift: CARVING's change at phi 0.5 pi, PUSHING's at 1.5 pi, half of each in the middle of the dismount,
+    zero without a shift; the CoM shift read back from the normalised x_int."""
+    from papl.config import load_config
+    from papl.envs.skate_env import SkateEnv
+    from papl.runners.com_correction import ComCorrection
+    cfg = load_config("papl", {"rewards": {"com_references": {"enabled": True}},
+                               "domain_rand": {"mode": "nominal"}, "env": {"num_envs": 1}})
+    env = SkateEnv(cfg, num_envs=1)
+    try:
+        c = np.array([0.02, -0.03, 0.01])
+        env.x_int[0, env.domain.slices["com_shift"]] = c
+        env._apply_domain(np.array([0]))
+        x_n = env.domain.normalise(env.x_int)
+        corr = ComCorrection(cfg)
+        np.testing.assert_allclose(corr.com_shift(x_n)[0], c, atol=1e-12)
+        scale = cfg.robot.action_scale
+        want_c = (env.q_ref_carving[0] - env.refs.q_carving) / scale
+        want_p = (env.q_ref_pushing[0] - env.refs.q_pushing) / scale
+        x3 = np.repeat(x_n, 3, 0)
+        got = corr.delta_actions(x3, np.array([0.5, 1.5, 1.0]) * PI)
+        for g, w in ((got[0], want_c), (got[1], want_p), (got[2], 0.5 * (want_c + want_p))):
+            assert np.abs(g - w).max() < 0.08 * np.abs(w).max()            # linear in the offset, to 8 %
+        assert np.abs(want_c).max() > 0.2                                  # 1.5 cm: 0.07 rad at a hip
+        zero = env.domain.normalise(np.tile(0.5 * (env.domain.train_low + env.domain.train_high), (1, 1)))
+        np.testing.assert_allclose(corr.delta_actions(zero, np.array([0.5 * PI])), 0.0, atol=1e-12)
+    finally:
+        env.close()
+
+
+def test_the_kickstart_labels_carry_the_com_correction(experts):
+    from papl.runners.com_correction import ComCorrection
+    from papl.runners.kickstart import KickstartRunner, build_teacher
+    from papl.envs.skate_env import SkateEnv
+    from papl.tasks import train_cfg
+    _, a, b = experts
+    cfg = _cfg(a, b, n=2, com_correction=True)
+    env = SkateEnv(cfg)
+    try:
+        teacher = build_teacher(env, cfg)
+        with pytest.raises(ValueError, match="com_correction"):
+            KickstartRunner(env, train_cfg(cfg), teacher=teacher)          # the flag without the correction
+        runner = KickstartRunner(env, train_cfg(cfg), teacher=teacher, correction=ComCorrection(cfg))
+        obs = env.get_observations().clone()
+        obs["x_int"][:, runner.correction.cols] = torch.tensor([[0.0, 1.0, 0.0], [0.0, 0.0, 0.0]])
+        o = obs.unsqueeze(0)
+        targets, _ = runner.label(o)
+        phase = np.arctan2(o["o"][0, :, 8].numpy(), o["o"][0, :, 7].numpy())
+        window, fresh = teacher.step_inputs(phase)
+        plain = teacher(obs, window, fresh)
+        delta = runner.correction.delta_actions(obs["x_int"].numpy(), phase)
+        np.testing.assert_allclose(targets[0].numpy(), (plain + torch.as_tensor(delta, dtype=plain.dtype)).numpy(),
+                                   atol=1e-6)
+        assert np.abs(delta[0]).max() > 0.1 and np.abs(delta[1]).max() == 0.0
+    finally:
+        env.close()

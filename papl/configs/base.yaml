@@ -286,6 +286,9 @@ runner:                        # rsl-rl-lib 5.5.1 train config (papl/runners/pap
     experts: []                # "WINDOW[,WINDOW...]=CHECKPOINT" (merge_experts.py --expert); [] switches it off
     windows: [0.8, 1.2, 1.8, 2.2]   # the phase windows' ends, units of pi (merge_runner.parse_edges)
     handoff: fresh             # a_{t-1} an expert sees on the step it takes over: shared | fresh (PhaseExperts)
+    com_correction: false      # training aid (session 19; papl/runners/com_correction.py): each label moved by the
+                               # joint change that shifts the trunk by -rewards.com_references.gain x the sample's
+                               # CoM shift (read from its x_int), as r4's moved references; the experts' skill kept
     coef: 1.0                  # weight of the BC term (mean squared error of the mean action) at the start: it scales
                                # the BC steps' learning rate (their Adam's step does not depend on the loss's scale)
     coef_end: 0.0              # ... falling linearly to this over decay_iterations

@@ -109,6 +109,26 @@ def _feet_3d(refs: References) -> tuple:
 COM_OFFSET_SCALES = (1.0, 0.75, 0.5, 0.25, 0.0)     # tried in turn where a moved posture is out of reach
 
 
+def references_from_config(cfg) -> References:
+    """The references of a task config (``robot.crouch``, ``rewards.pushing``)."""
+    rp = cfg.rewards.pushing
+    return build_references(cfg.robot.crouch.hip_to_foot, cfg.robot.crouch.foot_inset, rp.body_y, rp.body_height,
+                            rp.left_foot_out, rp.right_foot_in)
+
+
+def pushing_weight(phase) -> np.ndarray:
+    """How far the body's reference is PUSHING's at ``phase`` (N,): 0 in CARVING, 1 in PUSHING, rising through
+    the dismount and falling through the mount with the window's progress, as ``transition_references``' body."""
+    phase = np.mod(np.asarray(phase, float), 2 * np.pi)
+    dismount = (phase >= 0.8 * np.pi) & (phase < 1.2 * np.pi)
+    mount = in_mount_window(phase)
+    pushing = (phase >= 1.2 * np.pi) & (phase < 1.8 * np.pi)
+    u_dismount = (phase - 0.8 * np.pi) / (0.4 * np.pi)
+    u_mount = np.mod(phase - 1.8 * np.pi, 2 * np.pi) / (0.4 * np.pi)
+    return np.where(pushing, 1.0, np.where(dismount, np.clip(u_dismount, 0.0, 1.0),
+                                           np.where(mount, 1.0 - np.clip(u_mount, 0.0, 1.0), 0.0)))
+
+
 def com_shifted_postures(refs: References, offset: np.ndarray) -> tuple:
     """r4's joint references (N, 12) of CARVING and PUSHING with the body moved by ``offset`` (N, 3) in S
     from its references and the feet kept on theirs (``rewards.com_references``: the trunk moved against

@@ -30,8 +30,8 @@ from papl.assets.build_urdf import BOARD
 from papl.config import Config
 from papl.envs.curriculum import GridCurriculum, build_survival_schedules, record_survival
 from papl.envs.domain_rand import DomainRandomizer, FailureReplay
-from papl.envs.references import (build_references, com_shifted_postures, hip_targets, in_mount_window,
-                                  mode_references)
+from papl.envs.references import (com_shifted_postures, hip_targets, in_mount_window, mode_references,
+                                  references_from_config)
 from papl.envs.rewards import CARVING, PUSHING, TRANSITION, RewardTerms  # noqa: F401  (the modes: imported from here too)
 from papl.envs.robot import LEFT_FEET, crouch_posture, postures
 from papl.envs.snapshots import DYNAMIC_SHAPES, load_snapshots, resolve_snapshot_file
@@ -105,9 +105,7 @@ class SkateEnv(RewardTerms, VecEnv):
         self.dt = cfg.sim.dt * self.substeps                    # policy step, s
         self.max_episode_length = episode_steps(cfg)
         self.q0 = self._nominal_posture()
-        rp = cfg.rewards.pushing
-        self.refs = build_references(cfg.robot.crouch.hip_to_foot, cfg.robot.crouch.foot_inset, rp.body_y,
-                                     rp.body_height, rp.left_foot_out, rp.right_foot_in)
+        self.refs = references_from_config(cfg)
         # r2's body and r4's joint references per environment (rewards.com_references: moved against the CoM shift)
         self.com_offset = np.zeros((n, 3))
         self.q_ref_carving = np.tile(self.refs.q_carving, (n, 1))

@@ -12,8 +12,9 @@ while PPO improves on it: every iteration,
 3. ``num_epochs`` passes of ``num_mini_batches`` Adam steps on mean ||mu(o) - a_teacher(o)||^2, the actor's
    mean action against the label, at the learning rate ``learning_rate`` * coef(it), coef(it) falling
    linearly from ``coef`` to ``coef_end`` over ``decay_iterations``; each sample's error weighted by its
-   phase window's ``window_weights`` entry (0: that window is PPO's alone).  The BC steps have their own Adam
-   (PPO's moments stay PPO's), whose step does not depend on the loss's scale: the term's weight is
+   phase window's ``window_weights`` entry (0: that window is PPO's alone); with ``com_correction`` the
+   labels are moved against Table I's CoM shift first (``com_correction.ComCorrection``, session 19).  The
+   BC steps have their own Adam (PPO's moments stay PPO's), whose step does not depend on the loss's scale: the term's weight is
    its step size, so coef scales the rate, not the loss.  Under ``torch.distributed`` they average
    their gradients over the ranks like PPO's.
 
@@ -30,6 +31,7 @@ import torch
 from rsl_rl.utils.utils import reduce_gradients_in_buckets
 
 from papl.envs.curriculum import SURVIVAL_SCHEDULES
+from papl.runners.com_correction import ComCorrection
 from papl.runners.merge_runner import (HANDOFFS, WINDOW_NAMES, PhaseExperts, check_expert_scales, parse_assignment,
                                        parse_edges)
 from papl.runners.papl_runner import PaplRunner
@@ -84,13 +86,16 @@ def build_teacher(env, cfg, task: str = "papl", device: str = "cpu") -> PhaseExp
 
 class KickstartRunner(PaplRunner):
     def __init__(self, env, train_cfg: dict, log_dir: str | None = None, device: str = "cpu",
-                 teacher: PhaseExperts | None = None):
+                 teacher: PhaseExperts | None = None, correction: ComCorrection | None = None):
         super().__init__(env, train_cfg, log_dir=log_dir, device=device)
         if teacher is None:
             raise ValueError("KickstartRunner needs a teacher (kickstart.build_teacher)")
         kc = self.cfg["kickstart"]
         check_kickstart_cfg(kc)
-        self.teacher = teacher
+        if bool(kc["com_correction"]) != (correction is not None):
+            raise ValueError("runner.kickstart.com_correction needs a ComCorrection of the task's config "
+                             "(papl/runners/com_correction.py), and none without it")
+        self.teacher, self.correction = teacher, correction
         self.coef0, self.coef1 = float(kc["coef"]), float(kc["coef_end"])
         self.decay_iterations = int(kc["decay_iterations"])
         self.bc_epochs, self.bc_mini_batches = int(kc["num_epochs"]), int(kc["num_mini_batches"])
@@ -122,7 +127,10 @@ class KickstartRunner(PaplRunner):
         targets, windows = [], []
         for t in range(phase.shape[0]):
             window, fresh = self.teacher.step_inputs(phase[t])
-            targets.append(self.teacher(observations[t], window, fresh))
+            target = self.teacher(observations[t], window, fresh)
+            if self.correction is not None:                     # aid: the labels moved against the CoM shift
+                target = self.correction.correct(target, observations[t]["x_int"], phase[t])
+            targets.append(target)
             windows.append(window)
         return torch.stack(targets), np.stack(windows)
 

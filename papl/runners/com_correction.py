@@ -1,0 +1,61 @@
+"""``ComCorrection``: the kickstart teacher's labels corrected for Table I's shifted trunk CoM (issue 11, session 19).
+
+Not in the paper: a training aid of ``runner.kickstart`` (``com_correction``).  The experts the kickstart clones
+were trained on Table I's training column and barely move their joints with the CoM shift they read in x_int
+(``scripts/probe_x_int.py``: ~40 mrad at the hips from one end of the testing column's shift to the other),
+while the posture that puts the whole-body CoM back over the feet moves them ~400 mrad
+(``rewards.com_references``; ``tests/test_com_references.py``: on a stiff deck the moved crouch stands, the
+nominal one overturns).  PPO alone did not learn the difference in 500 iterations with the BC term holding
+the student to the experts (docs/RESULTS.md, session 19).  With the correction every label becomes
+
+    a_teacher(o) + G(phi) (-gain c_xy) / action_scale,
+
+c the sample's CoM shift (read back from its normalised x_int), ``gain`` ``rewards.com_references.gain`` and
+G(phi) the Jacobian of r4's joint references with respect to the trunk's offset (by finite differences of
+``references.com_shifted_postures``): CARVING's, PUSHING's, and between them in the TRANSITION windows as the
+body's reference moves (``references.pushing_weight``).  The teacher's skill is kept; its posture is shifted
+by the same linear map that moves the reward's references, so that the student learns the feed-forward from
+x_int by regression instead of by exploration.
+"""
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from papl.envs.domain_rand import DomainRandomizer
+from papl.envs.references import com_shifted_postures, pushing_weight, references_from_config
+
+STEP = 0.01     # m, the finite difference of the references' Jacobian
+
+
+class ComCorrection:
+    def __init__(self, cfg):
+        self.domain = DomainRandomizer(cfg.domain_rand.params, "train")     # x_int's normalisation only
+        self.cols = self.domain.slices["com_shift"]
+        lo, hi = self.domain.train_low[self.cols], self.domain.train_high[self.cols]
+        self.mid, self.half = 0.5 * (hi + lo), np.where(hi > lo, 0.5 * (hi - lo), 1.0)
+        self.gain = float(cfg.rewards.com_references.gain)
+        self.action_scale = float(cfg.robot.action_scale)
+        offsets = np.array([[0.0, 0.0, 0.0], [STEP, 0.0, 0.0], [0.0, STEP, 0.0]])
+        q_c, q_p, used = com_shifted_postures(references_from_config(cfg), offsets)
+        if not np.allclose(used, offsets):
+            raise ValueError("com_correction: the references cannot move 1 cm; check rewards.pushing")
+        self.jac_carving = (q_c[1:] - q_c[0]).T / STEP                        # (12, 2): dq / d(offset_x, offset_y)
+        self.jac_pushing = (q_p[1:] - q_p[0]).T / STEP
+
+    def com_shift(self, x_int_normalised) -> np.ndarray:
+        """The trunk's CoM shift (M, 3), m, of samples whose actor input holds their normalised x_int (M, 35)."""
+        x = np.asarray(x_int_normalised, float)[:, self.cols]
+        return self.mid + self.half * x
+
+    def delta_actions(self, x_int_normalised, phase) -> np.ndarray:
+        """(M, 12) added to the teacher's mean actions: the joint change that moves the trunk by -gain c_xy."""
+        offset = -self.gain * self.com_shift(x_int_normalised)[:, :2]
+        w = pushing_weight(phase)[:, None]
+        dq = (1.0 - w) * offset @ self.jac_carving.T + w * offset @ self.jac_pushing.T
+        return dq / self.action_scale
+
+    def correct(self, targets: torch.Tensor, x_int_normalised: torch.Tensor, phase: np.ndarray) -> torch.Tensor:
+        """The corrected labels of one rollout step: ``targets`` (N, 12) + ``delta_actions``."""
+        d = self.delta_actions(x_int_normalised.detach().cpu().numpy(), phase)
+        return targets + torch.as_tensor(d, dtype=targets.dtype, device=targets.device)
