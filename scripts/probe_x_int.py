@@ -16,6 +16,12 @@ policy steps, and then, for every network given, on those same observations:
   column outside it: what the network does with draws beyond those its experts were trained on
   (``normalization.clip_x_int``, the kickstart's teachers).
 
+Below the table, what the rider does rather than what it is told: in each phase window (violation_window's
+carving, dismount, pushing, mount), over the kept steps of trials not yet violated with at least two feet on
+the deck, the least-squares slope of the trunk's lateral offset from the centre of those feet (in S) against
+the draw's lateral CoM shift c_y.  ``rewards.com_references`` asks for -gain (the trunk moved back by that share
+of the shift); 0 is a posture that ignores the shift.
+
 The column ``ref`` is what ``rewards.com_references`` asks for (session 19): the change of r4's CARVING joint
 reference, moved against the CoM shift at the config's ``gain``, from the shift's testing low to its high
 (com_shift[0] and [1] only; on the same scale).
@@ -37,7 +43,7 @@ sys.path.insert(0, ROOT)
 
 from papl.config import ConfigError  # noqa: E402
 from papl.eval.report import Evaluation, check_loadable  # noqa: E402
-from papl.eval.tracking import Protocol, run_trials  # noqa: E402
+from papl.eval.tracking import Protocol, run_trials, violation_window  # noqa: E402
 from papl.runners.papl_runner import CheckpointError, resolve_policy  # noqa: E402
 
 HIP = np.arange(12) % 3 == 0          # joint order FR, FL, RR, RL x (hip, thigh, calf): robot.JOINT_NAMES
@@ -109,6 +115,21 @@ def moved_reference_span(env, gain: float) -> dict:
     return out
 
 
+def realized_posture(rows) -> dict:
+    """{window: {"slope", "samples"}}: the slope of the trunk's lateral offset over the feet on the deck against
+    the lateral CoM shift, from (window names, offsets, c_y, usable) of the kept steps."""
+    win = np.concatenate([r[0] for r in rows])
+    off, cy, ok = (np.concatenate([r[k] for r in rows]) for k in (1, 2, 3))
+    out = {}
+    for name in ("carving", "dismount", "pushing", "mount"):
+        sel = ok & (win == name)
+        if sel.sum() >= 10 and np.ptp(cy[sel]) > 0:
+            out[name] = {"slope": float(np.polyfit(cy[sel], off[sel], 1)[0]), "samples": int(sel.sum())}
+        else:
+            out[name] = {"slope": None, "samples": int(sel.sum())}
+    return out
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--checkpoint", action="append", required=True,
@@ -136,15 +157,24 @@ def main(argv=None) -> int:
     from papl.envs.skate_env import SkateEnv
     from papl.runners.papl_runner import loaded_runner
 
-    kept = []
+    kept, posture = [], []
+    n = len(ev.commands) * a.trials
+    violated = np.zeros(n, bool)                          # a violated trial is reset with a new draw: not used
 
     def hook(env, t):
+        violated[:] |= env.terminated
         if t % a.every == 0:
             kept.append(env.get_observations().clone())
+            f = env.frames
+            on = f["foot_on_deck"]
+            n_on = on.sum(1)
+            feet_y = (f["foot_pos_S"][:, :, 1] * on).sum(1) / np.maximum(n_on, 1)
+            posture.append((violation_window(env.phase), f["body_pos_S"][:, 1] - feet_y,
+                            env.world.com_shift[:, 1].copy(), (n_on >= 2) & ~violated))
 
-    n = len(ev.commands) * a.trials
     run_trials(ev.cfg.to_dict(), ckpts[0][0], ev.commands, 0, a.trials, None, n, a.duration_s, hook=hook)
     obs = torch.cat(kept)
+    realized = realized_posture(posture)
     set_by_path(ev.cfg, "env.num_envs", 1)
     env = SkateEnv(ev.cfg, env_ids=np.arange(1))
     try:
@@ -170,7 +200,12 @@ def main(argv=None) -> int:
         if name in reference:
             cells += f"{reference[name]['all']:10.1f}{reference[name]['hip']:7.1f}"
         print(f"{name:<16}" + cells)
-    print(json.dumps({"observations": int(len(obs)), "trials": n, "domain": a.domain, "commands": ev.commands.tolist(),
+    gain = float(ev.cfg.rewards.com_references.gain)
+    print(f"the ride of [0]: slope of the trunk's lateral offset over the feet on the deck against c_y "
+          f"(rewards.com_references asks {-gain:+.2f}):")
+    for name, r in realized.items():
+        print(f"  {name:<9} " + (f"{r['slope']:+.3f}" if r["slope"] is not None else "   -  ") + f"  ({r['samples']} steps)")
+    print(json.dumps({"observations": int(len(obs)), "realized_posture": realized, "trials": n, "domain": a.domain, "commands": ev.commands.tolist(),
                       "networks": {lab: results[c] for lab, (c, _) in zip(labels, ckpts)},
                       "moved_reference": reference}))
     return 0
