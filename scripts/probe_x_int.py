@@ -16,11 +16,12 @@ policy steps, and then, for every network given, on those same observations:
   column outside it: what the network does with draws beyond those its experts were trained on
   (``normalization.clip_x_int``, the kickstart's teachers).
 
-Below the table, what the rider does rather than what it is told: in each phase window (violation_window's
-carving, dismount, pushing, mount), over the kept steps of trials not yet violated with at least two feet on
-the deck, the least-squares slope of the trunk's lateral offset from the centre of those feet (in S) against
-the draw's lateral CoM shift c_y.  ``rewards.com_references`` asks for -gain (the trunk moved back by that share
-of the shift); 0 is a posture that ignores the shift.
+Below the table, what the rider does rather than what it is told: over the kept steps of trials not yet
+violated, in each of two stances (``four_feet``: all four feet on the deck, CARVING's; ``right_feet``: the right
+feet alone on the deck, PUSHING's, and the transitions' while the left feet are off it), the least-squares
+slope of the trunk's lateral offset from the centre of the feet on the deck (in S) against the draw's lateral
+CoM shift c_y.  ``rewards.com_references`` asks for -gain (the trunk moved back by that share of the shift); 0
+is a posture that ignores the shift.
 
 The column ``ref`` is what ``rewards.com_references`` asks for (session 19): the change of r4's CARVING joint
 reference, moved against the CoM shift at the config's ``gain``, from the shift's testing low to its high
@@ -43,7 +44,8 @@ sys.path.insert(0, ROOT)
 
 from papl.config import ConfigError  # noqa: E402
 from papl.eval.report import Evaluation, check_loadable  # noqa: E402
-from papl.eval.tracking import Protocol, run_trials, violation_window  # noqa: E402
+from papl.envs.robot import LEFT_FEET  # noqa: E402
+from papl.eval.tracking import Protocol, run_trials  # noqa: E402
 from papl.runners.papl_runner import CheckpointError, resolve_policy  # noqa: E402
 
 HIP = np.arange(12) % 3 == 0          # joint order FR, FL, RR, RL x (hip, thigh, calf): robot.JOINT_NAMES
@@ -115,13 +117,16 @@ def moved_reference_span(env, gain: float) -> dict:
     return out
 
 
+STANCES = ("four_feet", "right_feet")
+
+
 def realized_posture(rows) -> dict:
-    """{window: {"slope", "samples"}}: the slope of the trunk's lateral offset over the feet on the deck against
-    the lateral CoM shift, from (window names, offsets, c_y, usable) of the kept steps."""
+    """{stance: {"slope", "samples"}}: the slope of the trunk's lateral offset over the feet on the deck against
+    the lateral CoM shift, from (stance names, offsets, c_y, usable) of the kept steps."""
     win = np.concatenate([r[0] for r in rows])
     off, cy, ok = (np.concatenate([r[k] for r in rows]) for k in (1, 2, 3))
     out = {}
-    for name in ("carving", "dismount", "pushing", "mount"):
+    for name in STANCES:
         sel = ok & (win == name)
         if sel.sum() >= 10 and np.ptp(cy[sel]) > 0:
             out[name] = {"slope": float(np.polyfit(cy[sel], off[sel], 1)[0]), "samples": int(sel.sum())}
@@ -169,8 +174,8 @@ def main(argv=None) -> int:
             on = f["foot_on_deck"]
             n_on = on.sum(1)
             feet_y = (f["foot_pos_S"][:, :, 1] * on).sum(1) / np.maximum(n_on, 1)
-            posture.append((violation_window(env.phase), f["body_pos_S"][:, 1] - feet_y,
-                            env.world.com_shift[:, 1].copy(), (n_on >= 2) & ~violated))
+            stance = np.where(n_on == 4, "four_feet", np.where((n_on == 2) & on[:, ~LEFT_FEET].all(1), "right_feet", ""))
+            posture.append((stance, f["body_pos_S"][:, 1] - feet_y, env.world.com_shift[:, 1].copy(), ~violated))
 
     run_trials(ev.cfg.to_dict(), ckpts[0][0], ev.commands, 0, a.trials, None, n, a.duration_s, hook=hook)
     obs = torch.cat(kept)
@@ -204,7 +209,7 @@ def main(argv=None) -> int:
     print(f"the ride of [0]: slope of the trunk's lateral offset over the feet on the deck against c_y "
           f"(rewards.com_references asks {-gain:+.2f}):")
     for name, r in realized.items():
-        print(f"  {name:<9} " + (f"{r['slope']:+.3f}" if r["slope"] is not None else "   -  ") + f"  ({r['samples']} steps)")
+        print(f"  {name:<10} " + (f"{r['slope']:+.3f}" if r["slope"] is not None else "   -  ") + f"  ({r['samples']} steps)")
     print(json.dumps({"observations": int(len(obs)), "realized_posture": realized, "trials": n, "domain": a.domain, "commands": ev.commands.tolist(),
                       "networks": {lab: results[c] for lab, (c, _) in zip(labels, ckpts)},
                       "moved_reference": reference}))

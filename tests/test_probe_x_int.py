@@ -54,16 +54,17 @@ def test_only_the_parameter_an_actor_reads_moves_its_action(domain):
 def test_the_realized_posture_is_the_slope_of_the_trunk_offset_against_the_shift_per_window():
     rng = np.random.default_rng(0)
     cy = rng.uniform(-0.1, 0.1, 200)
-    win = np.array(["carving"] * 100 + ["pushing"] * 100, dtype=object)
-    off = np.where(win == "carving", -0.5 * cy, 0.01 + 0.0 * cy)                # carving moves back, pushing does not
+    win = np.array(["four_feet"] * 100 + ["right_feet"] * 100, dtype=object)
+    off = np.where(win == "four_feet", -0.5 * cy, 0.01 + 0.0 * cy)              # one stance moves back, one does not
     ok = np.ones(200, bool)
     ok[:5] = False
     off[:5] = 9.0                                                              # unusable rows are left out
     r = probe_x_int.realized_posture([(win[:120], off[:120], cy[:120], ok[:120]),
                                       (win[120:], off[120:], cy[120:], ok[120:])])
-    assert r["carving"]["slope"] == pytest.approx(-0.5) and r["carving"]["samples"] == 95
-    assert r["pushing"]["slope"] == pytest.approx(0.0, abs=1e-9)
-    assert r["mount"] == {"slope": None, "samples": 0}
+    assert r["four_feet"]["slope"] == pytest.approx(-0.5) and r["four_feet"]["samples"] == 95
+    assert r["right_feet"]["slope"] == pytest.approx(0.0, abs=1e-9)
+    r = probe_x_int.realized_posture([(win[:100], off[:100], cy[:100], ok[:100])])
+    assert r["right_feet"] == {"slope": None, "samples": 0}
 
 
 def test_probe_cli_rides_and_probes_two_networks_and_names_a_bad_flag(policy_pair):
@@ -78,7 +79,7 @@ def test_probe_cli_rides_and_probes_two_networks_and_names_a_bad_flag(policy_pai
     assert "com_shift[1]" in nets[0] and "joint_kp" in nets[0] and "joint_kp[0]" not in nets[0]
     assert all(v["all"] >= 0 for v in nets[0].values() if v["all"] is not None)
     assert nets[0]["shuffled"] != nets[1]["shuffled"]             # two networks of different weights
-    assert set(out["realized_posture"]) == {"carving", "dismount", "pushing", "mount"}
+    assert set(out["realized_posture"]) == {"four_feet", "right_feet"}
     ref = out["moved_reference"]                                  # rewards.com_references' ask, gain 0.5:
     assert set(ref) == {"com_shift[0]", "com_shift[1]"}           # 5 cm each way turns the hips ~0.23 rad
     assert 400 < ref["com_shift[1]"]["hip"] < 520 and ref["com_shift[1]"]["hip"] > ref["com_shift[0]"]["hip"]
