@@ -16,6 +16,11 @@ G(phi) the Jacobian of r4's joint references with respect to the trunk's offset 
 body's reference moves (``references.pushing_weight``).  The teacher's skill is kept; its posture is shifted
 by the same linear map that moves the reward's references, so that the student learns the feed-forward from
 x_int by regression instead of by exploration.
+
+Measured (docs/RESULTS.md, session 19, run kick_comfix): the student learnt the feed-forward in 150 iterations
+(the hips' response to c_y 38 -> 279 mrad) and the training overturns quadrupled (0.04 -> 0.17 per step
+window); the static posture, added to skills that already react to the tilt, does not keep the stepping robot
+up.  Kept for the experiments that restrict it (a window, a stance, a smaller gain); off by default.
 """
 from __future__ import annotations
 

@@ -14,8 +14,8 @@ while PPO improves on it: every iteration,
    linearly from ``coef`` to ``coef_end`` over ``decay_iterations``; each sample's error weighted by its
    phase window's ``window_weights`` entry (0: that window is PPO's alone); with ``com_correction`` the
    labels are moved against Table I's CoM shift first (``com_correction.ComCorrection``, session 19).  The
-   BC steps have their own Adam (PPO's moments stay PPO's), whose step does not depend on the loss's scale: the term's weight is
-   its step size, so coef scales the rate, not the loss.  Under ``torch.distributed`` they average
+   BC steps have their own Adam (PPO's moments stay PPO's), whose step does not depend on the loss's scale:
+   the term's weight is its step size, so coef scales the rate, not the loss.  Under ``torch.distributed`` they average
    their gradients over the ranks like PPO's.
 
 The states are the PPO policy's own (DAgger's distribution: the student's mistakes are labelled).
