@@ -91,3 +91,18 @@ def test_probe_cli_rides_and_probes_two_networks_and_names_a_bad_flag(policy_pai
 def policy_pair(experts):
     root, a, b = experts
     return a, b
+
+
+def test_probe_com_correction_gain_zero_is_the_plain_ride_and_names_a_bad_flag(policy_pair):
+    """scripts/probe_com_correction.py: one ride per gain, each summarised (its violations by window);
+    a gain that is not a number is a clear error."""
+    a, _ = policy_pair
+    r = run_script("probe_com_correction.py", "--checkpoint", str(a), "--gains", "0,1", "--trials", "2",
+                   "--duration_s", "1", "--commands", "1.0,0.0")
+    assert r.returncode == 0, r.stderr[-3000:]
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert set(out["gains"]) == {"0.0", "1.0"}
+    for s in out["gains"].values():
+        assert s["trials"] == 2 and 0 <= s["violated"] <= 2 and sum(s["windows"].values()) == s["violated"]
+    bad = run_script("probe_com_correction.py", "--checkpoint", str(a), "--gains", "x")
+    assert bad.returncode == 2 and "Traceback" not in bad.stderr

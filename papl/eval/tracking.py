@@ -346,7 +346,7 @@ def area(records: list[dict], threshold: float) -> float:
 def run_trials(cfg_dict: dict, checkpoint: str | dict, commands: np.ndarray, first_command: int, num_trials: int,
                hold_phase: float | None, total_trials: int, duration_s: float, device: str = "cpu",
                hook=None, stochastic: bool = False, noise_seed: int = 0, composition: dict | None = None,
-               mount_events: list | None = None) -> dict:
+               mount_events: list | None = None, wrap_policy=None) -> dict:
     """Ride ``commands`` (rows ``first_command``.. of the whole set) with ``num_trials`` environments
     each, in one SkateEnv.  Trial j of command i is global environment (first_command + i) * num_trials
     + j, so its random stream does not depend on how the commands are batched.  ``stochastic``: the
@@ -355,7 +355,8 @@ def run_trials(cfg_dict: dict, checkpoint: str | dict, commands: np.ndarray, fir
     (tests) runs after every step.  ``checkpoint`` may be a composition of experts instead, {phase window:
     checkpoint file} (``merge_runner.PhaseExperts``; mean actions only), ``composition`` its keyword
     arguments (``edges``, the windows' ends in units of pi; ``handoff``).  Returns the per-trial arrays of
-    ``TrialAccumulator``; ``mount_events``, a list, receives its mount events (steps counted from 0)."""
+    ``TrialAccumulator``; ``mount_events``, a list, receives its mount events (steps counted from 0).
+    ``wrap_policy(policy, env)`` (probes) returns the policy the trials act with instead."""
     import torch
     from papl.config import _wrap
     from papl.envs.skate_env import SkateEnv
@@ -387,6 +388,8 @@ def run_trials(cfg_dict: dict, checkpoint: str | dict, commands: np.ndarray, fir
 
                 def policy(obs):
                     return in_blocks(mean_policy, obs)
+        if wrap_policy is not None:
+            policy = wrap_policy(policy, env)
         everyone = np.arange(n)
         env.commands[:] = cmds
         if hold_phase is not None:

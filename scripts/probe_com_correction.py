@@ -1,0 +1,96 @@
+#!/usr/bin/env python
+"""Does the static CoM compensation help a trained rider?  The protocol's trials with the policy's actions
+plus ``gain`` x ``ComCorrection.delta_actions`` (issue 11, session 19: the joint change that moves the trunk
+against the draw's CoM shift, papl/runners/com_correction.py), for each gain of ``--gains``: 0 is the policy as
+it is, 1 the whole correction that kick_comfix's labels carried.  No training: the same draws and
+perturbations for every gain (evaluate.py's trials of the first ``--trials`` of each command).
+
+Prints per gain the trials violated (of all), by phase window, and the share violated among the draws with
+the CoM shifted right (c_y in the lower third of the testing column), then one JSON line.
+
+  python scripts/probe_com_correction.py --checkpoint resources/policies/papl_merged_wip --gains 0,0.5,1
+"""
+import argparse
+import json
+import os
+import sys
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+
+from papl.config import ConfigError  # noqa: E402
+from papl.eval.report import Evaluation  # noqa: E402
+from papl.eval.tracking import Protocol, run_trials, violation_window  # noqa: E402
+from papl.runners.papl_runner import CheckpointError, resolve_policy  # noqa: E402
+
+COMMANDS = "0.5,-0.3;0.5,0.0;0.5,0.3;1.0,-0.3;1.0,0.0;1.0,0.3"
+
+
+def corrected(correction, gain: float):
+    """A ``run_trials`` policy wrapper: the mean action plus ``gain`` times the correction of this step."""
+    import torch
+
+    def wrap(policy, env):
+        def act(obs):
+            a = policy(obs)
+            if gain == 0.0:
+                return a
+            d = correction.delta_actions(obs["x_int"].cpu().numpy(), env.phase)
+            return a + gain * torch.as_tensor(d, dtype=a.dtype, device=a.device)
+        return act
+    return wrap
+
+
+def summary(rec: dict, column: int, low: float, high: float) -> dict:
+    """Trials violated, by window, and among the draws whose x_int ``column`` (c_y) lies in the lower third of
+    [low, high]."""
+    v = np.asarray(rec["violated"], bool)
+    right = rec["x_int"][:, column] < low + (high - low) / 3.0
+    windows = violation_window(rec["violation_phase"][v])
+    return {"trials": int(len(v)), "violated": int(v.sum()),
+            "windows": {w: int((windows == w).sum()) for w in ("carving", "dismount", "pushing", "mount")},
+            "com_right_trials": int(right.sum()),
+            "com_right_violated": float(v[right].mean()) if right.any() else None}
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--checkpoint", required=True)
+    p.add_argument("--gains", default="0,0.5,1", help="comma-separated multiples of the correction")
+    p.add_argument("--commands", default=COMMANDS)
+    p.add_argument("--trials", type=int, default=5, help="trials per command")
+    p.add_argument("--duration_s", type=float, default=40.0)
+    p.add_argument("--seed", type=int, default=0)
+    a = p.parse_args(argv)
+    try:
+        gains = [float(g) for g in a.gains.split(",")]
+        if a.trials < 1 or not gains:
+            raise ValueError("--trials must be >= 1 and --gains must name at least one gain")
+        ckpt, saved = resolve_policy(a.checkpoint)
+        ev = Evaluation(ckpt, saved, None, Protocol(trials=a.trials, duration_s=a.duration_s, seed=a.seed), a.commands, None)
+    except (ValueError, ConfigError, CheckpointError, FileNotFoundError) as e:
+        print(f"probe_com_correction.py: error: {e}", file=sys.stderr)
+        return 2
+    from papl.runners.com_correction import ComCorrection
+    correction = ComCorrection(ev.cfg)
+    column = correction.cols.start + 1                                    # c_y
+    low, high = correction.domain.test_low[column], correction.domain.test_high[column]
+    n = len(ev.commands) * a.trials
+    out = {}
+    for g in gains:
+        rec = run_trials(ev.cfg.to_dict(), ckpt, ev.commands, 0, a.trials, None, n, a.duration_s,
+                         wrap_policy=corrected(correction, g))
+        out[g] = summary(rec, column, low, high)
+        r = out[g]
+        share = "-" if r["com_right_violated"] is None else f"{r['com_right_violated']:.2f}"
+        print(f"gain {g:4.2f}: violated {r['violated']:3d} of {r['trials']}  C/D/P/M "
+              + "/".join(str(r["windows"][w]) for w in ("carving", "dismount", "pushing", "mount"))
+              + f"  CoM right: {share} of {r['com_right_trials']}", flush=True)
+    print(json.dumps({"checkpoint": os.path.abspath(ckpt), "commands": ev.commands.tolist(), "trials_per_command": a.trials,
+                      "duration_s": a.duration_s, "gains": {str(g): r for g, r in out.items()}}))
+    return 0
+
+if __name__ == "__main__":
+    sys.exit(main())
