@@ -3,7 +3,7 @@
 plus ``gain`` x ``ComCorrection.delta_actions`` (issue 11, session 19: the joint change that moves the trunk
 against the draw's CoM shift, papl/runners/com_correction.py), for each gain of ``--gains``: 0 is the policy as
 it is, 1 the whole correction that kick_comfix's labels carried.  No training: the same draws and
-perturbations for every gain (evaluate.py's trials of the first ``--trials`` of each command).
+perturbations for every gain, those of ``evaluate.py --trials`` with the same ``--trials`` and ``--seed``.
 
 Prints per gain the trials violated (of all), by phase window, and the share violated among the draws with
 the CoM shifted right (c_y in the lower third of the testing column), then one JSON line.
