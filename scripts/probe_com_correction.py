@@ -65,11 +65,15 @@ def main(argv=None) -> int:
     p.add_argument("--seed", type=int, default=0)
     a = p.parse_args(argv)
     try:
-        gains = [float(g) for g in a.gains.split(",")]
-        if a.trials < 1 or not gains:
-            raise ValueError("--trials must be >= 1 and --gains must name at least one gain")
+        try:
+            gains = [float(g) for g in a.gains.split(",")]
+        except ValueError:
+            raise ValueError(f"--gains takes comma-separated numbers, got {a.gains!r}") from None
+        if a.trials < 1:
+            raise ValueError("--trials must be >= 1")
         ckpt, saved = resolve_policy(a.checkpoint)
-        ev = Evaluation(ckpt, saved, None, Protocol(trials=a.trials, duration_s=a.duration_s, seed=a.seed), a.commands, None)
+        protocol = Protocol(trials=a.trials, duration_s=a.duration_s, seed=a.seed)
+        ev = Evaluation(ckpt, saved, None, protocol, a.commands, None)
     except (ValueError, ConfigError, CheckpointError, FileNotFoundError) as e:
         print(f"probe_com_correction.py: error: {e}", file=sys.stderr)
         return 2
@@ -88,9 +92,11 @@ def main(argv=None) -> int:
         print(f"gain {g:4.2f}: violated {r['violated']:3d} of {r['trials']}  C/D/P/M "
               + "/".join(str(r["windows"][w]) for w in ("carving", "dismount", "pushing", "mount"))
               + f"  CoM right: {share} of {r['com_right_trials']}", flush=True)
-    print(json.dumps({"checkpoint": os.path.abspath(ckpt), "commands": ev.commands.tolist(), "trials_per_command": a.trials,
-                      "duration_s": a.duration_s, "gains": {str(g): r for g, r in out.items()}}))
+    print(json.dumps({"checkpoint": os.path.abspath(ckpt), "commands": ev.commands.tolist(),
+                      "trials_per_command": a.trials, "duration_s": a.duration_s,
+                      "gains": {str(g): r for g, r in out.items()}}))
     return 0
+
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -105,4 +105,4 @@ def test_probe_com_correction_gain_zero_is_the_plain_ride_and_names_a_bad_flag(p
     for s in out["gains"].values():
         assert s["trials"] == 2 and 0 <= s["violated"] <= 2 and sum(s["windows"].values()) == s["violated"]
     bad = run_script("probe_com_correction.py", "--checkpoint", str(a), "--gains", "x")
-    assert bad.returncode == 2 and "Traceback" not in bad.stderr
+    assert bad.returncode == 2 and "--gains" in bad.stderr and "Traceback" not in bad.stderr
