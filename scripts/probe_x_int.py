@@ -43,6 +43,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
 from papl.config import ConfigError  # noqa: E402
+from papl.envs.domain_rand import X_INT_NAMES, parameter_groups  # noqa: E402
 from papl.eval.report import Evaluation, check_loadable  # noqa: E402
 from papl.envs.robot import LEFT_FEET  # noqa: E402
 from papl.eval.tracking import Protocol, run_trials  # noqa: E402
@@ -51,24 +52,9 @@ from papl.runners.papl_runner import CheckpointError, resolve_policy  # noqa: E4
 HIP = np.arange(12) % 3 == 0          # joint order FR, FL, RR, RL x (hip, thigh, calf): robot.JOINT_NAMES
 
 
-def parameter_columns(names) -> dict:
-    """{parameter: its x_int columns}; the 12 per-joint gains of a kind are one parameter."""
-    out: dict = {}
-    for j, n in enumerate(names):
-        base = n.split("[")[0]
-        out.setdefault(base if base in ("joint_kp", "joint_kd") else n, []).append(j)
-    return out
-
-
-def x_int_names() -> list:
-    from papl.envs.domain_rand import X_INT_LAYOUT
-    return [name if dim == 1 else f"{name}[{i}]" for name, dim in X_INT_LAYOUT for i in range(dim)]
-
-
 def sensitivities(actor, obs, domain, action_scale: float, seed: int = 0) -> dict:
     """The figures of the docstring for one actor on the stacked observations ``obs`` (a TensorDict)."""
     import torch
-    names = x_int_names()
     lo = torch.as_tensor(domain.normalise(domain.test_low[None])[0], dtype=torch.float32)
     hi = torch.as_tensor(domain.normalise(domain.test_high[None])[0], dtype=torch.float32)
 
@@ -89,7 +75,7 @@ def sensitivities(actor, obs, domain, action_scale: float, seed: int = 0) -> dic
     x = obs["x_int"]
     base = act(x)
     out = {}
-    for name, cols in parameter_columns(names).items():
+    for name, cols in parameter_groups(X_INT_NAMES).items():
         x_lo, x_hi = x.clone(), x.clone()
         x_lo[:, cols], x_hi[:, cols] = lo[cols], hi[cols]
         out[name] = summary(act(x_hi), act(x_lo))

@@ -34,20 +34,18 @@ import sys
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+from papl.envs.domain_rand import parameter_groups  # noqa: E402
+
 SHUFFLES = 20000
 
 
 def parameters(f) -> dict:
     """{name: (draws (N,), train range, test range)}: x_int's columns grouped as the docstring says."""
-    names = [str(n) for n in f["x_int_names"]]
     x = f["x_int"]
-    groups: dict = {}
-    for j, n in enumerate(names):
-        base = n.split("[")[0]
-        key = base if base in ("joint_kp", "joint_kd") else n
-        groups.setdefault(key, []).append(j)
     out = {}
-    for key, cols in groups.items():
+    for key, cols in parameter_groups(f["x_int_names"]).items():
         out[key] = (x[:, cols].mean(1), (f["train_low"][cols].mean(), f["train_high"][cols].mean()),
                     (f["test_low"][cols].mean(), f["test_high"][cols].mean()))
     return out

@@ -14,7 +14,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(
 import probe_x_int  # noqa: E402
 
 from papl.config import load_config  # noqa: E402
-from papl.envs.domain_rand import X_INT_DIM, DomainRandomizer  # noqa: E402
+from papl.envs.domain_rand import X_INT_DIM, X_INT_NAMES, DomainRandomizer  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -27,7 +27,7 @@ def test_only_the_parameter_an_actor_reads_moves_its_action(domain):
     """An actor whose FL hip target is 2 x (normalised com_shift[1]) and nothing else: com_shift[1]'s
     sensitivity is 2 x (its normalised testing span) x action_scale on that one joint (of 12; of the 4
     hips), every other parameter's is 0, and clipping moves it only on samples outside [-1, 1]."""
-    names = probe_x_int.x_int_names()
+    names = list(X_INT_NAMES)
     j = names.index("com_shift[1]")
     assert len(names) == X_INT_DIM
 

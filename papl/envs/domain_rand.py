@@ -27,6 +27,18 @@ X_INT_LAYOUT: tuple[tuple[str, int], ...] = (
 )
 X_INT_DIM = sum(d for _, d in X_INT_LAYOUT)
 assert X_INT_DIM == 35
+# one name per column: "payload_mass", "com_shift[0]", ..., "joint_kp[11]", ...
+X_INT_NAMES: tuple[str, ...] = tuple(n if dim == 1 else f"{n}[{i}]" for n, dim in X_INT_LAYOUT for i in range(dim))
+
+
+def parameter_groups(names) -> dict:
+    """{parameter: its x_int columns} from column names: each column its own, but the 12 per-joint gains of a
+    kind (joint_kp, joint_kd) one parameter (the diagnostics' grouping: x_int_violations.py, probe_x_int.py)."""
+    out: dict = {}
+    for j, n in enumerate(names):
+        base = str(n).split("[")[0]
+        out.setdefault(base if base in ("joint_kp", "joint_kd") else str(n), []).append(j)
+    return out
 MODES = ("train", "test", "nominal")
 
 
@@ -84,6 +96,12 @@ class DomainRandomizer:
         half = 0.5 * (self.train_high - self.train_low)
         half = np.where(half > 0, half, 1.0)
         return (x - 0.5 * (self.train_high + self.train_low)) / half
+
+    def denormalise(self, x: np.ndarray) -> np.ndarray:
+        """The inverse of ``normalise``: raw Table I values from normalised ones."""
+        half = 0.5 * (self.train_high - self.train_low)
+        half = np.where(half > 0, half, 1.0)
+        return 0.5 * (self.train_high + self.train_low) + half * x
 
     def get(self, x: np.ndarray, name: str) -> np.ndarray:
         """The columns of parameter ``name`` from raw x_int (N, 35); 1-dim parameters come back as (N,)."""

@@ -116,17 +116,24 @@ def references_from_config(cfg) -> References:
                             rp.left_foot_out, rp.right_foot_in)
 
 
-def pushing_weight(phase) -> np.ndarray:
-    """How far the body's reference is PUSHING's at ``phase`` (N,): 0 in CARVING, 1 in PUSHING, rising through
-    the dismount and falling through the mount with the window's progress, as ``transition_references``' body."""
+def _transition_progress(phase) -> tuple:
+    """(phase mod 2 pi, in the dismount window, in the mount window, progress u in [0, 1] through the window
+    (0 outside both), the PUSHING reference's weight in the body there: u through a dismount, 1 - u through a
+    mount, 0 outside)."""
     phase = np.mod(np.asarray(phase, float), 2 * np.pi)
     dismount = (phase >= 0.8 * np.pi) & (phase < 1.2 * np.pi)
     mount = in_mount_window(phase)
-    pushing = (phase >= 1.2 * np.pi) & (phase < 1.8 * np.pi)
-    u_dismount = (phase - 0.8 * np.pi) / (0.4 * np.pi)
-    u_mount = np.mod(phase - 1.8 * np.pi, 2 * np.pi) / (0.4 * np.pi)
-    return np.where(pushing, 1.0, np.where(dismount, np.clip(u_dismount, 0.0, 1.0),
-                                           np.where(mount, 1.0 - np.clip(u_mount, 0.0, 1.0), 0.0)))
+    u = np.where(dismount, (phase - 0.8 * np.pi) / (0.4 * np.pi),
+                 np.where(mount, np.mod(phase - 1.8 * np.pi, 2 * np.pi) / (0.4 * np.pi), 0.0))
+    u = np.clip(u, 0.0, 1.0)
+    return phase, dismount, mount, u, np.where(dismount, u, np.where(mount, 1.0 - u, 0.0))
+
+
+def pushing_weight(phase) -> np.ndarray:
+    """How far the body's reference is PUSHING's at ``phase`` (N,): 0 in CARVING, 1 in PUSHING, rising through
+    the dismount and falling through the mount with the window's progress, as ``transition_references``' body."""
+    phase, _, _, _, w_body = _transition_progress(phase)
+    return np.where((phase >= 1.2 * np.pi) & (phase < 1.8 * np.pi), 1.0, w_body)
 
 
 def com_shifted_postures(refs: References, offset: np.ndarray) -> tuple:
@@ -175,14 +182,8 @@ def transition_references(phase: np.ndarray, refs: References, lift: float) -> t
     lifted by up to ``lift`` (a half sine) so that it clears the deck's edge.
     Returns (body (N, 3), feet (N, 4, 3)) in S, and ``in_window`` (N,); outside a window both are
     the nearest mode's references (unused: the aid only judges TRANSITION)."""
-    phase = np.mod(np.asarray(phase, float), 2 * np.pi)
-    dismount = (phase >= 0.8 * np.pi) & (phase < 1.2 * np.pi)
-    mount = in_mount_window(phase)
-    u = np.where(dismount, (phase - 0.8 * np.pi) / (0.4 * np.pi),
-                 np.where(mount, np.mod(phase - 1.8 * np.pi, 2 * np.pi) / (0.4 * np.pi), 0.0))
-    u = np.clip(u, 0.0, 1.0)
-    # weight of the PUSHING reference: rises through a dismount, falls through a mount
-    w_body = np.where(dismount, u, np.where(mount, 1.0 - u, 0.0))
+    # w_body, the weight of the PUSHING reference: rises through a dismount, falls through a mount
+    phase, dismount, mount, u, w_body = _transition_progress(phase)
     start = np.where(LEFT, np.where(np.array([leg[0] == "F" for leg in LEGS]), 0.0, 0.5), 0.0)   # FL, RL
     step = np.clip((u[:, None] - start) / 0.5, 0.0, 1.0)                                           # (N, 4)
     w_feet = np.where(LEFT, np.where(dismount[:, None], step, np.where(mount[:, None], 1.0 - step, 0.0)),

@@ -118,9 +118,9 @@ class Evaluation:
 def write_trials(path: str, trials: dict, commands, num_trials: int, cfg) -> None:
     """Every trial's arrays, its command (``command``, (N, 2)), its raw x_int draw (``x_int``, (N, 35)), the
     Table I layout (``x_int_names``: one name per column) and the column's ranges (``train_low`` ..)."""
-    from papl.envs.domain_rand import X_INT_LAYOUT, DomainRandomizer
+    from papl.envs.domain_rand import X_INT_NAMES, DomainRandomizer
     d = DomainRandomizer(cfg.domain_rand.params.to_dict(), "test")
-    names = [f"{n}[{i}]" if dim > 1 else n for n, dim in X_INT_LAYOUT for i in range(dim)]
+    names = list(X_INT_NAMES)
     arrays = {k: (v.astype(str) if v.dtype == object else v) for k, v in trials.items()}
     np.savez(path, command=np.repeat(np.asarray(commands, float), num_trials, axis=0), x_int_names=np.array(names),
              train_low=d.train_low, train_high=d.train_high, test_low=d.test_low, test_high=d.test_high, **arrays)

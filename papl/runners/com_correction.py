@@ -37,8 +37,6 @@ class ComCorrection:
     def __init__(self, cfg):
         self.domain = DomainRandomizer(cfg.domain_rand.params, "train")     # x_int's normalisation only
         self.cols = self.domain.slices["com_shift"]
-        lo, hi = self.domain.train_low[self.cols], self.domain.train_high[self.cols]
-        self.mid, self.half = 0.5 * (hi + lo), np.where(hi > lo, 0.5 * (hi - lo), 1.0)
         self.gain = float(cfg.rewards.com_references.gain)
         self.action_scale = float(cfg.robot.action_scale)
         offsets = np.array([[0.0, 0.0, 0.0], [STEP, 0.0, 0.0], [0.0, STEP, 0.0]])
@@ -50,8 +48,7 @@ class ComCorrection:
 
     def com_shift(self, x_int_normalised) -> np.ndarray:
         """The trunk's CoM shift (M, 3), m, of samples whose actor input holds their normalised x_int (M, 35)."""
-        x = np.asarray(x_int_normalised, float)[:, self.cols]
-        return self.mid + self.half * x
+        return self.domain.denormalise(np.asarray(x_int_normalised, float))[:, self.cols]
 
     def delta_actions(self, x_int_normalised, phase) -> np.ndarray:
         """(M, 12) added to the teacher's mean actions: the joint change that moves the trunk by -gain c_xy."""
