@@ -496,3 +496,62 @@ def test_trace_ride_cli_prints_the_timeline_and_names_a_bad_command(policy_dir, 
     assert steps == 50 or (steps < 50 and arrays["violated"][-1].all())
     bad = run_script("trace_ride.py", "--checkpoint", str(policy_dir), "--command", "0.5,0.0;1.0,0.0")
     assert bad.returncode == 2 and "one command" in bad.stderr and "Traceback" not in bad.stderr
+
+
+# ------------------------------------------------------------------ scripts/trace_falls.py
+def _falls_module():
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("trace_falls", os.path.join(ROOT, "scripts", "trace_falls.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_fall_records_read_the_last_step_before_each_violation_and_its_side():
+    tf = _falls_module()
+    steps, n, dt = 120, 4, 0.02
+    trace = {k: np.zeros((steps, n)) for k in tf.TRACE_KEYS}
+    trace["ended"] = np.zeros((steps, n), bool)
+    trace["phase"][:] = 1.5 * math.pi                     # PUSHING's window
+    trace["trunk_roll"][:, 0] = np.linspace(0.0, 0.8, steps)          # trial 0 tips to its right (left side up)
+    trace["trunk_roll"][:, 2] = -0.6                                   # trial 2 to its left
+    trace["ended"][100, 0] = trace["ended"][110, 0] = True            # only the first end counts
+    trace["ended"][80, 2] = True
+    trace["ended"][0, 3] = True                                        # ended on its first step: no step before it
+    trace["trunk_roll"][100, 0] = -1.0                                 # the reset's frame, not read
+    trace["deck_roll"][:, 0] = np.arange(steps) * 0.001
+    falls = tf.fall_records(trace, dt, np.array([-0.09, 0.0, 0.08, 0.0]), np.array(["overturn", "", "board_flip", "x"]))
+    assert [r["trial"] for r in falls] == [0, 2]                       # trial 1 never ends
+    r0, r2 = falls
+    assert r0["side"] == "right" and r2["side"] == "left"
+    assert r0["step"] == 100 and r0["window"] == "pushing" and r0["cause"] == "overturn"
+    assert r0["last"]["trunk_roll"] == pytest.approx(0.8 * 99 / 119)
+    assert r0["last"]["deck_roll"] == pytest.approx(0.099)
+    assert r0["1s"]["deck_roll"] == pytest.approx(0.049)               # 50 steps before the last
+    assert r0["0.5s"]["deck_roll"] == pytest.approx(0.074)
+    s = tf.summarize_falls(falls, np.array([-0.09, 0.0, 0.08, 0.0]), -0.1, 0.1)
+    assert s["violations"] == 2 and s["trials_by_third"] == {"right": 1, "middle": 2, "left": 1}
+    assert s["by_side_window"]["right"]["pushing"] == 1 and s["by_side_window"]["left"]["pushing"] == 1
+    assert s["by_side_third"]["right"]["right"] == 1 and s["by_side_third"]["left"]["left"] == 1
+    assert s["means"]["left"]["trunk_roll@last"] == pytest.approx(-0.6)
+
+
+def test_trunk_roll_is_positive_when_the_robot_tips_to_its_right():
+    """trace_falls' side: the body's left axis (y) rising, i.e. the trunk tipping to the robot's right."""
+    from papl.utils.rotations import matrix_to_euler
+    a = 0.3
+    R = np.array([[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]])   # +a about x
+    assert matrix_to_euler(R)[0] == pytest.approx(a) and (R @ [0, 1, 0])[2] > 0
+
+
+def test_trace_falls_cli_tables_every_violation_and_names_a_bad_command(policy_dir, tmp_path):
+    r = run_script("trace_falls.py", "--checkpoint", str(policy_dir), "--commands", "1.0,0.0", "--trials", "3",
+                   "--duration_s", "2", "--out", str(tmp_path / "f.npz"))
+    assert r.returncode == 0, r.stderr[-3000:]
+    summary = json.loads(r.stdout.strip().splitlines()[-1])
+    assert summary["trials"] == 3 and summary["com_y_range"] == [-0.1, 0.1]
+    counted = sum(sum(w.values()) for w in summary["by_side_window"].values())
+    assert counted == summary["violations"] == len(json.loads(str(np.load(tmp_path / "f.npz")["falls"])))
+    assert sum(summary["trials_by_third"].values()) == 3
+    bad = run_script("trace_falls.py", "--checkpoint", str(policy_dir), "--commands", "9.0,0.0")
+    assert bad.returncode == 2 and "outside" in bad.stderr and "Traceback" not in bad.stderr
