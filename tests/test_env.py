@@ -219,6 +219,7 @@ def test_blown_up_env_is_reset_counted_and_never_nan():
     obs, rew, done, extras = e.step(torch.zeros(2, 12))
     assert done[1] and not done[0]
     assert extras["log"]["Episode_Termination/blowup"] == 1.0 and extras["log"]["Sim/blowups_total"] == 1.0
+    assert sum(v for k, v in extras["log"].items() if k.startswith("Episode_Falls/")) == 0.0   # not a fall
     assert torch.isfinite(rew).all() and all(torch.isfinite(v).all() for v in obs.values())
     assert e.episode_length_buf[1] == 0 and e.episode_length_buf[0] == 2
     e.close()
@@ -231,10 +232,14 @@ def test_terminations_off_board_and_time_out():
                                        physicsClientId=w.client)
     obs, rew, done, extras = e.step(torch.zeros(2, 12))
     assert done[0] and extras["log"]["Episode_Termination/off_board"] == 1.0
+    falls = {k: v for k, v in extras["log"].items() if k.startswith("Episode_Falls/")}
+    assert set(falls) == {f"Episode_Falls/{w}" for w in ("carving", "dismount", "pushing", "mount")}
+    assert sum(falls.values()) == 1.0                             # the fall, in the window of its phase
     assert not extras["time_outs"][0]
     for _ in range(4):
         obs, rew, done, extras = e.step(torch.zeros(2, 12))
     assert done[1] and extras["time_outs"][1]                     # 5 steps of 0.02 s: the 0.1 s time-out
+    assert sum(v for k, v in extras["log"].items() if k.startswith("Episode_Falls/")) == 0.0   # not a fall
     e.close()
 
 

@@ -30,6 +30,7 @@ from papl.assets.build_urdf import BOARD
 from papl.config import Config
 from papl.envs.curriculum import GridCurriculum, build_survival_schedules, record_survival
 from papl.envs.domain_rand import DomainRandomizer, FailureReplay
+from papl.envs.phase_windows import VIOLATION_WINDOWS, violation_window
 from papl.envs.references import (com_shifted_postures, hip_targets, in_mount_window, mode_references,
                                   references_from_config)
 from papl.envs.rewards import CARVING, PUSHING, TRANSITION, RewardTerms  # noqa: F401  (the modes: imported from here too)
@@ -772,6 +773,11 @@ class SkateEnv(RewardTerms, VecEnv):
         for k, v in self.term_causes.items():
             log[f"Episode_Termination/{k}"] = float(np.sum(v))
         log["Episode_Termination/time_out"] = float(np.sum(self.time_outs & ~self.terminated))
+        if self.with_board:                            # the falls (not blow-ups) by the protocol's phase windows
+            fell = self.terminated & ~self.term_causes["blowup"]
+            names = violation_window(self.phase[fell]) if fell.any() else np.array([], dtype=object)
+            for name, _, _ in VIOLATION_WINDOWS:
+                log[f"Episode_Falls/{name}"] = float(np.sum(names == name))
         log["Sim/blowups_total"] = float(self.blowups_total)
         if self.curriculum is not None:
             log["Curriculum/coverage"] = self.curriculum.coverage

@@ -37,7 +37,8 @@ from papl.envs.skate_env import check_actions, episode_steps
 
 
 # the log keys the workers report (summed or averaged over them); the Curriculum/ keys come from the main process
-MERGED_LOG_PREFIXES = ("Episode_Reward/", "Episode_Skill/", "Episode_Termination/", "Sim/", "DomainRand/")
+MERGED_LOG_PREFIXES = ("Episode_Reward/", "Episode_Skill/", "Episode_Termination/", "Episode_Falls/", "Sim/",
+                       "DomainRand/")
 MEAN_LOG_PREFIXES = ("Episode_Reward/", "Episode_Skill/")    # merged as episode means (the others: summed counts)
 
 

@@ -26,23 +26,13 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from papl.config import Config, apply_overrides, set_by_path
+from papl.envs.phase_windows import VIOLATION_WINDOWS, violation_window  # noqa: F401
 from papl.envs.robot import LEFT_FEET, RIGHT_FEET
 from papl.envs.skate_env import CARVING, PUSHING
 from papl.tasks import get_task_config, split_run_config
 
 VIOLATION_CAUSES = ("overturn", "off_board", "board_flip", "blowup")
-# the phase windows a violation is counted in (Sec. IV-A's M(phi); the transition split at pi into the
-# dismount [0.8 pi, 1.2 pi) and the mount [1.8 pi, 0.2 pi)), in units of pi: name -> [start, end)
-VIOLATION_WINDOWS = (("carving", 0.2, 0.8), ("dismount", 0.8, 1.2), ("pushing", 1.2, 1.8), ("mount", 1.8, 2.2))
-
-
-def violation_window(phase) -> np.ndarray:
-    """The VIOLATION_WINDOWS name of each phase (rad; NaN: "")."""
-    u = np.mod(np.asarray(phase, float).ravel() / math.pi - 0.2, 2.0) + 0.2      # in [0.2, 2.2); NaN stays NaN
-    out = np.array([""] * u.size, dtype=object)
-    for name, a, b in VIOLATION_WINDOWS:                  # NaN is in none of them
-        out[(u >= a) & (u < b)] = name
-    return out
+# the phase windows a violation is counted in: papl/envs/phase_windows.py (re-exported here)
 
 
 @dataclass

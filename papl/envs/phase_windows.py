@@ -1,0 +1,23 @@
+"""The clock's four phase windows a fall is counted in (Sec. IV-A's M(phi), the TRANSITION split at pi).
+
+CARVING [0.2 pi, 0.8 pi), the dismount [0.8 pi, 1.2 pi), PUSHING [1.2 pi, 1.8 pi) and the mount
+[1.8 pi, 0.2 pi): the protocol's violations (papl/eval/tracking.py) and the training's falls
+(SkateEnv's ``Episode_Falls/<window>``) are counted by the same windows.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+# name -> [start, end) in units of pi
+VIOLATION_WINDOWS = (("carving", 0.2, 0.8), ("dismount", 0.8, 1.2), ("pushing", 1.2, 1.8), ("mount", 1.8, 2.2))
+
+
+def violation_window(phase) -> np.ndarray:
+    """The VIOLATION_WINDOWS name of each phase (rad; NaN: "")."""
+    u = np.mod(np.asarray(phase, float).ravel() / math.pi - 0.2, 2.0) + 0.2      # in [0.2, 2.2); NaN stays NaN
+    out = np.array([""] * u.size, dtype=object)
+    for name, a, b in VIOLATION_WINDOWS:                  # NaN is in none of them
+        out[(u >= a) & (u < b)] = name
+    return out
