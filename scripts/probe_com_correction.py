@@ -9,6 +9,7 @@ Prints per gain the trials violated (of all), by phase window, and the share vio
 the CoM shifted right (c_y in the lower third of the testing column), then one JSON line.
 
   python scripts/probe_com_correction.py --checkpoint resources/policies/papl_merged_wip --gains 0,0.5,1
+  python scripts/probe_com_correction.py --checkpoint resources/policies/papl_merged_wip --gains 0.5,1 --windows dismount
 """
 import argparse
 import json
@@ -22,14 +23,15 @@ sys.path.insert(0, ROOT)
 
 from papl.config import ConfigError  # noqa: E402
 from papl.eval.report import Evaluation  # noqa: E402
-from papl.eval.tracking import Protocol, run_trials, violation_window  # noqa: E402
+from papl.eval.tracking import VIOLATION_WINDOWS, Protocol, run_trials, violation_window  # noqa: E402
 from papl.runners.papl_runner import CheckpointError, resolve_policy  # noqa: E402
 
 COMMANDS = "0.5,-0.3;0.5,0.0;0.5,0.3;1.0,-0.3;1.0,0.0;1.0,0.3"
 
 
-def corrected(correction, gain: float):
-    """A ``run_trials`` policy wrapper: the mean action plus ``gain`` times the correction of this step."""
+def corrected(correction, gain: float, windows=None):
+    """A ``run_trials`` policy wrapper: the mean action plus ``gain`` times the correction of this step, in
+    the phase windows named in ``windows`` only (None: in all)."""
     import torch
 
     def wrap(policy, env):
@@ -38,6 +40,8 @@ def corrected(correction, gain: float):
             if gain == 0.0:
                 return a
             d = correction.delta_actions(obs["x_int"].cpu().numpy(), env.phase)
+            if windows is not None:
+                d = d * np.isin(violation_window(env.phase), list(windows))[:, None]
             return a + gain * torch.as_tensor(d, dtype=a.dtype, device=a.device)
         return act
     return wrap
@@ -63,6 +67,9 @@ def main(argv=None) -> int:
     p.add_argument("--trials", type=int, default=5, help="trials per command")
     p.add_argument("--duration_s", type=float, default=40.0)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--windows", default=None,
+                   help="comma-separated phase windows the correction acts in (carving, dismount, pushing, mount; "
+                        "default: all)")
     a = p.parse_args(argv)
     try:
         try:
@@ -71,6 +78,10 @@ def main(argv=None) -> int:
             raise ValueError(f"--gains takes comma-separated numbers, got {a.gains!r}") from None
         if a.trials < 1:
             raise ValueError("--trials must be >= 1")
+        windows = None if a.windows is None else [w.strip() for w in a.windows.split(",")]
+        names = [w for w, _, _ in VIOLATION_WINDOWS]
+        if windows is not None and (not windows or any(w not in names for w in windows)):
+            raise ValueError(f"--windows takes names among {names}, got {a.windows!r}")
         ckpt, saved = resolve_policy(a.checkpoint)
         protocol = Protocol(trials=a.trials, duration_s=a.duration_s, seed=a.seed)
         ev = Evaluation(ckpt, saved, None, protocol, a.commands, None)
@@ -85,7 +96,7 @@ def main(argv=None) -> int:
     out = {}
     for g in gains:
         rec = run_trials(ev.cfg.to_dict(), ckpt, ev.commands, 0, a.trials, None, n, a.duration_s,
-                         wrap_policy=corrected(correction, g))
+                         wrap_policy=corrected(correction, g, windows))
         out[g] = summary(rec, column, low, high)
         r = out[g]
         share = "-" if r["com_right_violated"] is None else f"{r['com_right_violated']:.2f}"
@@ -93,7 +104,7 @@ def main(argv=None) -> int:
               + "/".join(str(r["windows"][w]) for w in ("carving", "dismount", "pushing", "mount"))
               + f"  CoM right: {share} of {r['com_right_trials']}", flush=True)
     print(json.dumps({"checkpoint": os.path.abspath(ckpt), "commands": ev.commands.tolist(),
-                      "trials_per_command": a.trials, "duration_s": a.duration_s,
+                      "trials_per_command": a.trials, "duration_s": a.duration_s, "windows": windows,
                       "gains": {str(g): r for g, r in out.items()}}))
     return 0
 

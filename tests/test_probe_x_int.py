@@ -106,3 +106,28 @@ def test_probe_com_correction_gain_zero_is_the_plain_ride_and_names_a_bad_flag(p
         assert s["trials"] == 2 and 0 <= s["violated"] <= 2 and sum(s["windows"].values()) == s["violated"]
     bad = run_script("probe_com_correction.py", "--checkpoint", str(a), "--gains", "x")
     assert bad.returncode == 2 and "--gains" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_probe_com_correction_acts_only_in_the_named_windows(policy_pair):
+    """--windows: the correction added where the clock is in a named window, the policy's action elsewhere;
+    an unknown window is a clear error."""
+    import importlib.util
+    import math
+    import torch
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    spec = importlib.util.spec_from_file_location("pcc", os.path.join(root, "scripts", "probe_com_correction.py"))
+    pcc = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(pcc)
+
+    class Fake:
+        def delta_actions(self, x_int, phase):
+            return np.ones((len(phase), 12))
+
+    env = type("Env", (), {"phase": np.array([1.0 * math.pi, 1.5 * math.pi])})()   # dismount, PUSHING
+    act = pcc.corrected(Fake(), 0.5, ["dismount"])(lambda obs: torch.zeros(2, 12), env)
+    a = act({"x_int": torch.zeros(2, 35)})
+    assert torch.allclose(a[0], torch.full((12,), 0.5)) and torch.allclose(a[1], torch.zeros(12))
+    every = pcc.corrected(Fake(), 0.5)(lambda obs: torch.zeros(2, 12), env)({"x_int": torch.zeros(2, 35)})
+    assert torch.allclose(every, torch.full((2, 12), 0.5))
+    bad = run_script("probe_com_correction.py", "--checkpoint", str(policy_pair[0]), "--windows", "landing")
+    assert bad.returncode == 2 and "--windows" in bad.stderr and "Traceback" not in bad.stderr
