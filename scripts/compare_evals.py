@@ -17,7 +17,11 @@ script reads their ``trials.npz`` (``evaluate.py --save_trials``) and prints, pe
   its mean over the trials where both evaluations have it, A's and B's, and the paired sign-flip
   permutation test of the mean difference
   (``permutation_p``: each trial's B - A flips sign at random; 20,000 draws of a fixed seed).  A skill
-  can change while the count does not (session 17: the mounts).
+  can change while the count does not (session 17: the mounts);
+- per phase window (CARVING, the dismount, PUSHING, the mount; papl/envs/phase_windows.py), the trials that
+  fell there in A and in B, those that fell there in one alone and the sign test on them.  The windows are
+  competing risks: a trial that B carries through the dismount may fall later in PUSHING, so a window's
+  count can fall while the next one's rises.
 
 The draws must match (the same x_int for every trial): otherwise the evaluations are not paired and
 the script stops with an error naming the first trial that differs.
@@ -33,6 +37,11 @@ import os
 import sys
 
 import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+
+from papl.envs.phase_windows import VIOLATION_WINDOWS, violation_window  # noqa: E402
 
 # per-trial behaviour fields of evaluate.py's trials.npz (papl/eval/tracking.py: BEHAVIOUR_FIELDS), compared in pairs
 FIELDS = ("mounted_share", "speed_mount_start", "speed_mount_end", "mean_speed_carving", "mean_speed_pushing",
@@ -50,6 +59,8 @@ def load(path: str) -> dict:
         if missing:
             raise ValueError(f"{f}: not a trials.npz of evaluate.py --save_trials (lacks {sorted(missing)})")
         out = {k: z[k] for k in ("command", "violated", "x_int") + FIELDS if k in z.files}
+        if "violation_phase" in z.files:              # where each violated trial fell ("" for a kept one)
+            out["fell_in"] = np.where(out["violated"].astype(bool), violation_window(z["violation_phase"]), "")
         if "mean_yaw_rate_carving" in z.files:        # the turn in c_omega's direction (NaN for c_omega = 0)
             sign = np.sign(out["command"][:, 1])
             out["yaw_rate_along_command"] = np.where(sign != 0, z["mean_yaw_rate_carving"] * sign, np.nan)
@@ -127,7 +138,20 @@ def compare(a: dict, b: dict) -> dict:
     n = total["trials"]
     total["ci_a"] = [round(x, 3) for x in wilson(total["kept_a"], n)]
     total["ci_b"] = [round(x, 3) for x in wilson(total["kept_b"], n)]
-    return {"commands": per, "total": total, "fields": compare_fields(a, b)}
+    return {"commands": per, "total": total, "fields": compare_fields(a, b), "windows": compare_windows(a, b)}
+
+
+def compare_windows(a: dict, b: dict) -> list[dict]:
+    """Per phase window: the trials that fell there in A, in B, in A alone and in B alone, and the sign test."""
+    if "fell_in" not in a or "fell_in" not in b:
+        return []
+    rows = []
+    for name, _, _ in VIOLATION_WINDOWS:
+        fa, fb = a["fell_in"] == name, b["fell_in"] == name
+        a_only, b_only = int((fa & ~fb).sum()), int((fb & ~fa).sum())
+        rows.append({"window": name, "fell_a": int(fa.sum()), "fell_b": int(fb.sum()), "a_only": a_only,
+                     "b_only": b_only, "p_sign": round(sign_test(a_only, b_only), 4)})
+    return rows
 
 
 def main(argv=None):
@@ -153,6 +177,10 @@ def main(argv=None):
             if f["trials"]:
                 print(f"{f['field']:<26}{f['trials']:>7}{f['mean_a']:>9.3f}{f['mean_b']:>9.3f}"
                       f"{f['p_permutation']:>8.3f}")
+    if res["windows"]:
+        print(f"{'fell in (window)':<18}{'A':>5}{'B':>5}{'A only':>8}{'B only':>8}{'p':>8}")
+        for w in res["windows"]:
+            print(f"{w['window']:<18}{w['fell_a']:>5}{w['fell_b']:>5}{w['a_only']:>8}{w['b_only']:>8}{w['p_sign']:>8.3f}")
     print(json.dumps(res))
 
 

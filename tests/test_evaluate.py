@@ -363,6 +363,17 @@ def test_compare_evals_pairs_trials_and_tests_the_discordant_ones(tmp_path):
     assert m["trials"] == 19 and m["mean_a"] == 0.2 and m["p_permutation"] < 0.001   # 19 positive differences
     assert fields["cycles"]["mean_b"] == 1.0 and fields["cycles"]["p_permutation"] > 0.5   # +-1 alternating
     assert compare_evals.permutation_p(np.array([])) != compare_evals.permutation_p(np.array([]))   # NaN
+    # the windows the trials fell in: A falls in the dismount (phase pi) in trials 0-8, B once in PUSHING
+    phase_a = np.where(va, math.pi, np.nan)
+    phase_b = np.where(vb, 1.5 * math.pi, np.nan)
+    np.savez(tmp_path / "a" / "trials.npz", command=cmd, violated=va, x_int=x, violation_phase=phase_a)
+    np.savez(tmp_path / "b" / "trials.npz", command=cmd, violated=vb, x_int=x, violation_phase=phase_b)
+    w = {r["window"]: r for r in compare_evals.compare(compare_evals.load(str(tmp_path / "a")),
+                                                       compare_evals.load(str(tmp_path / "b")))["windows"]}
+    assert list(w) == ["carving", "dismount", "pushing", "mount"]
+    assert (w["dismount"]["fell_a"], w["dismount"]["fell_b"], w["dismount"]["a_only"]) == (9, 0, 9)
+    assert w["dismount"]["p_sign"] == round(2 / 512, 4)             # 9 against 0
+    assert (w["pushing"]["fell_b"], w["pushing"]["b_only"], w["carving"]["fell_a"]) == (1, 1, 0)
     np.savez(tmp_path / "b" / "trials.npz", command=cmd, violated=vb, x_int=x + 0.1)   # other draws
     r = run_script("compare_evals.py", str(tmp_path / "a"), str(tmp_path / "b"))
     assert r.returncode != 0 and "not paired" in r.stderr and "Traceback" not in r.stderr
