@@ -42,7 +42,7 @@ def test_smoke_train_writes_finite_losses_checkpoints_and_scalars(trained):
     root, run = trained
     s = scalars(run)
     for tag in ("Loss/value", "Loss/surrogate", "Perf/total_fps", "Perf/collection_time", "Curriculum/coverage",
-                "Episode_Termination/overturn"):
+                "Episode_Termination/overturn", "Episode_Falls/dismount"):
         assert tag in s, f"{tag} missing from tensorboard; have {sorted(s)[:20]}"
     for tag in [t for t in s if t.startswith("Loss/")]:
         assert all(map(lambda v: v == v and abs(v) < 1e12, s[tag])), tag
