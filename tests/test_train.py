@@ -223,6 +223,13 @@ def test_ship_policy_then_resume_from_it_and_play_it(trained, tmp_path):
     info2 = json.load(open(tmp_path / "p2" / "training.json"))
     assert info2["commands"] == ["train", "resume"] and len(info2["runs"]) == 2
     assert info2["env_steps_total"] == (3 + 1) * 2 * 6
+    r = run_script("ship_policy.py", "--checkpoint", os.path.join(run, "model_2.pt"), "--name", "p3", "--dest",
+                   str(tmp_path), "--no_optimizer")                # optimizer state optional: exported and resumable
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "optimizer_state_dict" not in torch.load(tmp_path / "p3" / "model.pt", weights_only=False)
+    assert json.load(open(tmp_path / "p3" / "training.json"))["optimizer_state"] is False
+    r = train(root, "--task", "papl", "--max_iterations", "1", "--resume_from", str(tmp_path / "p3"), *SMALL)
+    assert "at iteration 3" in r.stdout
     gif = tmp_path / "ride.gif"
     p = run_script("play.py", "--policy", str(shipped),
                    "--steps", "5", "--num_envs", "1", "--video", str(gif), "--video_every", "1",

@@ -179,6 +179,9 @@ class PaplRunner(OnPolicyRunner):
             if key not in loaded:
                 raise CheckpointError(f"{path} has no {key}: not an rsl-rl PPO checkpoint")
             check_state_dict(model.state_dict(), loaded[key], f"{path} ({key[:-11]})")
+        if "optimizer_state_dict" not in loaded:        # a shipped policy without it (ship_policy.py --no_optimizer)
+            load_cfg = dict(load_cfg or {"actor": True, "critic": True, "optimizer": True, "iteration": True, "rnd": True})
+            load_cfg["optimizer"] = False               # Adam starts afresh
         load_iteration = self.alg.load(loaded, load_cfg, strict)
         if self.alg.schedule != "adaptive":
             # rsl-rl restores the checkpoint's learning rate with the optimizer; a fixed schedule
