@@ -4,8 +4,8 @@
 evaluate.py counts the violations and their phase windows; x_int_violations.py says which Table I draws
 they follow; this says what the robot was doing when it went.  It rides the protocol's trials (the same
 settings and Table I draws as evaluate.py's, trial j of command i being environment i * trials + j of one
-batch) and, for every trial that violates, reads the last step before the violation and the steps 0.5 s
-and 1 s before it:
+batch) and, for every trial that violates (after its first step), reads the last step before the violation
+and the steps 0.5 s and 1 s before it:
 
 - the side: the trunk's roll in the world frame at the last step (positive: the left side up, falling to
   the robot's right, where PUSHING's right feet stand on the deck; negative: to its left, the ground's side);
