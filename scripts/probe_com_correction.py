@@ -22,11 +22,13 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
 from papl.config import ConfigError  # noqa: E402
+from papl.envs.domain_rand import range_thirds  # noqa: E402
 from papl.eval.report import Evaluation  # noqa: E402
 from papl.eval.tracking import VIOLATION_WINDOWS, Protocol, run_trials, violation_window  # noqa: E402
 from papl.runners.papl_runner import CheckpointError, resolve_policy  # noqa: E402
 
 COMMANDS = "0.5,-0.3;0.5,0.0;0.5,0.3;1.0,-0.3;1.0,0.0;1.0,0.3"
+WINDOW_NAMES = tuple(w for w, _, _ in VIOLATION_WINDOWS)          # carving, dismount, pushing, mount
 
 
 def corrected(correction, gain: float, windows=None):
@@ -51,10 +53,10 @@ def summary(rec: dict, column: int, low: float, high: float) -> dict:
     """Trials violated, by window, and among the draws whose x_int ``column`` (c_y) lies in the lower third of
     [low, high]."""
     v = np.asarray(rec["violated"], bool)
-    right = rec["x_int"][:, column] < low + (high - low) / 3.0
+    right = range_thirds(rec["x_int"][:, column], low, high) == 0
     windows = violation_window(rec["violation_phase"][v])
     return {"trials": int(len(v)), "violated": int(v.sum()),
-            "windows": {w: int((windows == w).sum()) for w in ("carving", "dismount", "pushing", "mount")},
+            "windows": {w: int((windows == w).sum()) for w in WINDOW_NAMES},
             "com_right_trials": int(right.sum()),
             "com_right_violated": float(v[right].mean()) if right.any() else None}
 
@@ -79,9 +81,8 @@ def main(argv=None) -> int:
         if a.trials < 1:
             raise ValueError("--trials must be >= 1")
         windows = None if a.windows is None else [w.strip() for w in a.windows.split(",")]
-        names = [w for w, _, _ in VIOLATION_WINDOWS]
-        if windows is not None and (not windows or any(w not in names for w in windows)):
-            raise ValueError(f"--windows takes names among {names}, got {a.windows!r}")
+        if windows is not None and (not windows or any(w not in WINDOW_NAMES for w in windows)):
+            raise ValueError(f"--windows takes names among {list(WINDOW_NAMES)}, got {a.windows!r}")
         ckpt, saved = resolve_policy(a.checkpoint)
         protocol = Protocol(trials=a.trials, duration_s=a.duration_s, seed=a.seed)
         ev = Evaluation(ckpt, saved, None, protocol, a.commands, None)
@@ -101,7 +102,7 @@ def main(argv=None) -> int:
         r = out[g]
         share = "-" if r["com_right_violated"] is None else f"{r['com_right_violated']:.2f}"
         print(f"gain {g:4.2f}: violated {r['violated']:3d} of {r['trials']}  C/D/P/M "
-              + "/".join(str(r["windows"][w]) for w in ("carving", "dismount", "pushing", "mount"))
+              + "/".join(str(r["windows"][w]) for w in WINDOW_NAMES)
               + f"  CoM right: {share} of {r['com_right_trials']}", flush=True)
     print(json.dumps({"checkpoint": os.path.abspath(ckpt), "commands": ev.commands.tolist(),
                       "trials_per_command": a.trials, "duration_s": a.duration_s, "windows": windows,

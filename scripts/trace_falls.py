@@ -36,11 +36,12 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
 from papl.config import ConfigError  # noqa: E402
-from papl.envs.domain_rand import X_INT_NAMES  # noqa: E402
+from papl.envs.domain_rand import X_INT_NAMES, range_thirds  # noqa: E402
 from papl.envs.robot import LEFT_FEET, RIGHT_FEET  # noqa: E402
 from papl.eval.report import Evaluation  # noqa: E402
 from papl.eval.tracking import VIOLATION_WINDOWS, Protocol, run_trials, violation_window  # noqa: E402
 from papl.runners.papl_runner import CheckpointError, resolve_policy  # noqa: E402
+from papl.utils.rotations import matrix_to_euler  # noqa: E402
 
 DEFAULT_COMMANDS = "0.5,-0.3;0.5,0.0;0.5,0.3;1.0,-0.3;1.0,0.0;1.0,0.3"     # issue 11's six
 LOOKBACK_S = (1.0, 0.5)                                                    # s before the last step, read too
@@ -52,11 +53,11 @@ MEAN_KEYS = ("trunk_roll", "deck_roll", "trunk_y", "right_feet_y", "feet_on_deck
 def step_record(env) -> dict:
     """One step's fields of every environment (``run_trials``' hook reads them after each step)."""
     f, s = env.frames, env.state
-    R = np.einsum("nji,njk->nik", s["board_R"], s["deck_R"])        # the deck in the board's frame S
+    deck_in_S = np.einsum("nji,njk->nik", s["board_R"], s["deck_R"])        # the deck in the board's frame S
     ground = f["foot_on_ground"]
     return {"phase": env.phase.copy(),
             "trunk_roll": f["body_rpy_W"][:, 0].copy(),
-            "deck_roll": np.arctan2(R[:, 2, 1], R[:, 2, 2]),
+            "deck_roll": matrix_to_euler(deck_in_S)[:, 0],
             "feet_on_deck": f["foot_on_deck"].sum(1),
             "left_ground": ground[:, LEFT_FEET].sum(1), "right_ground": ground[:, RIGHT_FEET].sum(1),
             "trunk_y": f["body_pos_S"][:, 1].copy(),
@@ -85,21 +86,16 @@ def fall_records(trace: dict, dt: float, com_y: np.ndarray, causes: np.ndarray) 
     return out
 
 
-def thirds(com_y, low: float, high: float) -> np.ndarray:
-    """0, 1, 2: the lower (right), middle and upper (left) third of [low, high] each c_y falls in."""
-    edges = np.linspace(low, high, 4)
-    return np.clip(np.searchsorted(edges, np.asarray(com_y, float), side="right") - 1, 0, 2)
-
-
 def summarize_falls(falls: list[dict], com_y_all: np.ndarray, low: float, high: float) -> dict:
-    """Counts by side x window and side x c_y third (with the trials in each third), and each side's means."""
+    """Counts by side x window and side x c_y third (with the trials in each third), and each side's means;
+    ``com_y_all`` holds every trial's c_y, indexed by the falls' ``trial``."""
     third_names = ("right", "middle", "left")
-    t_all = thirds(com_y_all, low, high)
+    t_all = range_thirds(com_y_all, low, high)             # lower third: the CoM to the right
     by_window = {side: {name: 0 for name, _, _ in VIOLATION_WINDOWS} for side in ("right", "left")}
     by_third = {side: dict.fromkeys(third_names, 0) for side in ("right", "left")}
     for r in falls:
         by_window[r["side"]][r["window"]] = by_window[r["side"]].get(r["window"], 0) + 1
-        by_third[r["side"]][third_names[int(thirds([r["com_y"]], low, high)[0])]] += 1
+        by_third[r["side"]][third_names[int(t_all[r["trial"]])]] += 1
     means = {}
     for side in ("right", "left"):
         rs = [r for r in falls if r["side"] == side]

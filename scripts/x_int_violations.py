@@ -36,7 +36,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from papl.envs.domain_rand import parameter_groups  # noqa: E402
+from papl.envs.domain_rand import parameter_groups, range_thirds  # noqa: E402
 
 SHUFFLES = 20000
 
@@ -90,8 +90,7 @@ def rows(files, shuffles: int = SHUFFLES) -> tuple:
         x = np.concatenate([p[key][0] for p in params])
         (tr_lo, tr_hi), (te_lo, te_hi) = params[0][key][1], params[0][key][2]
         corr = float(np.corrcoef(x, v)[0, 1]) if x.std() > 0 and v.std() > 0 else float("nan")
-        edges = np.linspace(te_lo, te_hi, 4)
-        third = np.clip(np.digitize(x, edges[1:-1]), 0, 2)
+        third = range_thirds(x, te_lo, te_hi)
         rate = lambda m: float(v[m].mean()) if m.any() else None  # noqa: E731
         inside = (x >= tr_lo) & (x <= tr_hi)
         out.append({"parameter": key, "corr": round(corr, 3), "p": permutation_p(x, v, shuffles),

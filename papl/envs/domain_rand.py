@@ -39,6 +39,15 @@ def parameter_groups(names) -> dict:
         base = str(n).split("[")[0]
         out.setdefault(base if base in ("joint_kp", "joint_kd") else str(n), []).append(j)
     return out
+
+
+def range_thirds(x, low: float, high: float) -> np.ndarray:
+    """0, 1, 2: the lower, middle and upper third of [low, high] each value of ``x`` falls in (values outside
+    count in the outer thirds; an edge belongs to the third above it) -- the diagnostics' bins."""
+    edges = np.linspace(low, high, 4)
+    return np.clip(np.digitize(np.asarray(x, float), edges[1:-1]), 0, 2)
+
+
 MODES = ("train", "test", "nominal")
 
 
