@@ -566,3 +566,81 @@ def test_trace_falls_cli_tables_every_violation_and_names_a_bad_command(policy_d
     assert sum(summary["trials_by_third"].values()) == 3
     bad = run_script("trace_falls.py", "--checkpoint", str(policy_dir), "--commands", "9.0,0.0")
     assert bad.returncode == 2 and "outside" in bad.stderr and "Traceback" not in bad.stderr
+
+
+# ------------------------------------------------------------------ scripts/reward_by_stance.py
+def _stance_module():
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("reward_by_stance", os.path.join(ROOT, "scripts", "reward_by_stance.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_discounted_returns_stop_at_each_trials_first_fall():
+    rs = _stance_module()
+    reward = np.array([[1.0, 1.0], [1.0, 1.0], [-5.0, 1.0], [7.0, 1.0]])
+    ended = np.zeros((4, 2), bool)
+    ended[2, 0] = ended[3, 0] = True                       # trial 0 falls at step 2 (step 3 is its reset's life)
+    G, alive = rs.discounted_returns(reward, ended, 0.5)
+    assert alive[:, 0].tolist() == [True, True, True, False] and alive[:, 1].all()
+    assert G[2, 0] == pytest.approx(-5.0) and G[1, 0] == pytest.approx(1 - 2.5) and G[0, 0] == pytest.approx(1 + 0.5 * (1 - 2.5))
+    assert G[3, 0] == 0.0
+    assert G[0, 1] == pytest.approx(1 + 0.5 + 0.25 + 0.125)
+
+
+def test_split_by_stance_groups_the_steps_by_window_and_feet_on_the_deck():
+    rs = _stance_module()
+    T, N, dt = 10, 2, 0.02
+    rec = {"reward": np.ones((T, N)), "feet_on_deck": np.zeros((T, N)), "phase": np.full((T, N), 0.5 * math.pi),
+           "term/a": np.zeros((T, N))}
+    rec["feet_on_deck"][:, 1] = 4                           # trial 1 on the deck, trial 0 beside it; both CARVING
+    rec["reward"][:, 1] = 2.0
+    rec["term/a"][:, 1] = 0.5
+    ended = np.zeros((T, N), bool)
+    ended[4, 0] = True                                      # trial 0's first life: steps 0-4
+    out = rs.split_by_stance(rec, ended, dt, 0.0, 2 * dt)
+    c = out["carving"]
+    assert c["0-1"]["steps"] == 5 and c["3-4"]["steps"] == 10 and c["2"]["steps"] == 0
+    assert c["3-4"]["share"] == pytest.approx(10 / 15) and c["3-4"]["reward"] == pytest.approx(2.0)
+    assert c["0-1"]["falls_per_s"] == pytest.approx(1 / (5 * dt)) and c["3-4"]["falls_per_s"] == 0.0
+    assert c["3-4"]["terms"]["a"] == pytest.approx(0.5) and c["3-4"]["G"] == pytest.approx(2.0)   # gamma 0: G = r
+    assert c["3-4"]["G_steps"] == 8                         # the last 2 steps lack the horizon
+    assert out["pushing"]["0-1"]["steps"] == 0
+
+
+def test_reward_by_stance_cli_records_the_env_s_own_reward(policy_dir):
+    r = run_script("reward_by_stance.py", "--checkpoint", str(policy_dir), "--commands", "1.0,0.0", "--trials", "2",
+                   "--duration_s", "1", "--horizon_s", "0.2")
+    assert r.returncode == 0, r.stderr[-3000:]
+    summary = json.loads(r.stdout.strip().splitlines()[-1])
+    assert summary["trials"] == 2 and summary["gamma"] == pytest.approx(0.99)
+    counted = sum(row["steps"] for rows in summary["windows"].values() for row in rows.values())
+    assert counted > 0
+    bad = run_script("reward_by_stance.py", "--checkpoint", str(policy_dir), "--duration_s", "2", "--horizon_s", "3")
+    assert bad.returncode == 2 and "horizon_s" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_reward_recorder_keeps_the_terms_that_sum_to_the_env_s_reward():
+    """Unclipped, the reward is the sum of the scaled terms: the recorder's terms must add up to what step()
+    returned, per environment, the feet and phase those of the same step."""
+    import torch
+    from papl.config import load_config
+    from papl.envs.skate_env import SkateEnv
+    rs = _stance_module()
+    env = SkateEnv(load_config("papl", {"rewards": {"only_positive_rewards": False}}), num_envs=3)
+    try:
+        rec = rs.RewardRecorder(env)
+        env.reset()
+        returned = []
+        for _ in range(5):
+            _, rew, _, _ = env.step(torch.zeros(3, 12))
+            returned.append(np.asarray(rew, float))
+        a = rec.arrays()
+        assert a["reward"].shape == (5, 3)
+        np.testing.assert_allclose(a["reward"], np.stack(returned), rtol=1e-6, atol=1e-6)
+        terms = sum(a[k] for k in a if k.startswith("term/"))
+        np.testing.assert_allclose(terms, a["reward"], rtol=1e-6, atol=1e-6)
+        assert a["feet_on_deck"].max() <= 4 and np.isfinite(a["phase"]).all()
+    finally:
+        env.close()
