@@ -19,7 +19,10 @@ not bias it).  G is what PPO's critic learns; if the deck's G in CARVING is not 
 does not ask for the mount.
 
   python scripts/reward_by_stance.py --checkpoint resources/policies/papl_merged_wip --domain train \
-      --set domain_rand.test_share=0.8 --trials 5
+      --set domain_rand.test_share=0.8 --trials 5 [--stochastic]
+
+--stochastic rides the policy as PPO's rollouts do (its mean plus its std times noise): the stance shares and
+returns PPO itself sees.
 
 The last line of stdout is a JSON summary.
 """
@@ -131,6 +134,8 @@ def main(argv=None) -> int:
     p.add_argument("--horizon_s", type=float, default=3.0, help="G_t only where this much of the trial is left")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="config overrides applied after the protocol's (evaluate.py --set)")
+    p.add_argument("--stochastic", action="store_true",
+                   help="act as in training: the policy's mean plus its std times noise (evaluate.py --stochastic)")
     p.add_argument("--terms", type=int, default=6, help="terms printed per row (largest |difference| first)")
     a = p.parse_args(argv)
     try:
@@ -153,7 +158,8 @@ def main(argv=None) -> int:
         ended.append(env.terminated.copy())
 
     n = len(ev.commands) * a.trials
-    run_trials(ev.cfg.to_dict(), ckpt, ev.commands, 0, a.trials, None, n, a.duration_s, hook=hook, wrap_policy=wrap)
+    run_trials(ev.cfg.to_dict(), ckpt, ev.commands, 0, a.trials, None, n, a.duration_s, hook=hook, wrap_policy=wrap,
+               stochastic=a.stochastic, noise_seed=a.seed)
     rec = recorders[0].arrays()
     ended = np.stack(ended)
     dt = ev.cfg.sim.dt * ev.cfg.sim.substeps
@@ -171,7 +177,7 @@ def main(argv=None) -> int:
             print(f"{wname:>8s} {sname:>4s} {row['share']:6.3f} {row['reward']:8.4f} {row['falls_per_s']:8.4f} {g}  "
                   + " ".join(f"{k} {row['terms'][k]:+.4f}" for k in order))
     print(json.dumps({"checkpoint": os.path.abspath(ckpt), "trials": int(n), "domain": a.domain, "seed": a.seed,
-                      "overrides": list(a.overrides), "gamma": gamma, "dt": dt, "horizon_s": a.horizon_s,
+                      "overrides": list(a.overrides), "stochastic": a.stochastic, "gamma": gamma, "dt": dt, "horizon_s": a.horizon_s,
                       "first_lives_ended": int(ended.any(0).sum()), "windows": table}))
     return 0
 
