@@ -510,12 +510,17 @@ def test_trace_ride_cli_prints_the_timeline_and_names_a_bad_command(policy_dir, 
 
 
 # ------------------------------------------------------------------ scripts/trace_falls.py
-def _falls_module():
+def _script_module(name: str):
+    """scripts/<name>.py imported as a module (its helpers tested without its CLI)."""
     import importlib.util
-    spec = importlib.util.spec_from_file_location("trace_falls", os.path.join(ROOT, "scripts", "trace_falls.py"))
+    spec = importlib.util.spec_from_file_location(name, os.path.join(ROOT, "scripts", f"{name}.py"))
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
+
+
+def _falls_module():
+    return _script_module("trace_falls")
 
 
 def test_fall_records_read_the_last_step_before_each_violation_and_its_side():
@@ -570,11 +575,7 @@ def test_trace_falls_cli_tables_every_violation_and_names_a_bad_command(policy_d
 
 # ------------------------------------------------------------------ scripts/reward_by_stance.py
 def _stance_module():
-    import importlib.util
-    spec = importlib.util.spec_from_file_location("reward_by_stance", os.path.join(ROOT, "scripts", "reward_by_stance.py"))
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return _script_module("reward_by_stance")
 
 
 def test_discounted_returns_stop_at_each_trials_first_fall():
@@ -609,14 +610,16 @@ def test_split_by_stance_groups_the_steps_by_window_and_feet_on_the_deck():
     assert out["pushing"]["0-1"]["steps"] == 0
 
 
-def test_reward_by_stance_cli_records_the_env_s_own_reward(policy_dir):
+def test_reward_by_stance_cli_counts_each_trial_s_steps_once_and_names_a_bad_horizon(policy_dir):
     r = run_script("reward_by_stance.py", "--checkpoint", str(policy_dir), "--commands", "1.0,0.0", "--trials", "2",
                    "--duration_s", "1", "--horizon_s", "0.2")
     assert r.returncode == 0, r.stderr[-3000:]
     summary = json.loads(r.stdout.strip().splitlines()[-1])
     assert summary["trials"] == 2 and summary["gamma"] == pytest.approx(0.99)
     counted = sum(row["steps"] for rows in summary["windows"].values() for row in rows.values())
-    assert counted > 0
+    steps = int(round(1.0 / summary["dt"]))
+    assert 0 < counted <= 2 * steps                         # each trial's steps up to its first fall, once
+    assert counted == 2 * steps or summary["first_lives_ended"] > 0
     bad = run_script("reward_by_stance.py", "--checkpoint", str(policy_dir), "--duration_s", "2", "--horizon_s", "3")
     assert bad.returncode == 2 and "horizon_s" in bad.stderr and "Traceback" not in bad.stderr
 
