@@ -23,11 +23,10 @@ sys.path.insert(0, ROOT)
 
 from papl.config import ConfigError  # noqa: E402
 from papl.envs.domain_rand import range_thirds  # noqa: E402
-from papl.eval.report import Evaluation  # noqa: E402
+from papl.eval.report import ISSUE_COMMANDS, Evaluation  # noqa: E402
 from papl.eval.tracking import VIOLATION_WINDOWS, Protocol, run_trials, violation_window  # noqa: E402
 from papl.runners.papl_runner import CheckpointError, resolve_policy  # noqa: E402
 
-COMMANDS = "0.5,-0.3;0.5,0.0;0.5,0.3;1.0,-0.3;1.0,0.0;1.0,0.3"
 WINDOW_NAMES = tuple(w for w, _, _ in VIOLATION_WINDOWS)          # carving, dismount, pushing, mount
 
 
@@ -65,7 +64,7 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--checkpoint", required=True)
     p.add_argument("--gains", default="0,0.5,1", help="comma-separated multiples of the correction")
-    p.add_argument("--commands", default=COMMANDS)
+    p.add_argument("--commands", default=ISSUE_COMMANDS)
     p.add_argument("--trials", type=int, default=5, help="trials per command")
     p.add_argument("--duration_s", type=float, default=40.0)
     p.add_argument("--seed", type=int, default=0)

@@ -37,11 +37,10 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
 from papl.config import ConfigError  # noqa: E402
-from papl.eval.report import Evaluation  # noqa: E402
-from papl.eval.tracking import VIOLATION_WINDOWS, Protocol, run_trials, violation_window  # noqa: E402
-from papl.runners.papl_runner import CheckpointError, resolve_policy  # noqa: E402
+from papl.eval.report import add_trial_args, trial_evaluation  # noqa: E402
+from papl.eval.tracking import VIOLATION_WINDOWS, run_trials, violation_window  # noqa: E402
+from papl.runners.papl_runner import CheckpointError  # noqa: E402
 
-DEFAULT_COMMANDS = "0.5,-0.3;0.5,0.0;0.5,0.3;1.0,-0.3;1.0,0.0;1.0,0.3"     # issue 11's six
 STANCES = (("0-1", 0, 1), ("2", 2, 2), ("3-4", 3, 4))                     # feet on the deck
 
 
@@ -125,24 +124,14 @@ def split_by_stance(rec: dict, ended: np.ndarray, dt: float, gamma: float, horiz
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--checkpoint", required=True, help="a model_N.pt, a run folder or a shipped policy folder")
-    p.add_argument("--commands", default=DEFAULT_COMMANDS, help='"c_v,c_omega;c_v,c_omega;..."')
-    p.add_argument("--trials", type=int, default=5, help="trials per command")
-    p.add_argument("--duration_s", type=float, default=40.0)
-    p.add_argument("--domain", default="train", choices=("test", "train", "nominal"))
-    p.add_argument("--seed", type=int, default=0)
+    add_trial_args(p, trials=5, domain="train")
     p.add_argument("--horizon_s", type=float, default=3.0, help="G_t only where this much of the trial is left")
-    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                   help="config overrides applied after the protocol's (evaluate.py --set)")
     p.add_argument("--stochastic", action="store_true",
                    help="act as in training: the policy's mean plus its std times noise (evaluate.py --stochastic)")
     p.add_argument("--terms", type=int, default=6, help="terms printed per row (largest |difference| first)")
     a = p.parse_args(argv)
     try:
-        ckpt, saved = resolve_policy(a.checkpoint)
-        protocol = Protocol(trials=a.trials, duration_s=a.duration_s, domain=a.domain, seed=a.seed,
-                            overrides=list(a.overrides))
-        ev = Evaluation(ckpt, saved, None, protocol, a.commands, None)
+        ckpt, ev = trial_evaluation(a)
         if not a.horizon_s < a.duration_s:
             raise ValueError(f"--horizon_s ({a.horizon_s}) must be below --duration_s ({a.duration_s})")
     except (ValueError, ConfigError, CheckpointError, FileNotFoundError) as e:

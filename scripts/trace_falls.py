@@ -38,12 +38,11 @@ sys.path.insert(0, ROOT)
 from papl.config import ConfigError  # noqa: E402
 from papl.envs.domain_rand import X_INT_NAMES, range_thirds  # noqa: E402
 from papl.envs.robot import LEFT_FEET, RIGHT_FEET  # noqa: E402
-from papl.eval.report import Evaluation  # noqa: E402
-from papl.eval.tracking import VIOLATION_WINDOWS, Protocol, run_trials, violation_window  # noqa: E402
-from papl.runners.papl_runner import CheckpointError, resolve_policy  # noqa: E402
+from papl.eval.report import add_trial_args, trial_evaluation  # noqa: E402
+from papl.eval.tracking import VIOLATION_WINDOWS, run_trials, violation_window  # noqa: E402
+from papl.runners.papl_runner import CheckpointError  # noqa: E402
 from papl.utils.rotations import matrix_to_euler  # noqa: E402
 
-DEFAULT_COMMANDS = "0.5,-0.3;0.5,0.0;0.5,0.3;1.0,-0.3;1.0,0.0;1.0,0.3"     # issue 11's six
 LOOKBACK_S = (1.0, 0.5)                                                    # s before the last step, read too
 TRACE_KEYS = ("phase", "trunk_roll", "deck_roll", "feet_on_deck", "left_ground", "right_ground", "trunk_y",
               "right_feet_y", "ended")
@@ -107,21 +106,11 @@ def summarize_falls(falls: list[dict], com_y_all: np.ndarray, low: float, high: 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--checkpoint", required=True, help="a model_N.pt, a run folder or a shipped policy folder")
-    p.add_argument("--commands", default=DEFAULT_COMMANDS, help='"c_v,c_omega;c_v,c_omega;..."')
-    p.add_argument("--trials", type=int, default=10, help="trials per command")
-    p.add_argument("--duration_s", type=float, default=40.0)
-    p.add_argument("--domain", default="test", choices=("test", "train", "nominal"))
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                   help="config overrides applied after the protocol's (evaluate.py --set)")
+    add_trial_args(p, trials=10, domain="test")
     p.add_argument("--out", default=None, help="write every violation's fields here (.npz)")
     a = p.parse_args(argv)
     try:
-        ckpt, saved = resolve_policy(a.checkpoint)
-        protocol = Protocol(trials=a.trials, duration_s=a.duration_s, domain=a.domain, seed=a.seed,
-                            overrides=list(a.overrides))
-        ev = Evaluation(ckpt, saved, None, protocol, a.commands, None)
+        ckpt, ev = trial_evaluation(a)
     except (ValueError, ConfigError, CheckpointError, FileNotFoundError) as e:
         print(f"trace_falls.py: error: {e}", file=sys.stderr)
         return 2

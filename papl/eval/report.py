@@ -42,6 +42,32 @@ def add_protocol_args(p) -> None:
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override, applied last")
 
 
+ISSUE_COMMANDS = "0.5,-0.3;0.5,0.0;0.5,0.3;1.0,-0.3;1.0,0.0;1.0,0.3"      # issue 11's six: c_v x c_omega
+
+
+def add_trial_args(p, trials: int = 10, domain: str = "test") -> None:
+    """The flags of the diagnostics that ride the protocol's trials in one process (trace_falls.py,
+    reward_by_stance.py): a checkpoint, the commands, the trials, the Table I column, the seed, overrides."""
+    p.add_argument("--checkpoint", required=True, help="a model_N.pt, a run folder or a shipped policy folder")
+    p.add_argument("--commands", default=ISSUE_COMMANDS, help='"c_v,c_omega;c_v,c_omega;..."')
+    p.add_argument("--trials", type=int, default=trials, help="trials per command")
+    p.add_argument("--duration_s", type=float, default=40.0)
+    p.add_argument("--domain", default=domain, choices=("test", "train", "nominal"))
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="config overrides applied after the protocol's (evaluate.py --set)")
+
+
+def trial_evaluation(a) -> tuple[str, "Evaluation"]:
+    """The checkpoint file and its Evaluation from ``add_trial_args``' flags (raises ValueError, ConfigError,
+    CheckpointError or FileNotFoundError on bad input)."""
+    from papl.runners.papl_runner import resolve_policy
+    ckpt, saved = resolve_policy(a.checkpoint)
+    protocol = Protocol(trials=a.trials, duration_s=a.duration_s, domain=a.domain, seed=a.seed,
+                        overrides=list(a.overrides))
+    return ckpt, Evaluation(ckpt, saved, None, protocol, a.commands, None)
+
+
 def protocol_from_args(a) -> Protocol:
     if a.num_workers < 0:
         raise ValueError("--num_workers must be >= 0")
