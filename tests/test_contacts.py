@@ -40,3 +40,34 @@ def test_unfiltered_rows_give_the_weight_on_a_resting_box(ramp_world):
     bA, bB, _, _, _, F = contact_rows(c)
     on_box = sum(F[i] if bA[i] == box else -F[i] for i in range(len(bA)))
     assert on_box == pytest.approx([0.0, 0.0, 2.0 * 9.81], abs=0.05)   # static: the ramp carries the weight
+
+
+# ----------------------------------------------------------------- Table I's restitution in the world
+def _rebound(threshold: float, e: float, v_in: float) -> float:
+    """A 0.25 kg sphere (a foot's size) sent down at v_in onto the world's ground, which carries
+    restitution 1 (world.py), with the robot-side coefficient e: its largest upward speed after."""
+    from papl.config import load_config
+    from papl.envs.world import SkateWorld
+    cfg = load_config("base", {"sim": {"restitution_velocity_threshold": threshold}})
+    w = SkateWorld(cfg, 1, with_robot=False)
+    c = w.client
+    s = pb.createMultiBody(0.25, pb.createCollisionShape(pb.GEOM_SPHERE, radius=0.02, physicsClientId=c),
+                           basePosition=[5.0, 5.0, 0.021], physicsClientId=c)
+    pb.changeDynamics(s, -1, restitution=e, physicsClientId=c)
+    pb.resetBaseVelocity(s, [0, 0, -v_in], [0, 0, 0], physicsClientId=c)
+    up = 0.0
+    for _ in range(20):
+        pb.stepSimulation(physicsClientId=c)
+        up = max(up, pb.getBaseVelocity(s, physicsClientId=c)[0][2])
+    return up
+
+
+def test_restitution_bounces_above_the_threshold_only():
+    """sim.restitution_velocity_threshold reaches Bullet: a 0.35 m/s impact at e = 0.15 bounces above
+    the 0.2 m/s default and not above 0.5; the bounce is of the order of e (Bullet: ~0.2 v_in at 0.15,
+    its position correction adding a little, as the e = 0 row shows)."""
+    v = 0.35
+    bounce, none, dead = _rebound(0.2, 0.15, v), _rebound(0.5, 0.15, v), _rebound(0.2, 0.0, v)
+    assert 0.1 * v < bounce < 0.3 * v
+    assert none < 0.06 * v and dead < 0.06 * v
+    assert bounce > 3 * none

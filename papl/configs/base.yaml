@@ -69,6 +69,9 @@ sim:
   dt: 0.005                    # physics step, s
   substeps: 4                  # physics steps per policy step (0.02 s: a 50 Hz policy)
   solver_iterations: 10        # PyBullet constraint-solver iterations per step
+  restitution_velocity_threshold: 0.2  # m/s: a contact closing slower than this does not bounce (Bullet's
+                               # restitutionVelocityThreshold; 0.2 is Bullet's default, legged_gym's PhysX
+                               # bounce_threshold_velocity is 0.5).  Table I's restitution acts only above it
   gravity: 9.81                # m/s^2, along -z of W
   blowup_speed: 30.0           # m/s: a body or deck faster than this is a blown-up simulation
   blowup_height: 3.0           # m: a body or board base higher than this above the ground, idem

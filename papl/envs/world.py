@@ -95,6 +95,7 @@ class SkateWorld:
         pb.setGravity(0, 0, -cfg.sim.gravity, physicsClientId=c)
         pb.setTimeStep(self.dt, physicsClientId=c)
         pb.setPhysicsEngineParameter(numSolverIterations=int(cfg.sim.solver_iterations),
+                                     restitutionVelocityThreshold=float(cfg.sim.restitution_velocity_threshold),
                                      deterministicOverlappingPairs=1, physicsClientId=c)
         plane = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=c)
         self.ground = pb.createMultiBody(0, plane, physicsClientId=c)
