@@ -82,3 +82,30 @@ def test_the_protocol_turns_it_off():
 
 
 # the workers and checkpoints: tests/test_survival_schedules.py (both schedules at once)
+
+
+def test_draw_ranges_replace_a_parameters_training_draw_and_keep_its_normalisation():
+    """domain_rand.draw_ranges (a training aid, session 22): the named parameter comes from its own range in mode
+    train whatever the share, the others as before; x_int's normalisation stays Table I's; a mode test draw and
+    every other parameter are untouched; an unknown name or a bad range is an error that names it."""
+    cfg = load_config("papl", {"domain_rand": {"draw_ranges": {"restitution": [0.08, 0.15]}}})
+    plain = DomainRandomizer(load_config("papl").domain_rand.params, "train")
+    d = DomainRandomizer(cfg.domain_rand.params, "train", cfg.domain_rand.draw_ranges)
+    fresh = lambda n: [np.random.default_rng(i) for i in range(n)]  # noqa: E731
+    j = d.slices["restitution"]
+    for share in (0.0, 0.8):
+        x, y = d.sample(fresh(2000), share), plain.sample(fresh(2000), share)
+        assert x[:, j].min() >= 0.08 and x[:, j].max() <= 0.15 and x[:, j].min() < 0.082 and x[:, j].max() > 0.148
+        others = np.ones(x.shape[1], bool)
+        others[j] = False
+        np.testing.assert_array_equal(x[:, others], y[:, others])         # one uniform per column: the rest unchanged
+    np.testing.assert_array_equal(d.normalise(x), plain.normalise(x))     # Table I's training column maps to [-1, 1]
+    t = DomainRandomizer(cfg.domain_rand.params, "test", cfg.domain_rand.draw_ranges)
+    tp = DomainRandomizer(cfg.domain_rand.params, "test")
+    np.testing.assert_array_equal(t.sample(fresh(50)), tp.sample(fresh(50)))   # the protocol's draws are Table I's
+    env = SkateEnv(cfg, num_envs=3)
+    assert np.all((env.x_int[:, j] >= 0.08) & (env.x_int[:, j] <= 0.15))
+    with pytest.raises(ValueError, match="unknown parameter 'bounce'"):
+        DomainRandomizer(cfg.domain_rand.params, "train", {"bounce": [0.0, 0.1]})
+    with pytest.raises(ValueError, match="draw_ranges.restitution"):
+        DomainRandomizer(cfg.domain_rand.params, "train", {"restitution": [0.2, 0.1]})

@@ -141,6 +141,10 @@ domain_rand:
     step: 0.1                  # the share rises by this at every advance
     advance_survival_s: 12.0   # s: advance when the mean survival of the last `window` ended episodes reaches it
     window: 256                # ended episodes averaged for the advance (emptied at every advance)
+  draw_ranges: {}              # training aid (issue 11, session 22): parameter name -> [low, high] it is drawn from
+                               # in mode train instead of its (widened) training column, e.g. {restitution: [0.08,
+                               # 0.15]} to train more where the testing column's violations are; x_int is still
+                               # normalised by Table I's training column.  {}: none. Ignored in modes test, nominal
   failure_replay:              # training aid (issue 11, session 18; papl/envs/domain_rand.py: FailureReplay): a share
                                # of resets redraws x_int from recent episodes that fell (Prioritized Level Replay)
     enabled: false

@@ -54,7 +54,7 @@ MODES = ("train", "test", "nominal")
 class DomainRandomizer:
     """Draws x_int per environment and normalises it for the network (train range -> [-1, 1])."""
 
-    def __init__(self, params_cfg: Mapping, mode: str):
+    def __init__(self, params_cfg: Mapping, mode: str, draw_ranges: Mapping | None = None):
         if mode not in MODES:
             raise ValueError(f"domain_rand.mode must be one of {MODES}, got {mode!r}")
         names = [n for n, _ in X_INT_LAYOUT]
@@ -81,12 +81,24 @@ class DomainRandomizer:
         for name, dim in X_INT_LAYOUT:
             self.slices[name] = slice(i, i + dim)
             i += dim
+        # training aid (issue 11, session 22; base.yaml: domain_rand.draw_ranges): these parameters are drawn
+        # from their own [low, high] in training, whatever the column and its share; normalise() keeps Table I's
+        self.draw_low, self.draw_high = self.train_low.copy(), self.train_high.copy()
+        self.drawn_apart = np.zeros(X_INT_DIM, bool)
+        for name, r in dict(draw_ranges or {}).items():
+            if name not in self.slices:
+                raise ValueError(f"domain_rand.draw_ranges: unknown parameter {name!r}; one of {names}")
+            if len(r) != 2 or not r[0] <= r[1]:
+                raise ValueError(f"domain_rand.draw_ranges.{name} must be [low, high] with low <= high, got {r}")
+            self.draw_low[self.slices[name]], self.draw_high[self.slices[name]] = r[0], r[1]
+            self.drawn_apart[self.slices[name]] = True
 
     def sample(self, rngs, share: float = 0.0) -> np.ndarray:
         """(len(rngs), 35) raw parameters drawn uniformly from the selected column of Table I,
         one row from each environment's own generator.  ``share`` (mode train only; a training aid,
         base.yaml: domain_rand.test_share): each range widened that share of the way from the training
-        column's ends to the testing column's (0: the training column, 1: the testing column)."""
+        column's ends to the testing column's (0: the training column, 1: the testing column).  In mode train
+        the parameters of ``draw_ranges`` come from their own ranges instead."""
         if self.mode == "nominal":
             return np.tile(0.5 * (self.train_low + self.train_high), (len(rngs), 1))
         if not 0.0 <= share <= 1.0:
@@ -98,6 +110,8 @@ class DomainRandomizer:
         if share:
             lo = lo + share * (self.test_low - lo)
             hi = hi + share * (self.test_high - hi)
+        if self.mode == "train" and self.drawn_apart.any():
+            lo, hi = np.where(self.drawn_apart, self.draw_low, lo), np.where(self.drawn_apart, self.draw_high, hi)
         return np.stack([r.uniform(lo, hi) for r in rngs]) if len(rngs) else np.zeros((0, X_INT_DIM))
 
     def normalise(self, x: np.ndarray) -> np.ndarray:
