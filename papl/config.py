@@ -152,16 +152,35 @@ def load_config(name_or_path: str, overrides: Mapping | None = None) -> Config:
     return _wrap(cfg)
 
 
+_BASE_OPEN: set | None = None
+
+
+def _base_open_paths() -> set:
+    """open_paths of base.yaml, read once: the tables whose keys their user validates."""
+    global _BASE_OPEN
+    if _BASE_OPEN is None:
+        _BASE_OPEN = open_paths(_read_yaml(os.path.join(CONFIG_DIR, BASE_FILE)))
+    return _BASE_OPEN
+
+
 def set_by_path(cfg: Config, dotted: str, value: Any) -> None:
-    """Set ``cfg['a']['b'] = value`` for ``dotted == 'a.b'``, refusing unknown keys."""
+    """Set ``cfg['a']['b'] = value`` for ``dotted == 'a.b'``, refusing unknown keys (a new key is
+    allowed directly under an open table of base.yaml, e.g. ``domain_rand.draw_ranges.restitution``)."""
     parts = dotted.split(".")
     node = cfg
     for i, part in enumerate(parts):
+        if i == len(parts) - 1 and isinstance(node, Mapping) and part not in node \
+                and ".".join(parts[:i]) in _base_open_paths():
+            node[part] = _wrap(value)
+            return
         if not isinstance(node, Mapping) or part not in node:
             where = ".".join(parts[:i]) or "<top>"
             keys = sorted(node) if isinstance(node, Mapping) else []
             raise ConfigError(f"unknown config key {dotted!r}: {part!r} not under {where}; valid: {keys}")
         if i == len(parts) - 1:
+            if dotted in _base_open_paths() and isinstance(value, Mapping):    # an open table, whole
+                node[part] = _wrap(dict(value))
+                return
             if not _type_ok(node[part], value):
                 raise ConfigError(f"config key {dotted!r} must be of type {type(node[part]).__name__}, got {value!r}")
             node[part] = _wrap(value)

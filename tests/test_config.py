@@ -51,3 +51,29 @@ def test_a_run_config_yaml_splits_into_its_task_and_config_keys():
     assert split_run_config(None) == (None, {})
     with pytest.raises(ConfigError, match="world_size"):
         get_task_config("papl", {"world_size": 2})
+
+
+def test_set_adds_keys_only_under_base_yamls_open_tables():
+    """--set may add a key directly under an open table of base.yaml ({}: rewards.scales,
+    domain_rand.draw_ranges) or replace such a table whole; elsewhere a new key, or a mapping in place of a
+    closed section, stays an error that names it."""
+    from papl.config import apply_overrides
+    cfg = load_config("papl")
+    apply_overrides(cfg, ["domain_rand.draw_ranges.restitution=[0.06, 0.15]"])
+    assert cfg.domain_rand.draw_ranges.to_dict() == {"restitution": [0.06, 0.15]}
+    apply_overrides(cfg, ["domain_rand.draw_ranges={}"])
+    assert cfg.domain_rand.draw_ranges.to_dict() == {}
+    with pytest.raises(ConfigError, match="'draw_rangez' not under domain_rand"):
+        apply_overrides(cfg, ["domain_rand.draw_rangez.restitution=[0.0, 0.1]"])
+    with pytest.raises(ConfigError, match="domain_rand.params"):
+        apply_overrides(cfg, ["domain_rand.params={}"])
+    with pytest.raises(ConfigError, match="not under domain_rand.params"):
+        apply_overrides(cfg, ["domain_rand.params.bounce=[0.0, 0.1]"])
+
+
+def test_the_protocol_draws_table_i_whatever_draw_ranges_training_used():
+    from papl.eval.tracking import Protocol, protocol_config
+    saved = {"task": "papl", "domain_rand": {"draw_ranges": {"restitution": [0.06, 0.15]}}}
+    for domain in ("train", "test"):
+        _, cfg = protocol_config(saved, None, Protocol(domain=domain))
+        assert cfg.domain_rand.draw_ranges.to_dict() == {} and cfg.domain_rand.mode == domain
