@@ -72,6 +72,10 @@ sim:
   restitution_velocity_threshold: 0.2  # m/s: a contact closing slower than this does not bounce (Bullet's
                                # restitutionVelocityThreshold; 0.2 is Bullet's default, legged_gym's PhysX
                                # bounce_threshold_velocity is 0.5).  Table I's restitution acts only above it
+  deck_restitution: 0.0        # the deck's own restitution; Bullet multiplies it by the robot's drawn Table I value.
+                               # 0 (since session 22): foot-deck contacts never bounce.  Bullet's multibody solver
+                               # bounces resting robot-deck contacts whose real closing speed is far below its
+                               # threshold (tests/test_contacts.py; docs/physics.md); 1.0: sessions 1-21
   gravity: 9.81                # m/s^2, along -z of W
   blowup_speed: 30.0           # m/s: a body or deck faster than this is a blown-up simulation
   blowup_height: 3.0           # m: a body or board base higher than this above the ground, idem

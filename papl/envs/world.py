@@ -227,7 +227,8 @@ class SkateWorld:
             for l in self.wheel_links:
                 pb.changeDynamics(b, l, lateralFriction=1.0, rollingFriction=0.0, spinningFriction=0.0,
                                   maxJointVelocity=1000.0, physicsClientId=c)
-            pb.changeDynamics(b, self.deck_link, lateralFriction=1.0, restitution=1.0, physicsClientId=c)
+            pb.changeDynamics(b, self.deck_link, lateralFriction=1.0, restitution=float(self.cfg.sim.deck_restitution),
+                              physicsClientId=c)
             self._set_group(b, nj, self.env_bits[k])
         for k, r in enumerate(self.robots):
             nj = pb.getNumJoints(r, physicsClientId=c)
