@@ -118,3 +118,7 @@ def test_bullet_bounces_resting_deck_contacts_so_the_deck_carries_no_restitution
     assert len(closing) > 100 and np.quantile(closing, 0.99) < 0.1 and closing.max() < 0.5
     assert np.abs(bouncy - base).max() > 1e-3                      # the artifact
     np.testing.assert_array_equal(fixed, base)                     # no restitution on the deck
+    from papl.config import load_config
+    from papl.envs.world import SkateWorld
+    w = SkateWorld(load_config("papl"), 1)                          # the default world's deck: 0
+    assert pb.getDynamicsInfo(w.boards[0], w.deck_link, physicsClientId=w.client)[5] == 0.0
