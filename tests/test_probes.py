@@ -96,3 +96,22 @@ def test_probe_mount_with_a_policy_from_mid_mount():
     assert r.returncode != 0 and "--progress 1.5 is not in [0, 1]" in r.stderr
     r = run_script("probe_mount.py", "--command", "1.0")
     assert r.returncode != 0 and "--command must be c_v,c_omega" in r.stderr
+
+
+def test_probe_restitution_stand_shows_the_deck_bounce_and_its_fix_and_rides_a_policy():
+    """probe_restitution.py (session 22): with the deck's restitution 1 the robot's coefficient moves a Go1
+    standing on the deck (drift > 0); with 0 it does not (drift 0, the same contact changes); a policy's ride
+    reports every window; bad input is a one-line error."""
+    out = run("scripts/probe_restitution.py", "--stand", "--num_envs", "2", "--steps", "40",
+              "--cases", "0:0.2:1,0.15:0.2:1,0.15:0.2:0")
+    ref, bouncy, fixed = out["stand"]
+    assert bouncy["drift_from_first_m"] > 1e-3 and fixed["drift_from_first_m"] == 0.0
+    assert fixed["deck_contact_changes_per_foot_s"] == ref["deck_contact_changes_per_foot_s"]
+    assert ref["contact_points"] > 0 and len(ref["closing_quantiles_50_90_99_999_max"]) == 5
+    ride = run("scripts/probe_restitution.py", "--checkpoint", os.path.join(ROOT, "resources/policies/papl_merged_wip"),
+               "--commands", "0.5,0.0", "--trials", "1", "--duration_s", "2")
+    assert set(ride["windows"]) == {"carving", "dismount", "pushing", "mount"} and ride["trials"] == 1
+    assert ride["windows"]["dismount"]["seconds"] > 0            # phi_0 = pi: the trial starts in the dismount
+    for bad in (["--stand", "--cases", "0.1:0.2"], ["--stand", "--cases", "2:0.2:1"], []):
+        r = run_script("probe_restitution.py", *bad)
+        assert r.returncode == 2 and "probe_restitution.py: error" in r.stderr

@@ -45,10 +45,11 @@ def add_protocol_args(p) -> None:
 ISSUE_COMMANDS = "0.5,-0.3;0.5,0.0;0.5,0.3;1.0,-0.3;1.0,0.0;1.0,0.3"      # issue 11's six: c_v x c_omega
 
 
-def add_trial_args(p, trials: int = 10, domain: str = "test") -> None:
+def add_trial_args(p, trials: int = 10, domain: str = "test", checkpoint_required: bool = True) -> None:
     """The flags of the diagnostics that ride the protocol's trials in one process (trace_falls.py,
-    reward_by_stance.py): a checkpoint, the commands, the trials, the Table I column, the seed, overrides."""
-    p.add_argument("--checkpoint", required=True, help="a model_N.pt, a run folder or a shipped policy folder")
+    reward_by_stance.py, probe_restitution.py): a checkpoint, the commands, the trials, the Table I column,
+    the seed, overrides."""
+    p.add_argument("--checkpoint", required=checkpoint_required, help="a model_N.pt, a run folder or a shipped policy folder")
     p.add_argument("--commands", default=ISSUE_COMMANDS, help='"c_v,c_omega;c_v,c_omega;..."')
     p.add_argument("--trials", type=int, default=trials, help="trials per command")
     p.add_argument("--duration_s", type=float, default=40.0)
