@@ -24,7 +24,9 @@ script reads their ``trials.npz`` (``evaluate.py --save_trials``) and prints, pe
   count can fall while the next one's rises.
 
 The draws must match (the same x_int for every trial): otherwise the evaluations are not paired and
-the script stops with an error naming the first trial that differs.
+the script stops with an error naming the first trial that differs.  ``--ignore PARAM`` lets one parameter's
+draws differ: an intervention on it (B rode with ``--set domain_rand.params.PARAM.test=[v, v]``); each column of
+x_int is its own uniform draw, so the others still pair.
 
   python scripts/evaluate.py --checkpoint A ... --save_trials --out EA
   python scripts/evaluate.py --checkpoint B ... --save_trials --out EB
@@ -41,6 +43,7 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
+from papl.envs.domain_rand import parameter_groups  # noqa: E402
 from papl.envs.phase_windows import VIOLATION_WINDOWS, violation_window  # noqa: E402
 
 # per-trial behaviour fields of evaluate.py's trials.npz (papl/eval/tracking.py: BEHAVIOUR_FIELDS), compared in pairs
@@ -58,7 +61,7 @@ def load(path: str) -> dict:
         missing = {"command", "violated", "x_int"} - set(z.files)
         if missing:
             raise ValueError(f"{f}: not a trials.npz of evaluate.py --save_trials (lacks {sorted(missing)})")
-        out = {k: z[k] for k in ("command", "violated", "x_int") + FIELDS if k in z.files}
+        out = {k: z[k] for k in ("command", "violated", "x_int", "x_int_names") + FIELDS if k in z.files}
         if "violation_phase" in z.files:              # where each violated trial fell ("" for a kept one)
             out["fell_in"] = np.where(out["violated"].astype(bool), violation_window(z["violation_phase"]), "")
         if "mean_yaw_rate_carving" in z.files:        # the turn in c_omega's direction (NaN for c_omega = 0)
@@ -114,10 +117,22 @@ def sign_test(a_only: int, b_only: int) -> float:
     return min(1.0, 2.0 * tail)
 
 
-def compare(a: dict, b: dict) -> dict:
+def compare(a: dict, b: dict, ignore=()) -> dict:
+    """``ignore``: Table I parameters (x_int_violations' names: ``restitution``, ``com_shift``, ...) allowed to
+    differ, an intervention on them (evaluate.py --set domain_rand.params.<name>.test=[v, v]); every
+    other draw must match.  Each column of x_int is its own uniform, so fixing one leaves the rest."""
     if a["command"].shape != b["command"].shape or not np.array_equal(a["command"], b["command"]):
         raise ValueError("the evaluations rode other commands or trial counts: not paired")
-    same = np.all(np.isclose(a["x_int"], b["x_int"], rtol=0, atol=1e-9), axis=1)
+    cols = np.ones(a["x_int"].shape[1], bool)
+    if ignore:
+        names = [str(n) for n in a.get("x_int_names", [])]
+        groups = parameter_groups(names)
+        for name in ignore:
+            hit = [j for g, js in groups.items() if g == name or g.split("[")[0] == name for j in js]
+            if not hit:
+                raise ValueError(f"--ignore: unknown parameter {name!r}; one of {sorted({g.split('[')[0] for g in groups})}")
+            cols[hit] = False
+    same = np.all(np.isclose(a["x_int"][:, cols], b["x_int"][:, cols], rtol=0, atol=1e-9), axis=1)
     if not same.all():
         raise ValueError(f"trial {int(np.argmin(same))} drew another x_int in the two evaluations "
                          "(another --seed or --domain?): not paired")
@@ -158,9 +173,11 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("a", help="evaluation A: its --out folder or its trials.npz")
     p.add_argument("b", help="evaluation B")
+    p.add_argument("--ignore", action="append", default=[], metavar="PARAM",
+                   help="a Table I parameter whose draws may differ (fixed by --set in one evaluation); repeatable")
     args = p.parse_args(argv)
     try:
-        res = compare(load(args.a), load(args.b))
+        res = compare(load(args.a), load(args.b), args.ignore)
     except (OSError, ValueError) as e:
         sys.exit(f"error: {e}")
     print(f"A = {args.a}\nB = {args.b}")

@@ -379,6 +379,24 @@ def test_compare_evals_pairs_trials_and_tests_the_discordant_ones(tmp_path):
     assert r.returncode != 0 and "not paired" in r.stderr and "Traceback" not in r.stderr
     r = run_script("compare_evals.py", str(tmp_path / "a"), str(tmp_path))
     assert r.returncode != 0 and "save_trials" in r.stderr and "Traceback" not in r.stderr
+    # --ignore: an intervention on one parameter (its column fixed in B) pairs on the other draws only
+    from papl.envs.domain_rand import X_INT_NAMES
+    names = np.array(X_INT_NAMES)
+    fixed = x.copy()
+    fixed[:, list(names).index("restitution")] = 0.15
+    np.savez(tmp_path / "a" / "trials.npz", command=cmd, violated=va, x_int=x, x_int_names=names)
+    np.savez(tmp_path / "b" / "trials.npz", command=cmd, violated=vb, x_int=fixed, x_int_names=names)
+    with pytest.raises(ValueError, match="not paired"):
+        compare_evals.compare(compare_evals.load(str(tmp_path / "a")), compare_evals.load(str(tmp_path / "b")))
+    res = compare_evals.compare(compare_evals.load(str(tmp_path / "a")), compare_evals.load(str(tmp_path / "b")),
+                                ["restitution"])
+    assert (res["total"]["a_only"], res["total"]["b_only"]) == (1, 9)
+    with pytest.raises(ValueError, match="not paired"):         # com_shift is not ignored: other draws there
+        fixed[:, list(names).index("com_shift[1]")] += 0.01
+        np.savez(tmp_path / "b" / "trials.npz", command=cmd, violated=vb, x_int=fixed, x_int_names=names)
+        compare_evals.compare(compare_evals.load(str(tmp_path / "a")), compare_evals.load(str(tmp_path / "b")), ["restitution"])
+    r = run_script("compare_evals.py", str(tmp_path / "a"), str(tmp_path / "b"), "--ignore", "bounce")
+    assert r.returncode != 0 and "unknown parameter 'bounce'" in r.stderr
 
 
 @pytest.mark.parametrize("args, message", [
