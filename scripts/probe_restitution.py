@@ -6,7 +6,8 @@ Two probes:
   board at rest, testing-column draws) for each ``--cases`` entry ``e:threshold:deck`` (the robot's restitution,
   ``sim.restitution_velocity_threshold`` and ``sim.deck_restitution``).  Prints per case the changes of the
   feet's deck contact per foot-second, the trunk's mean |v_z|, the episode ends, the largest distance of the
-  trunk from the first case's path, and the real closing speeds of the robot-deck contact points (from the two
+  trunk from the first case's path, and the real closing speeds (each environment up to its first end: a reset
+  teleports the bodies) of the robot-deck contact points (from the two
   links' velocities before every physics step: quantiles and the share above 0.2, 0.5, 1 m/s).  Bullet bounces
   a contact whose *solver* closing speed exceeds the threshold; if the path moves with e while no real contact
   closes that fast, the bounce is the solver's, not an impact's.
@@ -78,8 +79,10 @@ def stand(e: float, threshold: float, deck: float, num_envs: int, steps: int, se
         s = pb.getLinkState(body, link, computeLinkVelocity=1, physicsClientId=c)
         return np.array(s[6]) + np.cross(s[7], np.asarray(p) - np.array(s[0]))
 
+    alive = np.ones(num_envs, bool)            # an environment is probed up to its first end (a reset teleports)
+
     def recording(q):
-        for k in range(w.n):
+        for k in np.nonzero(alive)[0]:
             for cp in pb.getContactPoints(w.robots[k], w.boards[k], physicsClientId=c):
                 if cp[3] >= 0 and cp[4] >= 0:
                     v = velocity(w.robots[k], cp[3], cp[5]) - velocity(w.boards[k], cp[4], cp[6])
@@ -87,21 +90,25 @@ def stand(e: float, threshold: float, deck: float, num_envs: int, steps: int, se
         substep(q)
     w.substep = recording
     env.reset()
-    path, changes, vz, ends, prev = [], 0, [], 0, None
+    path, changes, vz, ends, prev, alive_steps = [], 0, [], 0, None, 0
     for t in range(steps):
         _, _, done, _ = env.step(torch.zeros(env.num_envs, 12))
         env.hold_phase(np.arange(env.num_envs), 1.571)
+        done = done.cpu().numpy().astype(bool) if hasattr(done, "cpu") else np.asarray(done, bool)
+        alive &= ~done
         on = env.frames["foot_on_deck"].copy()
         if prev is not None:
-            changes += int((on != prev).sum())
+            changes += int((on != prev)[alive].sum())
+            alive_steps += int(alive.sum())
         prev = on
-        path.append(env.state["body_pos"].copy())
-        vz.append(float(np.abs(env.state["body_vel"][:, 2]).mean()))
+        path.append(np.where(alive[:, None], env.state["body_pos"], np.nan))
+        if alive.any():
+            vz.append(float(np.abs(env.state["body_vel"][alive, 2]).mean()))
         ends += int(done.sum())
     dt = env.cfg.sim.dt * env.cfg.sim.substeps
     s = np.array(closing) if closing else np.zeros(1)
     return {"e": e, "threshold": threshold, "deck": deck, "path": np.array(path),
-            "deck_contact_changes_per_foot_s": changes / (4 * num_envs * (steps - 1) * dt),
+            "deck_contact_changes_per_foot_s": changes / max(4 * alive_steps * dt, 1e-9),
             "trunk_abs_vz": float(np.mean(vz)), "ends": ends, "contact_points": int(len(closing)),
             "closing_quantiles_50_90_99_999_max": [float(x) for x in np.quantile(s, [0.5, 0.9, 0.99, 0.999, 1.0])],
             "closing_share_above": {str(v): float(np.mean(s > v)) for v in (0.2, 0.5, 1.0)}}
@@ -185,7 +192,8 @@ def main(argv=None) -> int:
             print(f"{'e':>5s} {'thr':>5s} {'deck':>4s} {'changes/foot-s':>14s} {'|vz|':>7s} {'ends':>4s} {'drift m':>8s}  "
                   "real closing speed (m/s) 50/90/99/99.9/max, share > 0.2 / 0.5 / 1")
             for r in results:
-                r["drift_from_first_m"] = float(np.abs(r.pop("path") - ref).max())
+                d = np.abs(r.pop("path") - ref)           # where both are still in their first episode
+                r["drift_from_first_m"] = float(np.nanmax(d)) if np.isfinite(d).any() else 0.0
                 q, sh = r["closing_quantiles_50_90_99_999_max"], r["closing_share_above"]
                 print(f"{r['e']:5.2f} {r['threshold']:5.1f} {r['deck']:4.1f} {r['deck_contact_changes_per_foot_s']:14.3f} "
                       f"{r['trunk_abs_vz']:7.4f} {r['ends']:4d} {r['drift_from_first_m']:8.4f}  "
