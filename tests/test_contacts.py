@@ -122,3 +122,25 @@ def test_bullet_bounces_resting_deck_contacts_so_the_deck_carries_no_restitution
     from papl.envs.world import SkateWorld
     w = SkateWorld(load_config("papl"), 1)                          # the default world's deck: 0
     assert pb.getDynamicsInfo(w.boards[0], w.deck_link, physicsClientId=w.client)[5] == 0.0
+
+
+def test_a_go1_resting_on_the_ground_does_not_bounce():
+    """The same coefficient on static ground: a zero-action Go1 standing at q0 (go1_walk, nominal draws) keeps the
+    e = 0 path bit for bit, so robot-ground contacts keep Table I's restitution (it acts on impacts only)."""
+    from papl.envs.walk_env import WalkEnv
+    from papl.tasks import get_task_config
+    paths = []
+    for e in (0.0, 0.15):
+        cfg = get_task_config("go1_walk", {"env": {"seed": 1, "num_envs": 2},
+                                           "domain_rand": {"mode": "nominal", "push_interval_s": 1e9}})
+        env = WalkEnv(cfg)
+        for k in range(env.num_envs):
+            env.world.set_robot_dynamics(k, 0.0, 1.0, e)
+        env.reset()
+        path = []
+        for _ in range(100):
+            env.step(torch.zeros(env.num_envs, 12))
+            path.append(env.state["body_pos"].copy())
+        paths.append(np.array(path))
+    assert np.abs(paths[0][-1, :, 2] - 0.3).max() < 0.05            # standing
+    np.testing.assert_array_equal(paths[0], paths[1])
