@@ -14,7 +14,8 @@ Two probes:
 - ``--checkpoint CK`` (a policy, the protocol's trials, evaluate.py's flags via report.add_trial_args): per phase
   window, the changes of deck contact and of any contact per foot-second, the right feet's slip on the deck and
   the left feet's on the ground (m/s, mean over feet in contact), the feet on the deck, the deck's roll RMS, the
-  trunk's v_z RMS, and the first lives ended (all windows).  Run it twice with ``--set`` (e.g. the restitution
+  trunk's v_z RMS, and the first lives ended (all windows); ``--closing`` adds the real closing speeds of the
+  robot-deck and robot-ground contact points (do the ground's contacts hit it faster than Bullet's threshold?).  Run it twice with ``--set`` (e.g. the restitution
   fixed at 0 and at 0.15) to compare.
 
   python scripts/probe_restitution.py --stand --cases 0:0.2:1,0.15:0.2:1,0.15:0.5:1,0.15:2:1,0.15:0.2:0
@@ -128,8 +129,36 @@ def ride(a) -> dict:
                      "slip_ground": np.linalg.norm(f["foot_vel_W"][..., :2], axis=-1) * (touch & ~on),
                      "roll": env.world.board_q[:, 0].copy(), "vz": env.state["body_vel"][:, 2].copy(),
                      "end": env.terminated.copy()})
+    closing = {"deck": [], "ground": []}
+
+    def wrap(policy, env):                 # the real closing speeds of the robot's contacts, before every physics step
+        import pybullet as pb
+        w, c = env.world, env.world.client
+        substep = w.substep
+
+        def velocity(body, link, p):
+            if link < 0:
+                v, om = pb.getBaseVelocity(body, physicsClientId=c)
+                pos = pb.getBasePositionAndOrientation(body, physicsClientId=c)[0]
+            else:
+                st = pb.getLinkState(body, link, computeLinkVelocity=1, physicsClientId=c)
+                pos, v, om = st[0], st[6], st[7]
+            return np.array(v) + np.cross(om, np.asarray(p) - np.array(pos))
+
+        def recording(q):
+            for k in range(w.n):
+                for other, key in ((w.boards[k], "deck"), (w.ground, "ground")):
+                    for cp in pb.getContactPoints(w.robots[k], other, physicsClientId=c):
+                        if key == "deck" and cp[4] != w.deck_link:
+                            continue
+                        rel = velocity(w.robots[k], cp[3], cp[5]) - (velocity(other, cp[4], cp[6]) if key == "deck" else 0.0)
+                        closing[key].append(-rel @ np.array(cp[7]))
+            substep(q)
+        w.substep = recording
+        return policy
     n = len(ev.commands) * a.trials
-    run_trials(ev.cfg.to_dict(), ckpt, ev.commands, 0, a.trials, None, n, a.duration_s, hook=hook)
+    run_trials(ev.cfg.to_dict(), ckpt, ev.commands, 0, a.trials, None, n, a.duration_s, hook=hook,
+               wrap_policy=wrap if a.closing else None)
     dt = ev.cfg.sim.dt * ev.cfg.sim.substeps
     keys = ("steps", "deck_changes", "contact_changes", "slip_R", "n_R", "slip_L", "n_L", "on", "roll2", "vz2")
     acc = {w: dict.fromkeys(keys, 0.0) for w in WINDOWS}
@@ -169,8 +198,14 @@ def ride(a) -> dict:
                      "feet_on_deck": round(float(s["on"] / steps), 2),
                      "deck_roll_rms": round(float(np.sqrt(s["roll2"] / steps)), 4),
                      "trunk_vz_rms": round(float(np.sqrt(s["vz2"] / steps)), 4)}
-    return {"checkpoint": os.path.abspath(ckpt), "trials": int(n), "overrides": list(a.overrides),
-            "first_lives_ended": int((~alive).sum()), "windows": out}
+    summary = {"checkpoint": os.path.abspath(ckpt), "trials": int(n), "overrides": list(a.overrides),
+               "first_lives_ended": int((~alive).sum()), "windows": out}
+    if a.closing:                          # every contact point of every trial (resets included: a sample)
+        summary["closing_speed"] = {
+            key: {"points": len(v), "quantiles_50_90_99_999": [round(float(x), 4) for x in np.quantile(v, [0.5, 0.9, 0.99, 0.999])],
+                  "share_above": {str(t): round(float(np.mean(np.asarray(v) > t)), 5) for t in (0.1, 0.2, 0.5)}}
+            for key, v in closing.items() if v}
+    return summary
 
 
 def main(argv=None) -> int:
@@ -181,6 +216,8 @@ def main(argv=None) -> int:
                    help="--stand: e:threshold:deck,... (the first is the reference path)")
     p.add_argument("--num_envs", type=int, default=8, help="--stand: environments")
     p.add_argument("--steps", type=int, default=250, help="--stand: policy steps")
+    p.add_argument("--closing", action="store_true",
+                   help="--checkpoint: also the real closing speeds of the robot-deck and robot-ground contact points (slow)")
     a = p.parse_args(argv)
     try:
         if a.stand:
@@ -208,6 +245,8 @@ def main(argv=None) -> int:
         return 2
     for name, row in summary["windows"].items():
         print(f"{name:>8s} " + " ".join(f"{k} {v}" for k, v in row.items()))
+    for key, row in summary.get("closing_speed", {}).items():
+        print(f"closing speed, robot-{key}: {row}")
     print(json.dumps(summary))
     return 0
 
