@@ -45,11 +45,11 @@ def test_unfiltered_rows_give_the_weight_on_a_resting_box(ramp_world):
 
 # ----------------------------------------------------------------- Table I's restitution in the world
 def _rebound(threshold: float, e: float, v_in: float) -> float:
-    """A 0.25 kg sphere (a foot's size) sent down at v_in onto the world's ground, which carries
-    restitution 1 (world.py), with the robot-side coefficient e: its largest upward speed after."""
+    """A 0.25 kg sphere (a foot's size) sent down at v_in onto the world's ground, given restitution 1
+    (sim.ground_restitution; the default 0 bounces nothing), with the sphere's coefficient e: its largest upward speed after."""
     from papl.config import load_config
     from papl.envs.world import SkateWorld
-    cfg = load_config("base", {"sim": {"restitution_velocity_threshold": threshold}})
+    cfg = load_config("base", {"sim": {"restitution_velocity_threshold": threshold, "ground_restitution": 1.0}})
     w = SkateWorld(cfg, 1, with_robot=False)
     c = w.client
     s = pb.createMultiBody(0.25, pb.createCollisionShape(pb.GEOM_SPHERE, radius=0.02, physicsClientId=c),
@@ -120,27 +120,33 @@ def test_bullet_bounces_resting_deck_contacts_so_the_deck_carries_no_restitution
     np.testing.assert_array_equal(fixed, base)                     # no restitution on the deck
     from papl.config import load_config
     from papl.envs.world import SkateWorld
-    w = SkateWorld(load_config("papl"), 1)                          # the default world's deck: 0
+    w = SkateWorld(load_config("papl"), 1)                          # the default world's deck and ground: 0
     assert pb.getDynamicsInfo(w.boards[0], w.deck_link, physicsClientId=w.client)[5] == 0.0
+    assert pb.getDynamicsInfo(w.ground, -1, physicsClientId=w.client)[5] == 0.0
 
 
-def test_a_go1_resting_on_the_ground_does_not_bounce():
-    """The same coefficient on static ground: a zero-action Go1 standing at q0 (go1_walk, nominal draws) keeps the
-    e = 0 path bit for bit, so robot-ground contacts keep Table I's restitution (it acts on impacts only)."""
+def _ground_stand(e: float, ground: float):
+    """A zero-action Go1 standing at q0 on the ground (go1_walk; every testing-column draw but the robot's
+    restitution e, set through Table I's column so that the resets keep it): the trunk's path."""
     from papl.envs.walk_env import WalkEnv
     from papl.tasks import get_task_config
-    paths = []
-    for e in (0.0, 0.15):
-        cfg = get_task_config("go1_walk", {"env": {"seed": 1, "num_envs": 2},
-                                           "domain_rand": {"mode": "nominal", "push_interval_s": 1e9}})
-        env = WalkEnv(cfg)
-        for k in range(env.num_envs):
-            env.world.set_robot_dynamics(k, 0.0, 1.0, e)
-        env.reset()
-        path = []
-        for _ in range(100):
-            env.step(torch.zeros(env.num_envs, 12))
-            path.append(env.state["body_pos"].copy())
-        paths.append(np.array(path))
-    assert np.abs(paths[0][-1, :, 2] - 0.3).max() < 0.05            # standing
-    np.testing.assert_array_equal(paths[0], paths[1])
+    cfg = get_task_config("go1_walk", {"env": {"seed": 1, "num_envs": 2}, "sim": {"ground_restitution": ground},
+                                       "domain_rand": {"mode": "test", "push_interval_s": 1e9,
+                                                       "params": {"restitution": {"train": [0.0, 0.1], "test": [e, e]}}}})
+    env = WalkEnv(cfg)
+    env.reset()
+    assert pb.getDynamicsInfo(env.world.robots[0], 3, physicsClientId=env.world.client)[5] == pytest.approx(e)
+    path = []
+    for _ in range(100):
+        env.step(torch.zeros(env.num_envs, 12))
+        path.append(env.state["body_pos"].copy())
+    return np.array(path)
+
+
+def test_bullet_bounces_a_go1_resting_on_the_ground_so_the_ground_carries_no_restitution():
+    """The same on the ground: with its restitution 1 a robot coefficient of 0.15 moves a Go1 standing still
+    (millimetres in 2 s, where it stands); with the default sim.ground_restitution 0 the path is e = 0's bit for bit."""
+    base = _ground_stand(0.0, 1.0)
+    assert np.abs(base[-1, :, 2] - 0.3).max() < 0.05                   # standing
+    assert np.abs(_ground_stand(0.15, 1.0) - base).max() > 1e-3        # the artifact
+    np.testing.assert_array_equal(_ground_stand(0.15, 0.0), base)

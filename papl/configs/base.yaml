@@ -73,9 +73,11 @@ sim:
                                # restitutionVelocityThreshold; 0.2 is Bullet's default, legged_gym's PhysX
                                # bounce_threshold_velocity is 0.5).  Table I's restitution acts only above it
   deck_restitution: 0.0        # the deck's own restitution; Bullet multiplies it by the robot's drawn Table I value.
-                               # 0 (since session 22): foot-deck contacts never bounce.  Bullet's multibody solver
-                               # bounces resting robot-deck contacts whose real closing speed is far below its
-                               # threshold (tests/test_contacts.py; docs/physics.md); 1.0: sessions 1-21
+                               # 0 (since session 22): robot-deck contacts never bounce.  Bullet's multibody solver
+                               # bounces robot contacts that really close far slower than its threshold, even at
+                               # rest (tests/test_contacts.py; docs/physics.md); 1.0: sessions 1-21
+  ground_restitution: 0.0      # the ground's, the same way (0 since session 22: Table I's restitution is drawn and
+                               # observed in x_int but bounces nothing; 1.0: sessions 1-21)
   gravity: 9.81                # m/s^2, along -z of W
   blowup_speed: 30.0           # m/s: a body or deck faster than this is a blown-up simulation
   blowup_height: 3.0           # m: a body or board base higher than this above the ground, idem

@@ -99,9 +99,11 @@ class SkateWorld:
                                      deterministicOverlappingPairs=1, physicsClientId=c)
         plane = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=c)
         self.ground = pb.createMultiBody(0, plane, physicsClientId=c)
-        # Ground restitution 1: Bullet multiplies the two bodies' coefficients, so a robot link
-        # touching the ground (or the deck, also 1) bounces with the robot's own coefficient.
-        pb.changeDynamics(self.ground, -1, lateralFriction=1.0, restitution=1.0, physicsClientId=c)
+        # Bullet multiplies the two bodies' coefficients: with the ground's (and the deck's) 1, a robot link
+        # bounces with the robot's own Table I coefficient; with 0 (the default since session 22), never:
+        # Bullet's multibody solver bounces contacts that close far slower than its threshold (docs/physics.md).
+        pb.changeDynamics(self.ground, -1, lateralFriction=1.0, restitution=float(cfg.sim.ground_restitution),
+                          physicsClientId=c)
         pb.setCollisionFilterGroupMask(self.ground, -1, 1, 0x7FFFFFFF, physicsClientId=c)
 
         gids = np.arange(self.n) if global_ids is None else np.asarray(global_ids, int)
