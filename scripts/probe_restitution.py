@@ -62,8 +62,8 @@ def parse_cases(text: str) -> list:
     return out
 
 
-def stand(e: float, threshold: float, deck: float, num_envs: int, steps: int, seed: int) -> dict:
-    """The zero-action stand on a stiff deck of one case (module docstring)."""
+def stand(e: float, threshold: float, deck: float, num_envs: int, steps: int, seed: int, ground: float = 0.0) -> dict:
+    """The zero-action stand on a stiff deck of one case (module docstring); ``ground``: the ground's restitution."""
     import pybullet as pb
     import torch
     from papl.envs.scripted import held_clock_env
@@ -72,6 +72,7 @@ def stand(e: float, threshold: float, deck: float, num_envs: int, steps: int, se
                                       "bushing_kp_scale": 20.0})
     w, c = env.world, env.world.client
     pb.setPhysicsEngineParameter(restitutionVelocityThreshold=threshold, physicsClientId=c)
+    pb.changeDynamics(w.ground, -1, restitution=ground, physicsClientId=c)
     for b in w.boards:
         pb.changeDynamics(b, w.deck_link, restitution=deck, physicsClientId=c)
     closing, substep = [], w.substep
@@ -216,6 +217,8 @@ def main(argv=None) -> int:
                    help="--stand: e:threshold:deck,... (the first is the reference path)")
     p.add_argument("--num_envs", type=int, default=8, help="--stand: environments")
     p.add_argument("--steps", type=int, default=250, help="--stand: policy steps")
+    p.add_argument("--ground", type=float, default=1.0, help="--stand: the ground's restitution (1: the robot's own "
+                   "coefficient where a falling robot meets it, as before session 22)")
     p.add_argument("--closing", action="store_true",
                    help="--checkpoint: also the real closing speeds of the robot-deck and robot-ground contact points (slow)")
     a = p.parse_args(argv)
@@ -224,7 +227,7 @@ def main(argv=None) -> int:
             cases = parse_cases(a.cases)
             if a.num_envs < 1 or a.steps < 2:
                 raise ValueError("--num_envs must be >= 1 and --steps >= 2")
-            results = [stand(e, thr, deck, a.num_envs, a.steps, a.seed) for e, thr, deck in cases]
+            results = [stand(e, thr, deck, a.num_envs, a.steps, a.seed, a.ground) for e, thr, deck in cases]
             ref = results[0]["path"]
             print(f"{'e':>5s} {'thr':>5s} {'deck':>4s} {'changes/foot-s':>14s} {'|vz|':>7s} {'ends':>4s} {'drift m':>8s}  "
                   "real closing speed (m/s) 50/90/99/99.9/max, share > 0.2 / 0.5 / 1")
@@ -235,7 +238,7 @@ def main(argv=None) -> int:
                 print(f"{r['e']:5.2f} {r['threshold']:5.1f} {r['deck']:4.1f} {r['deck_contact_changes_per_foot_s']:14.3f} "
                       f"{r['trunk_abs_vz']:7.4f} {r['ends']:4d} {r['drift_from_first_m']:8.4f}  "
                       + "/".join(f"{x:.3f}" for x in q) + "  " + " / ".join(f"{v:.4f}" for v in sh.values()))
-            print(json.dumps({"stand": results, "seed": a.seed}))
+            print(json.dumps({"stand": results, "seed": a.seed, "ground": a.ground}))
             return 0
         if a.checkpoint is None:
             raise ValueError("give --checkpoint (a policy's ride) or --stand")
