@@ -10,7 +10,8 @@ Two probes:
   teleports the bodies) of the robot-deck contact points (from the two
   links' velocities before every physics step: quantiles and the share above 0.2, 0.5, 1 m/s).  Bullet bounces
   a contact whose *solver* closing speed exceeds the threshold; if the path moves with e while no real contact
-  closes that fast, the bounce is the solver's, not an impact's.
+  closes that fast, the bounce is the solver's, not an impact's.  ``--push``: the same for the scripted push-off
+  (the PUSHING clock held, the left feet stroking the ground; its robot-ground contacts), ``--ground`` its restitution.
 - ``--checkpoint CK`` (a policy, the protocol's trials, evaluate.py's flags via report.add_trial_args): per phase
   window, the changes of deck contact and of any contact per foot-second, the right feet's slip on the deck and
   the left feet's on the ground (m/s, mean over feet in contact), the feet on the deck, the deck's roll RMS, the
@@ -19,6 +20,7 @@ Two probes:
   fixed at 0 and at 0.15) to compare.
 
   python scripts/probe_restitution.py --stand --cases 0:0.2:1,0.15:0.2:1,0.15:0.5:1,0.15:2:1,0.15:0.2:0
+  python scripts/probe_restitution.py --stand --push --ground 1 --cases 0:0.2:0,0.15:0.2:0,0.15:2:0 --num_envs 4 --steps 150
   python scripts/probe_restitution.py --checkpoint resources/policies/papl_merged_wip --trials 5 --duration_s 20 \\
       --commands "0.5,0.0;1.0,0.3" --set "domain_rand.params.restitution.test=[0.15, 0.15]"
 
@@ -62,14 +64,20 @@ def parse_cases(text: str) -> list:
     return out
 
 
-def stand(e: float, threshold: float, deck: float, num_envs: int, steps: int, seed: int, ground: float = 0.0) -> dict:
-    """The zero-action stand on a stiff deck of one case (module docstring); ``ground``: the ground's restitution."""
+def stand(e: float, threshold: float, deck: float, num_envs: int, steps: int, seed: int, ground: float = 0.0,
+          push: bool = False) -> dict:
+    """The zero-action stand on a stiff deck of one case (module docstring); ``ground``: the ground's restitution;
+    ``push``: instead the scripted push-off (scripted.py: ScriptedPusher; PUSHING held, the left feet stroking the
+    ground), the closing speeds those of the robot-ground contacts."""
     import pybullet as pb
     import torch
-    from papl.envs.scripted import held_clock_env
-    env = held_clock_env(1.571, num_envs, seed, "test", env={"board_start_speed": [0.0, 0.0]},
+    from papl.envs.scripted import ScriptedPusher, held_clock_env
+    phase = 4.712 if push else 1.571
+    env = held_clock_env(phase, num_envs, seed, "test",
+                         env={"pushing_start": {"enabled": True, "probability": 1.0}} if push else {"board_start_speed": [0.0, 0.0]},
                          domain_rand={"params": {"restitution": {"train": [0.0, 0.1], "test": [e, e]}},
-                                      "bushing_kp_scale": 20.0})
+                                      **({} if push else {"bushing_kp_scale": 20.0})})
+    pusher = ScriptedPusher(env) if push else None
     w, c = env.world, env.world.client
     pb.setPhysicsEngineParameter(restitutionVelocityThreshold=threshold, physicsClientId=c)
     pb.changeDynamics(w.ground, -1, restitution=ground, physicsClientId=c)
@@ -85,17 +93,17 @@ def stand(e: float, threshold: float, deck: float, num_envs: int, steps: int, se
 
     def recording(q):
         for k in np.nonzero(alive)[0]:
-            for cp in pb.getContactPoints(w.robots[k], w.boards[k], physicsClientId=c):
-                if cp[3] >= 0 and cp[4] >= 0:
-                    v = velocity(w.robots[k], cp[3], cp[5]) - velocity(w.boards[k], cp[4], cp[6])
+            for cp in pb.getContactPoints(w.robots[k], w.ground if push else w.boards[k], physicsClientId=c):
+                if cp[3] >= 0 and (push or cp[4] >= 0):
+                    v = velocity(w.robots[k], cp[3], cp[5]) - (0.0 if push else velocity(w.boards[k], cp[4], cp[6]))
                     closing.append(-v @ np.array(cp[7]))
         substep(q)
     w.substep = recording
     env.reset()
     path, changes, vz, ends, prev, alive_steps = [], 0, [], 0, None, 0
     for t in range(steps):
-        _, _, done, _ = env.step(torch.zeros(env.num_envs, 12))
-        env.hold_phase(np.arange(env.num_envs), 1.571)
+        _, _, done, _ = env.step(pusher.act() if push else torch.zeros(env.num_envs, 12))
+        env.hold_phase(np.arange(env.num_envs), phase)
         done = done.cpu().numpy().astype(bool) if hasattr(done, "cpu") else np.asarray(done, bool)
         alive &= ~done
         on = env.frames["foot_on_deck"].copy()
@@ -217,6 +225,8 @@ def main(argv=None) -> int:
                    help="--stand: e:threshold:deck,... (the first is the reference path)")
     p.add_argument("--num_envs", type=int, default=8, help="--stand: environments")
     p.add_argument("--steps", type=int, default=250, help="--stand: policy steps")
+    p.add_argument("--push", action="store_true", help="--stand: the scripted push-off on the ground instead, its "
+                   "robot-ground contacts' closing speeds")
     p.add_argument("--ground", type=float, default=1.0, help="--stand: the ground's restitution (1: the robot's own "
                    "coefficient where a falling robot meets it, as before session 22)")
     p.add_argument("--closing", action="store_true",
@@ -227,7 +237,7 @@ def main(argv=None) -> int:
             cases = parse_cases(a.cases)
             if a.num_envs < 1 or a.steps < 2:
                 raise ValueError("--num_envs must be >= 1 and --steps >= 2")
-            results = [stand(e, thr, deck, a.num_envs, a.steps, a.seed, a.ground) for e, thr, deck in cases]
+            results = [stand(e, thr, deck, a.num_envs, a.steps, a.seed, a.ground, a.push) for e, thr, deck in cases]
             ref = results[0]["path"]
             print(f"{'e':>5s} {'thr':>5s} {'deck':>4s} {'changes/foot-s':>14s} {'|vz|':>7s} {'ends':>4s} {'drift m':>8s}  "
                   "real closing speed (m/s) 50/90/99/99.9/max, share > 0.2 / 0.5 / 1")
@@ -238,7 +248,7 @@ def main(argv=None) -> int:
                 print(f"{r['e']:5.2f} {r['threshold']:5.1f} {r['deck']:4.1f} {r['deck_contact_changes_per_foot_s']:14.3f} "
                       f"{r['trunk_abs_vz']:7.4f} {r['ends']:4d} {r['drift_from_first_m']:8.4f}  "
                       + "/".join(f"{x:.3f}" for x in q) + "  " + " / ".join(f"{v:.4f}" for v in sh.values()))
-            print(json.dumps({"stand": results, "seed": a.seed, "ground": a.ground}))
+            print(json.dumps({"stand": results, "seed": a.seed, "ground": a.ground, "push": a.push}))
             return 0
         if a.checkpoint is None:
             raise ValueError("give --checkpoint (a policy's ride) or --stand")

@@ -108,6 +108,9 @@ def test_probe_restitution_stand_shows_the_deck_bounce_and_its_fix_and_rides_a_p
     assert bouncy["drift_from_first_m"] > 1e-3 and fixed["drift_from_first_m"] == 0.0
     assert fixed["deck_contact_changes_per_foot_s"] == ref["deck_contact_changes_per_foot_s"]
     assert ref["contact_points"] > 0 and len(ref["closing_quantiles_50_90_99_999_max"]) == 5
+    push = run("scripts/probe_restitution.py", "--stand", "--push", "--ground", "0", "--num_envs", "1", "--steps", "20",
+               "--cases", "0:0.2:0,0.15:0.2:0")["stand"]                # the ground carries none: e changes nothing
+    assert push[1]["drift_from_first_m"] == 0.0 and push[0]["contact_points"] > 0
     ride = run("scripts/probe_restitution.py", "--checkpoint", os.path.join(ROOT, "resources/policies/papl_merged_wip"),
                "--commands", "0.5,0.0", "--trials", "1", "--duration_s", "2")
     assert set(ride["windows"]) == {"carving", "dismount", "pushing", "mount"} and ride["trials"] == 1
