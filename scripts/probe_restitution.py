@@ -39,16 +39,11 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 
 from papl.config import ConfigError  # noqa: E402
 from papl.runners.papl_runner import CheckpointError  # noqa: E402
+from papl.envs.phase_windows import VIOLATION_WINDOWS, violation_window  # noqa: E402
 from papl.envs.robot import LEFT_FEET, RIGHT_FEET  # noqa: E402
 from papl.eval.report import add_trial_args, trial_evaluation  # noqa: E402
 
-WINDOWS = ("carving", "dismount", "pushing", "mount")
-
-
-def phase_window(phase) -> np.ndarray:
-    """0..3: CARVING [0.2 pi, 0.8 pi), dismount [0.8 pi, 1.2 pi), PUSHING [1.2 pi, 1.8 pi), mount [1.8 pi, 0.2 pi)."""
-    p = np.mod(np.asarray(phase, float), 2 * np.pi) / np.pi
-    return np.select([p < 0.2, p < 0.8, p < 1.2, p < 1.8], [3, 0, 1, 2], 3)
+WINDOWS = tuple(name for name, _, _ in VIOLATION_WINDOWS)     # carving, dismount, pushing, mount
 
 
 def parse_cases(text: str) -> list:
@@ -133,7 +128,7 @@ def ride(a) -> dict:
     def hook(env, t):
         f = env.frames
         on, touch = f["foot_on_deck"], f["foot_contact"]
-        rows.append({"w": phase_window(env.phase), "on": on.copy(), "touch": touch.copy(),
+        rows.append({"w": violation_window(env.phase), "on": on.copy(), "touch": touch.copy(),
                      "slip_deck": np.linalg.norm(f["foot_vel_rel_D"][..., :2], axis=-1) * on,
                      "slip_ground": np.linalg.norm(f["foot_vel_W"][..., :2], axis=-1) * (touch & ~on),
                      "roll": env.world.board_q[:, 0].copy(), "vz": env.state["body_vel"][:, 2].copy(),
@@ -173,10 +168,10 @@ def ride(a) -> dict:
     acc = {w: dict.fromkeys(keys, 0.0) for w in WINDOWS}
     alive, prev = np.ones(n, bool), None
     for r in rows:                         # a trial's first life only: after its first end it is left out
-        for i, name in enumerate(WINDOWS):
-            m = alive & (r["w"] == i)
+        for name in WINDOWS:
+            m = alive & (r["w"] == name)
             if prev is not None:
-                m &= prev["w"] == i        # a step and the one before it in the same window
+                m &= prev["w"] == name     # a step and the one before it in the same window
             if not m.any():
                 continue
             s = acc[name]
