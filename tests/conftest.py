@@ -49,6 +49,15 @@ def experts(tmp_path_factory):
     return root, a, b
 
 
+def script_module(name: str):
+    """scripts/<name>.py imported as a module (its helpers tested without its CLI)."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(name, os.path.join(ROOT, "scripts", f"{name}.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
 def run_script(script: str, *args):
     """Run ``scripts/<script>``'s ``main(argv)`` in this process and return what ``subprocess.run(...,
     capture_output=True, text=True)`` would: a CompletedProcess with the exit code, stdout and stderr.

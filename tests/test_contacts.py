@@ -74,50 +74,18 @@ def test_restitution_bounces_above_the_threshold_only():
     assert bounce > 3 * none
 
 
-def _deck_stand(e: float, deck: float, steps: int = 60):
-    """A zero-action Go1 crouched on a stiff-bushing deck (the CARVING clock held, a testing-column draw with
-    the robot's restitution e): the trunk's path, and the real closing speeds of every robot-deck contact
-    point, from the two links' velocities before each physics step."""
-    from papl.envs.scripted import held_clock_env
-    env = held_clock_env(1.571, 2, 3, "test", domain_rand={"params": {"restitution": {"train": [0.0, 0.1], "test": [e, e]}},
-                         "bushing_kp_scale": 20.0}, env={"board_start_speed": [0.0, 0.0]})
-    w, c = env.world, env.world.client
-    for b in w.boards:
-        pb.changeDynamics(b, w.deck_link, restitution=deck, physicsClientId=c)
-    closing, substep = [], w.substep
-
-    def velocity(body, link, p):
-        s = pb.getLinkState(body, link, computeLinkVelocity=1, physicsClientId=c)
-        return np.array(s[6]) + np.cross(s[7], np.asarray(p) - np.array(s[0]))
-
-    def recording(q):
-        for k in range(w.n):
-            for cp in pb.getContactPoints(w.robots[k], w.boards[k], physicsClientId=c):
-                if cp[3] >= 0 and cp[4] >= 0:
-                    v = velocity(w.robots[k], cp[3], cp[5]) - velocity(w.boards[k], cp[4], cp[6])
-                    closing.append(-v @ np.array(cp[7]))
-        substep(q)
-    w.substep = recording
-    env.reset()
-    path = []
-    for _ in range(steps):
-        env.step(torch.zeros(env.num_envs, 12))
-        env.hold_phase(np.arange(env.num_envs), 1.571)
-        path.append(env.state["body_pos"].copy())
-    return np.array(path), np.array(closing)
-
-
 def test_bullet_bounces_resting_deck_contacts_so_the_deck_carries_no_restitution():
     """Session 22: with the deck's restitution 1 (Bullet multiplies the two), a robot coefficient of 0.15 changes
     a Go1 standing still on the deck although no robot-deck contact closes faster than Bullet's 0.2 m/s
     threshold (its solver bounces resting multibody contacts); with the default sim.deck_restitution 0 the
     coefficient changes nothing on the deck, bit for bit."""
-    base, closing = _deck_stand(0.0, 1.0)
-    bouncy, _ = _deck_stand(0.15, 1.0)
-    fixed, _ = _deck_stand(0.15, 0.0)
-    assert len(closing) > 100 and np.quantile(closing, 0.99) < 0.1 and closing.max() < 0.5
-    assert np.abs(bouncy - base).max() > 1e-3                      # the artifact
-    np.testing.assert_array_equal(fixed, base)                     # no restitution on the deck
+    from conftest import script_module
+    stand = script_module("probe_restitution").stand               # a zero-action Go1 on a stiff deck, 2 draws
+    base, bouncy, fixed = (stand(e, 0.2, deck, num_envs=2, steps=60, seed=3) for e, deck in ((0.0, 1.0), (0.15, 1.0), (0.15, 0.0)))
+    q99, top = base["closing_quantiles_50_90_99_999_max"][2], base["closing_quantiles_50_90_99_999_max"][4]
+    assert base["contact_points"] > 100 and q99 < 0.1 and top < 0.5   # real closing speeds: no impact
+    assert np.nanmax(np.abs(bouncy["path"] - base["path"])) > 1e-3      # the artifact
+    np.testing.assert_array_equal(fixed["path"], base["path"])          # no restitution on the deck
     from papl.config import load_config
     from papl.envs.world import SkateWorld
     w = SkateWorld(load_config("papl"), 1)                          # the default world's deck and ground: 0

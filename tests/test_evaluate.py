@@ -12,7 +12,7 @@ import yaml
 
 from papl.config import load_config
 from papl.envs.skate_env import CARVING, PUSHING, TRANSITION
-from conftest import run_script, untrained_policy
+from conftest import run_script, script_module, untrained_policy
 from papl.eval.tracking import (Protocol, TrialAccumulator, area, check_commands, command_records, grid_commands,
                                 parse_commands, protocol_config, run_trials)
 
@@ -529,12 +529,7 @@ def test_trace_ride_cli_prints_the_timeline_and_names_a_bad_command(policy_dir, 
 
 # ------------------------------------------------------------------ scripts/trace_falls.py
 def _script_module(name: str):
-    """scripts/<name>.py imported as a module (its helpers tested without its CLI)."""
-    import importlib.util
-    spec = importlib.util.spec_from_file_location(name, os.path.join(ROOT, "scripts", f"{name}.py"))
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return script_module(name)
 
 
 def _falls_module():
