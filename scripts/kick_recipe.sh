@@ -11,3 +11,9 @@ K=(--set 'runner.kickstart.experts=["dismount=resources/policies/papl_wip", "pus
    --set domain_rand.test_curriculum.end=0.8)
 A=(--set runner.kickstart.coef=0.2 --set rewards.scales.coast_speed=5.0 --set rewards.coast_speed_on_deck=true)
 C="0.5,-0.3;0.5,0.0;0.5,0.3;1.0,-0.3;1.0,0.0;1.0,0.3"
+# STD01 (sessions 21-22): the teacher the composition (papl_dismount_wip in the dismount window), the rollouts' std 0.1;
+# with K and A the flags of kick_comp_std01 and kick_norest, whose 3850 is resources/policies/papl_kick_wip (resume it):
+#   DENSE=1 RESUME=resources/policies/papl_kick_wip nohup bash scripts/ride.sh 4500 64 --run_name X "${K[@]}" "${A[@]}" "${STD01[@]}" ...
+STD01=(--set 'runner.kickstart.experts=["dismount=resources/policies/papl_dismount_wip", "carving,pushing,mount=resources/policies/papl_merged_wip"]'
+       --set 'runner.kickstart.windows=[0.8, 1.2, 1.8, 2.2]' --set runner.kickstart.handoff=shared
+       --set runner.actor.distribution_cfg.init_std=0.1 --set 'runner.actor.distribution_cfg.std_range=[0.05, 0.1]')
