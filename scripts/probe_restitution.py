@@ -59,6 +59,18 @@ def parse_cases(text: str) -> list:
     return out
 
 
+def point_velocity(c: int, body: int, link: int, p) -> np.ndarray:
+    """The world velocity of the point ``p`` moving with link ``link`` of ``body`` (-1: its base)."""
+    import pybullet as pb
+    if link < 0:
+        v, om = pb.getBaseVelocity(body, physicsClientId=c)
+        pos = pb.getBasePositionAndOrientation(body, physicsClientId=c)[0]
+    else:
+        st = pb.getLinkState(body, link, computeLinkVelocity=1, physicsClientId=c)
+        pos, v, om = st[0], st[6], st[7]
+    return np.array(v) + np.cross(om, np.asarray(p) - np.array(pos))
+
+
 def stand(e: float, threshold: float, deck: float, num_envs: int, steps: int, seed: int, ground: float = 0.0,
           push: bool = False) -> dict:
     """The zero-action stand on a stiff deck of one case (module docstring); ``ground``: the ground's restitution;
@@ -79,18 +91,13 @@ def stand(e: float, threshold: float, deck: float, num_envs: int, steps: int, se
     for b in w.boards:
         pb.changeDynamics(b, w.deck_link, restitution=deck, physicsClientId=c)
     closing, substep = [], w.substep
-
-    def velocity(body, link, p):
-        s = pb.getLinkState(body, link, computeLinkVelocity=1, physicsClientId=c)
-        return np.array(s[6]) + np.cross(s[7], np.asarray(p) - np.array(s[0]))
-
     alive = np.ones(num_envs, bool)            # an environment is probed up to its first end (a reset teleports)
 
     def recording(q):
         for k in np.nonzero(alive)[0]:
             for cp in pb.getContactPoints(w.robots[k], w.ground if push else w.boards[k], physicsClientId=c):
                 if cp[3] >= 0 and (push or cp[4] >= 0):
-                    v = velocity(w.robots[k], cp[3], cp[5]) - (0.0 if push else velocity(w.boards[k], cp[4], cp[6]))
+                    v = point_velocity(c, w.robots[k], cp[3], cp[5]) - (0.0 if push else point_velocity(c, w.boards[k], cp[4], cp[6]))
                     closing.append(-v @ np.array(cp[7]))
         substep(q)
     w.substep = recording
@@ -140,22 +147,13 @@ def ride(a) -> dict:
         w, c = env.world, env.world.client
         substep = w.substep
 
-        def velocity(body, link, p):
-            if link < 0:
-                v, om = pb.getBaseVelocity(body, physicsClientId=c)
-                pos = pb.getBasePositionAndOrientation(body, physicsClientId=c)[0]
-            else:
-                st = pb.getLinkState(body, link, computeLinkVelocity=1, physicsClientId=c)
-                pos, v, om = st[0], st[6], st[7]
-            return np.array(v) + np.cross(om, np.asarray(p) - np.array(pos))
-
         def recording(q):
             for k in range(w.n):
                 for other, key in ((w.boards[k], "deck"), (w.ground, "ground")):
                     for cp in pb.getContactPoints(w.robots[k], other, physicsClientId=c):
                         if key == "deck" and cp[4] != w.deck_link:
                             continue
-                        rel = velocity(w.robots[k], cp[3], cp[5]) - (velocity(other, cp[4], cp[6]) if key == "deck" else 0.0)
+                        rel = point_velocity(c, w.robots[k], cp[3], cp[5]) - (point_velocity(c, other, cp[4], cp[6]) if key == "deck" else 0.0)
                         closing[key].append(-rel @ np.array(cp[7]))
             substep(q)
         w.substep = recording

@@ -528,12 +528,8 @@ def test_trace_ride_cli_prints_the_timeline_and_names_a_bad_command(policy_dir, 
 
 
 # ------------------------------------------------------------------ scripts/trace_falls.py
-def _script_module(name: str):
-    return script_module(name)
-
-
 def _falls_module():
-    return _script_module("trace_falls")
+    return script_module("trace_falls")
 
 
 def test_fall_records_read_the_last_step_before_each_violation_and_its_side():
@@ -588,7 +584,7 @@ def test_trace_falls_cli_tables_every_violation_and_names_a_bad_command(policy_d
 
 # ------------------------------------------------------------------ scripts/reward_by_stance.py
 def _stance_module():
-    return _script_module("reward_by_stance")
+    return script_module("reward_by_stance")
 
 
 def test_discounted_returns_stop_at_each_trials_first_fall():
