@@ -7,7 +7,7 @@ Two probes:
   ``sim.restitution_velocity_threshold`` and ``sim.deck_restitution``).  Prints per case the changes of the
   feet's deck contact per foot-second, the trunk's mean |v_z|, the episode ends, the largest distance of the
   trunk from the first case's path, and the real closing speeds (each environment up to its first end: a reset
-  teleports the bodies) of the robot-deck contact points (from the two
+  teleports the bodies) of the robot-board contact points (deck, trucks, wheels; from the two
   links' velocities before every physics step: quantiles and the share above 0.2, 0.5, 1 m/s).  Bullet bounces
   a contact whose *solver* closing speed exceeds the threshold; if the path moves with e while no real contact
   closes that fast, the bounce is the solver's, not an impact's.  ``--push``: the same for the scripted push-off
