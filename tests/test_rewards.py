@@ -397,3 +397,46 @@ def test_transition_refs_pay_in_transition_only_when_enabled():
         assert e._reward_foot_position()[0] == 0.0 and e._reward_body_position()[0] == 0.0
     finally:
         e.close()
+
+
+def test_grounded_left_feet_are_those_held_at_their_place_on_the_ground():
+    """references.grounded_left_feet: the dismount's left feet once they have stepped down, the mount's before
+    they step up (FL first in both), none outside TRANSITION and never a right foot."""
+    from papl.envs.references import grounded_left_feet
+    fl, rl = 1, 3
+    ph = np.array([0.9, 1.05, 1.19, 1.85, 1.95, 0.1, 1.5, 0.5]) * math.pi
+    g = grounded_left_feet(ph)
+    assert not g[:, [0, 2]].any()                                  # FR, RR
+    assert g[:, fl].tolist() == [False, True, True, False, False, False, False, False]   # the mount: FL steps at once
+    assert g[:, rl].tolist() == [False, False, False, True, True, False, False, False]
+
+
+def test_transition_ground_x_weight_lets_a_planted_foot_fall_behind_a_rolling_board():
+    """rewards.transition_refs.ground_x_weight: in the mount's first half RL's reference is its PUSHING place;
+    a board that rolled 0.3 m under the planted foot costs r3 its full x error at weight 1 and a fifth at 0.2,
+    while the stepping FL's x error keeps its full weight."""
+    from papl.envs.references import transition_references
+    cfg = load_config("papl", {"domain_rand": {"mode": "nominal"}, "rewards": {"transition_refs": {"enabled": True}}})
+    e = SkateEnv(cfg, num_envs=1)
+    e.step(torch.zeros(1, 12))
+    try:
+        f = perfect(e, TRANSITION)
+        e.phase[:] = 1.85 * math.pi                                   # the mount's first half: FL stepping, RL planted
+        e._mode_now = e.mode
+        _, feet, _ = transition_references(e.phase, e.refs, cfg.rewards.transition_refs.lift)
+        f["foot_pos_S"] = feet.copy()
+        f["foot_pos_S"][0, 3, 0] -= 0.3                               # RL 0.3 m behind its place in S
+        assert e._reward_foot_position()[0] == pytest.approx(math.exp(-0.3 / 0.3))
+        e.cfg.rewards.transition_refs.ground_x_weight = 0.2
+        assert e._reward_foot_position()[0] == pytest.approx(math.exp(-0.06 / 0.3))
+        f["foot_pos_S"] = feet.copy()
+        f["foot_pos_S"][0, 1, 0] -= 0.3                               # the stepping FL behind: full weight
+        assert e._reward_foot_position()[0] == pytest.approx(math.exp(-0.3 / 0.3))
+    finally:
+        e.close()
+
+
+def test_transition_ground_x_weight_must_not_be_negative():
+    cfg = load_config("papl", {"rewards": {"transition_refs": {"ground_x_weight": -0.1}}})
+    with pytest.raises(ValueError, match="ground_x_weight"):
+        SkateEnv(cfg, num_envs=1)

@@ -283,6 +283,11 @@ rewards:
                                # on [1.8 pi, 0.2 pi]; the left feet step one after the other (FL, then RL)
     enabled: false
     lift: 0.08                 # m, a stepping left foot is lifted by up to this (it clears the deck's edge)
+    ground_x_weight: 1.0       # weight of the x error of a left foot whose reference is its PUSHING place on the
+                               # ground (the dismount's after its step, the mount's before it; references.py:
+                               # grounded_left_feet).  A foot on the ground moves back in S at the board's speed:
+                               # 1 (sessions 6-22) pays for a board at rest in TRANSITION; Table III weighs
+                               # PUSHING's left x 0.2 (session 23)
 
 runner:                        # rsl-rl-lib 5.5.1 train config (papl/runners/papl_runner.py: PaplRunner)
   num_steps_per_env: 24        # policy steps per environment per iteration (rollout length)

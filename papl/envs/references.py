@@ -173,6 +173,23 @@ def in_mount_window(phase) -> np.ndarray:
     return (phase >= 1.8 * np.pi) | (phase < 0.2 * np.pi)
 
 
+def _left_steps(u: np.ndarray) -> np.ndarray:
+    """(N, 4) progress of each foot's step through a TRANSITION window of progress ``u`` (N,): FL steps in
+    the first half, RL in the second (0 before its step, 1 after it; the right feet's columns unused)."""
+    start = np.where(LEFT, np.where(np.array([leg[0] == "F" for leg in LEGS]), 0.0, 0.5), 0.0)   # FL, RL
+    return np.clip((u[:, None] - start) / 0.5, 0.0, 1.0)
+
+
+def grounded_left_feet(phase) -> np.ndarray:
+    """(N, 4) bool: the left feet whose ``transition_references`` reference is their PUSHING place on the
+    ground, fixed in S: a dismount's FL (RL) once it has stepped down, a mount's RL (FL) before it steps up.
+    A foot standing on the ground moves back in S as fast as the board rolls, so holding it at a place of S
+    asks for a board at rest (rewards.transition_refs.ground_x_weight weighs that x error)."""
+    _, dismount, mount, u, _ = _transition_progress(phase)
+    step = _left_steps(u)
+    return LEFT & ((dismount[:, None] & (step >= 1.0)) | (mount[:, None] & (step <= 0.0)))
+
+
 def transition_references(phase: np.ndarray, refs: References, lift: float) -> tuple:
     """The transition aid's references (base.yaml: rewards.transition_refs): the body and the feet
     move from one mode's reference to the other's through TRANSITION (Sec. IV-A: the dismount on
@@ -184,8 +201,7 @@ def transition_references(phase: np.ndarray, refs: References, lift: float) -> t
     the nearest mode's references (unused: the aid only judges TRANSITION)."""
     # w_body, the weight of the PUSHING reference: rises through a dismount, falls through a mount
     phase, dismount, mount, u, w_body = _transition_progress(phase)
-    start = np.where(LEFT, np.where(np.array([leg[0] == "F" for leg in LEGS]), 0.0, 0.5), 0.0)   # FL, RL
-    step = np.clip((u[:, None] - start) / 0.5, 0.0, 1.0)                                           # (N, 4)
+    step = _left_steps(u)
     w_feet = np.where(LEFT, np.where(dismount[:, None], step, np.where(mount[:, None], 1.0 - step, 0.0)),
                       w_body[:, None])
     body = (1.0 - w_body)[:, None] * refs.body_carving + w_body[:, None] * refs.body_pushing

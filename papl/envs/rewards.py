@@ -21,8 +21,8 @@ from __future__ import annotations
 import numpy as np
 
 from papl.assets.build_urdf import LEGS
-from papl.envs.references import (FOOT_ON_GROUND_Z, in_mount_window, stroke_phase, stroke_targets,
-                                  transition_references)
+from papl.envs.references import (FOOT_ON_GROUND_Z, grounded_left_feet, in_mount_window, stroke_phase,
+                                  stroke_targets, transition_references)
 from papl.envs.robot import LEFT_FEET, LEFT_JOINTS, RIGHT_FEET, RIGHT_JOINTS
 from papl.envs.skateboard import roll_for_yaw_rate
 
@@ -92,7 +92,11 @@ class RewardTerms:
         if self.cfg.rewards.transition_refs.enabled:                  # aid: the feet step through TRANSITION
             _, feet, _ = self._transition_refs()
             q = self.frames["foot_pos_S"]
-            e_t = _norm(q[:, RIGHT_FEET, :2] - feet[:, RIGHT_FEET, :2]).sum(1) + _norm(q[:, LEFT_FEET] - feet[:, LEFT_FEET]).sum(1)
+            d_t = q - feet
+            # a left foot whose reference is its place on the ground: its x error weighed ground_x_weight
+            # (Table III weighs PUSHING's 0.2); 1 holds it at a place of S, which only a board at rest allows
+            d_t[..., 0] *= np.where(grounded_left_feet(self.phase), self.cfg.rewards.transition_refs.ground_x_weight, 1.0)
+            e_t = _norm(d_t[:, RIGHT_FEET, :2]).sum(1) + _norm(d_t[:, LEFT_FEET]).sum(1)
             value = np.where(self._mode_now == TRANSITION, np.exp(-e_t / t), value)
         return value
 

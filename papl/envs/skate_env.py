@@ -159,6 +159,9 @@ class SkateEnv(RewardTerms, VecEnv):
                              f"three weights (x, y, z), got {st.to_dict()}")
         if cfg.rewards.transition_refs.lift < 0:
             raise ValueError(f"rewards.transition_refs.lift must be >= 0, got {cfg.rewards.transition_refs.lift}")
+        if cfg.rewards.transition_refs.ground_x_weight < 0:
+            raise ValueError("rewards.transition_refs.ground_x_weight must be >= 0, got "
+                             f"{cfg.rewards.transition_refs.ground_x_weight}")
         cref = cfg.rewards.com_references
         if not (isinstance(cref.gain, (int, float)) and not isinstance(cref.gain, bool) and 0.0 <= cref.gain <= 1.0):
             raise ValueError(f"rewards.com_references.gain must be a number in [0, 1], got {cref.gain!r}")
