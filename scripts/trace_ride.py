@@ -28,10 +28,31 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
 from papl.config import ConfigError  # noqa: E402
+from papl.envs.phase_windows import VIOLATION_WINDOWS, violation_window  # noqa: E402
 from papl.envs.robot import LEFT_FEET  # noqa: E402
 from papl.eval.report import Evaluation  # noqa: E402
 from papl.eval.tracking import Protocol, run_trials  # noqa: E402
 from papl.runners.papl_runner import CheckpointError, resolve_policy  # noqa: E402
+
+
+def window_speeds(phase: np.ndarray, speed: np.ndarray, violated: np.ndarray) -> dict:
+    """The deck speed v^S_D,x at the first and the last step of every complete pass through each phase
+    window (VIOLATION_WINDOWS; arrays (steps, trials)) and its lowest in the pass, of the trials not yet
+    violated at its last step, averaged over the passes: e.g. how much of the board's speed a dismount
+    keeps (session 23)."""
+    names = violation_window(phase).reshape(phase.shape)
+    out = {}
+    for name, _, _ in VIOLATION_WINDOWS:
+        starts, ends, lows = [], [], []
+        for i in range(phase.shape[1]):
+            inside = names[:, i] == name
+            edges = np.flatnonzero(np.diff(inside.astype(int)))      # k: inside changes between k and k + 1
+            for a, b in zip(edges[:-1], edges[1:]):
+                if not inside[a] and inside[a + 1] and not violated[b, i]:   # a complete pass a + 1 .. b
+                    starts.append(speed[a + 1, i]); ends.append(speed[b, i]); lows.append(speed[a + 1:b + 1, i].min())
+        mean = (lambda xs: float(np.mean(xs)) if xs else None)  # noqa: E731
+        out[name] = {"passes": len(starts), "start": mean(starts), "lowest": mean(lows), "end": mean(ends)}
+    return out
 
 
 def main(argv=None) -> int:
@@ -89,13 +110,17 @@ def main(argv=None) -> int:
     if a.out:
         np.savez_compressed(a.out, t=t, violated=violated, **arr)
     on = [m for m in ms if m["feet_on_deck"] == 4]
+    windows = window_speeds(arr["phase"], arr["deck_speed"], violated)
+    for name, w in windows.items():
+        print(f"{name:9s} deck speed at its first step / lowest / last step: {w['start']:+.3f} / {w['lowest']:+.3f} / {w['end']:+.3f} m/s "
+              f"({w['passes']} passes)" if w["passes"] else f"{name:9s} no complete pass")
     mean = lambda xs: float(np.mean(xs)) if xs else None  # noqa: E731
     print(json.dumps({"checkpoint": os.path.abspath(ckpt), "command": ev.commands[0].tolist(), "trials": a.trials,
                       "violated": int(violated[-1].sum()), "mounts": len(ms), "mounted": len(on),
                       "speed_push_end": mean([m["speed_push_end"] for m in ms]),
                       "speed_carving_start_mounted": mean([m["speed_carving_start"] for m in on]),
                       "speed_carving_start_not_mounted": mean([m["speed_carving_start"] for m in ms if m not in on]),
-                      "mount_list": ms}))
+                      "window_speeds": windows, "mount_list": ms}))
     return 0
 
 

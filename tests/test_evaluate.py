@@ -527,6 +527,22 @@ def test_trace_ride_cli_prints_the_timeline_and_names_a_bad_command(policy_dir, 
     assert bad.returncode == 2 and "one command" in bad.stderr and "Traceback" not in bad.stderr
 
 
+def test_trace_ride_window_speeds_read_each_complete_pass_of_a_living_trial():
+    """trace_ride.window_speeds: the deck speed at the first and the last step of each complete pass through
+    a window; a pass cut by the ride's start or end, or ending after the trial violated, is not counted."""
+    window_speeds = script_module("trace_ride").window_speeds
+    # trial 0: the ride starts inside the dismount (0.9 pi, cut), then PUSHING once, then the mount (cut at the end)
+    ph = np.array([0.9, 1.0, 1.3, 1.5, 1.7, 1.9]) * np.pi
+    phase = np.stack([ph, ph], 1)
+    speed = np.stack([np.arange(6) * 0.1, np.arange(6) * 0.2], 1)
+    violated = np.zeros((6, 2), bool)
+    violated[4:, 1] = True                                            # trial 1 violates in PUSHING's last step
+    speed[3, 0] = -0.1                                                # the board stopped mid-pass
+    w = window_speeds(phase, speed, violated)
+    assert w["pushing"] == {"passes": 1, "start": pytest.approx(0.2), "lowest": pytest.approx(-0.1), "end": pytest.approx(0.4)}
+    assert w["dismount"]["passes"] == 0 and w["mount"]["passes"] == 0 and w["dismount"]["start"] is None
+
+
 # ------------------------------------------------------------------ scripts/trace_falls.py
 def _falls_module():
     return script_module("trace_falls")
