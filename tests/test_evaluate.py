@@ -672,3 +672,20 @@ def test_reward_recorder_keeps_the_terms_that_sum_to_the_env_s_reward():
         assert a["feet_on_deck"].max() <= 4 and np.isfinite(a["phase"]).all()
     finally:
         env.close()
+
+
+# ------------------------------------------------------------------ scripts/fall_phases.py
+def test_fall_phases_bins_the_violations_of_saved_trials(tmp_path):
+    d = tmp_path / "ev"
+    d.mkdir()
+    np.savez(d / "trials.npz", violated=np.array([True, False, True, True]),
+             violation_phase=np.array([1.75, np.nan, 3.75, 0.05]) * np.pi, violation_time_s=np.array([3.7, np.nan, 13.8, 20.1]))
+    r = run_script("fall_phases.py", d, "--bin", "0.5")
+    assert r.returncode == 0, r.stderr
+    s = json.loads(r.stdout.strip().splitlines()[-1])
+    assert s["violations"] == 3 and s["trials"] == 4
+    assert [b["violations"] for b in s["bins"]] == [1, 0, 0, 2]         # 0.05 pi; 1.75 pi and 3.75 pi = 1.75 pi
+    assert [b["window"] for b in s["bins"]] == ["carving", "carving", "pushing", "pushing"]   # of each middle
+    assert run_script("fall_phases.py", d, "--bin", "0.3").returncode == 1
+    missing = run_script("fall_phases.py", tmp_path / "none")
+    assert missing.returncode == 1 and "trials.npz" in missing.stderr

@@ -1,0 +1,72 @@
+#!/usr/bin/env python
+"""Where in the clock's cycle the protocol's violations happen, finer than evaluate.py's four windows
+(issue 11, session 23): the phase of each violation in bins of --bin (units of pi) and the time of the
+trial it happened at, pooled over evaluation folders (evaluate.py --save_trials).
+
+  python scripts/fall_phases.py docs/results/<eval A> docs/results/<eval B> ... [--bin 0.1]
+
+Prints one row per phase bin (violations, share, the window it lies in) and the violations by the trial's
+cycle (the first pass through the bin, the second, ...), then a JSON summary as its last line.
+"""
+import argparse
+import json
+import math
+import os
+import sys
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+
+from papl.envs.phase_windows import violation_window  # noqa: E402
+
+
+def load_violations(folders: list[str]) -> tuple[np.ndarray, np.ndarray, int]:
+    """The phase (rad, mod 2 pi) and the time (s) of every violation in ``folders``' trials.npz, and the
+    number of trials read."""
+    phases, times, trials = [], [], 0
+    for d in folders:
+        path = os.path.join(d, "trials.npz")
+        if not os.path.isfile(path):
+            raise FileNotFoundError(f"{path} not found: evaluate.py --save_trials writes it")
+        z = np.load(path, allow_pickle=True)
+        v = z["violated"].astype(bool)
+        trials += len(v)
+        phases.append(np.mod(z["violation_phase"][v], 2 * math.pi))
+        times.append(z["violation_time_s"][v])
+    return np.concatenate(phases), np.concatenate(times), trials
+
+
+def phase_histogram(phase: np.ndarray, bin_pi: float) -> list[dict]:
+    """Violations per phase bin of ``bin_pi`` x pi, each with the window its middle lies in."""
+    n = int(round(2.0 / bin_pi))
+    if n < 1 or abs(n * bin_pi - 2.0) > 1e-9:
+        raise ValueError(f"--bin must divide 2 (units of pi), got {bin_pi}")
+    counts = np.histogram(phase / math.pi, bins=n, range=(0.0, 2.0))[0]
+    mids = (np.arange(n) + 0.5) * bin_pi * math.pi
+    return [{"from_pi": round(i * bin_pi, 6), "to_pi": round((i + 1) * bin_pi, 6), "violations": int(c),
+             "window": str(w)} for i, (c, w) in enumerate(zip(counts, violation_window(mids)))]
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("folders", nargs="+", help="evaluate.py --out folders with trials.npz")
+    p.add_argument("--bin", type=float, default=0.1, help="bin width, units of pi (must divide 2)")
+    a = p.parse_args(argv)
+    try:
+        phase, t, trials = load_violations(a.folders)
+        rows = phase_histogram(phase, a.bin)
+    except (FileNotFoundError, ValueError, KeyError) as e:
+        sys.exit(f"error: {e}")
+    total = max(len(phase), 1)
+    print(f"{len(phase)} violations in {trials} trials of {len(a.folders)} evaluations")
+    print("phase/pi      violations  share  window")
+    for r in rows:
+        print(f"{r['from_pi']:4.2f}-{r['to_pi']:4.2f}  {r['violations']:10d}  {r['violations'] / total:5.3f}  {r['window']}")
+    print(json.dumps({"folders": a.folders, "trials": trials, "violations": int(len(phase)), "bin_pi": a.bin,
+                      "bins": rows, "times_s": [round(float(x), 2) for x in t]}))
+
+
+if __name__ == "__main__":
+    main()
