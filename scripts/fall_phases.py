@@ -5,8 +5,9 @@ trial it happened at, pooled over evaluation folders (evaluate.py --save_trials)
 
   python scripts/fall_phases.py docs/results/<eval A> docs/results/<eval B> ... [--bin 0.1]
 
-Prints one row per phase bin (violations, share, the window it lies in) and the violations by the trial's
-cycle (the first pass through the bin, the second, ...), then a JSON summary as its last line.
+Prints one row per phase bin (violations, share, the window its middle lies in) and the violations by the
+clock's cycle they happened in (t // T_phi, T_phi read from each folder's summary.json: the protocol's 10 s),
+then a JSON summary as its last line.
 """
 import argparse
 import json
@@ -22,10 +23,11 @@ sys.path.insert(0, ROOT)
 from papl.envs.phase_windows import violation_window  # noqa: E402
 
 
-def load_violations(folders: list[str]) -> tuple[np.ndarray, np.ndarray, int]:
-    """The phase (rad, mod 2 pi) and the time (s) of every violation in ``folders``' trials.npz, and the
+def load_violations(folders: list[str]) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """The phase (rad, mod 2 pi), the time (s) and the clock's cycle (t // T_phi; -1 where a folder has no
+    summary.json with its protocol's phase_period) of every violation in ``folders``' trials.npz, and the
     number of trials read."""
-    phases, times, trials = [], [], 0
+    phases, times, cycles, trials = [], [], [], 0
     for d in folders:
         path = os.path.join(d, "trials.npz")
         if not os.path.isfile(path):
@@ -35,7 +37,13 @@ def load_violations(folders: list[str]) -> tuple[np.ndarray, np.ndarray, int]:
         trials += len(v)
         phases.append(np.mod(z["violation_phase"][v], 2 * math.pi))
         times.append(z["violation_time_s"][v])
-    return np.concatenate(phases), np.concatenate(times), trials
+        period = None
+        summary = os.path.join(d, "summary.json")
+        if os.path.isfile(summary):
+            with open(summary) as fh:
+                period = (json.load(fh).get("protocol") or {}).get("phase_period")
+        cycles.append(np.floor(times[-1] / period).astype(int) if period else np.full(int(v.sum()), -1))
+    return np.concatenate(phases), np.concatenate(times), np.concatenate(cycles), trials
 
 
 def phase_histogram(phase: np.ndarray, bin_pi: float) -> list[dict]:
@@ -55,7 +63,7 @@ def main(argv=None):
     p.add_argument("--bin", type=float, default=0.1, help="bin width, units of pi (must divide 2)")
     a = p.parse_args(argv)
     try:
-        phase, t, trials = load_violations(a.folders)
+        phase, t, cycle, trials = load_violations(a.folders)
         rows = phase_histogram(phase, a.bin)
     except (FileNotFoundError, ValueError, KeyError) as e:
         sys.exit(f"error: {e}")
@@ -64,7 +72,9 @@ def main(argv=None):
     print("phase/pi      violations  share  window")
     for r in rows:
         print(f"{r['from_pi']:4.2f}-{r['to_pi']:4.2f}  {r['violations']:10d}  {r['violations'] / total:5.3f}  {r['window']}")
-    print(json.dumps({"folders": a.folders, "trials": trials, "violations": int(len(phase)), "bin_pi": a.bin,
+    by_cycle = {int(c): int((cycle == c).sum()) for c in np.unique(cycle)}
+    print("by cycle (t // T_phi; -1: no summary.json): " + ", ".join(f"{c}: {n}" for c, n in by_cycle.items()))
+    print(json.dumps({"folders": a.folders, "by_cycle": by_cycle, "trials": trials, "violations": int(len(phase)), "bin_pi": a.bin,
                       "bins": rows, "times_s": [round(float(x), 2) for x in t]}))
 
 

@@ -680,10 +680,12 @@ def test_fall_phases_bins_the_violations_of_saved_trials(tmp_path):
     d.mkdir()
     np.savez(d / "trials.npz", violated=np.array([True, False, True, True]),
              violation_phase=np.array([1.75, np.nan, 3.75, 0.05]) * np.pi, violation_time_s=np.array([3.7, np.nan, 13.8, 20.1]))
+    (d / "summary.json").write_text(json.dumps({"protocol": {"phase_period": 10.0}}))
     r = run_script("fall_phases.py", d, "--bin", "0.5")
     assert r.returncode == 0, r.stderr
     s = json.loads(r.stdout.strip().splitlines()[-1])
     assert s["violations"] == 3 and s["trials"] == 4
+    assert s["by_cycle"] == {"0": 1, "1": 1, "2": 1}                     # t 3.7, 13.8, 20.1 s of T_phi = 10 s
     assert [b["violations"] for b in s["bins"]] == [1, 0, 0, 2]         # 0.05 pi; 1.75 pi and 3.75 pi = 1.75 pi
     assert [b["window"] for b in s["bins"]] == ["carving", "carving", "pushing", "pushing"]   # of each middle
     assert run_script("fall_phases.py", d, "--bin", "0.3").returncode == 1
