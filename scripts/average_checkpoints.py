@@ -58,7 +58,7 @@ def main(argv=None):
 
     import torch
     import yaml
-    from papl.runners.papl_runner import CheckpointError, check_state_dict, resolve_policy
+    from papl.runners.papl_runner import CheckpointError, check_state_dict, read_checkpoint, resolve_policy
     if len(a.checkpoints) < 2:
         sys.exit("error: --checkpoints needs at least two checkpoints to average")
     weights = a.weights or [1.0] * len(a.checkpoints)
@@ -70,27 +70,18 @@ def main(argv=None):
         sys.exit(f"error: {a.out} already holds checkpoints: name a new folder")
     try:
         resolved = [resolve_policy(c) for c in a.checkpoints]
+        loaded = [read_checkpoint(path) for path, _ in resolved]
+        last_path, last_saved = resolved[-1]
+        last_net = network_config(last_saved)
+        for (path, saved), d in zip(resolved[:-1], loaded[:-1]):
+            net = network_config(saved)
+            if net != last_net:
+                diff = [k for k in NETWORK_KEYS if net[k] != last_net[k]]
+                sys.exit(f"error: {path} and {last_path} have different networks (config runner.{', runner.'.join(diff)})")
+            for key in ("actor_state_dict", "critic_state_dict"):
+                check_state_dict(loaded[-1][key], d[key], f"{path} ({key[:-11]})")
     except CheckpointError as e:
         sys.exit(f"error: {e}")
-    loaded = []
-    for (path, saved), given in zip(resolved, a.checkpoints):
-        try:
-            d = torch.load(path, weights_only=False, map_location="cpu")
-        except Exception as e:
-            sys.exit(f"error: cannot read checkpoint {path}: {e}")
-        if not isinstance(d, dict) or "actor_state_dict" not in d or "critic_state_dict" not in d:
-            sys.exit(f"error: {path} is not an rsl-rl PPO checkpoint (no actor_state_dict / critic_state_dict)")
-        loaded.append(d)
-    last_path, last_saved = resolved[-1]
-    for (path, saved), d in zip(resolved[:-1], loaded[:-1]):
-        if network_config(saved) != network_config(last_saved):
-            diff = [k for k in NETWORK_KEYS if network_config(saved)[k] != network_config(last_saved)[k]]
-            sys.exit(f"error: {path} and {last_path} have different networks (config runner.{', runner.'.join(diff)})")
-        for key in ("actor_state_dict", "critic_state_dict"):
-            try:
-                check_state_dict(loaded[-1][key], d[key], f"{path} ({key[:-11]})")
-            except CheckpointError as e:
-                sys.exit(f"error: {e}")
     out = {k: v for k, v in loaded[-1].items() if k != "optimizer_state_dict"}
     for key in ("actor_state_dict", "critic_state_dict"):
         out[key] = average_state_dicts([d[key] for d in loaded], weights)

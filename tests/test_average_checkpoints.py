@@ -60,3 +60,6 @@ def test_average_refuses_other_networks_and_bad_weights(two_policies, tmp_path):
     assert r.returncode == 1 and "already holds checkpoints" in r.stderr
     r = run_script("average_checkpoints.py", "--checkpoints", a, tmp_path / "none.pt", "--out", tmp_path / "y")
     assert r.returncode == 1 and "not found" in r.stderr
+    torch.save({"weights": torch.zeros(2)}, tmp_path / "foreign.pt")
+    r = run_script("average_checkpoints.py", "--checkpoints", a, tmp_path / "foreign.pt", "--out", tmp_path / "y")
+    assert r.returncode == 1 and "not an rsl-rl PPO checkpoint" in r.stderr and "Traceback" not in r.stderr

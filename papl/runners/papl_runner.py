@@ -169,15 +169,8 @@ class PaplRunner(OnPolicyRunner):
         self.logger.save_model(path, self.current_learning_iteration)
 
     def load(self, path: str, load_cfg: dict | None = None, strict: bool = True, map_location: str | None = None):
-        if not os.path.isfile(path):
-            raise CheckpointError(f"checkpoint not found: {path}")
-        try:
-            loaded = torch.load(path, weights_only=False, map_location=map_location or self.device)
-        except Exception as e:  # a truncated or foreign file
-            raise CheckpointError(f"cannot read checkpoint {path}: {e}") from None
+        loaded = read_checkpoint(path, map_location or self.device)
         for key, model in (("actor_state_dict", self.alg._raw_actor), ("critic_state_dict", self.alg._raw_critic)):
-            if key not in loaded:
-                raise CheckpointError(f"{path} has no {key}: not an rsl-rl PPO checkpoint")
             check_state_dict(model.state_dict(), loaded[key], f"{path} ({key[:-11]})")
         if "optimizer_state_dict" not in loaded:        # a shipped policy without it (ship_policy.py --no_optimizer)
             load_cfg = dict(load_cfg or {"actor": True, "critic": True, "optimizer": True, "iteration": True, "rnd": True})
@@ -204,6 +197,21 @@ class PaplRunner(OnPolicyRunner):
                 schedule.load_state_dict(infos[kind.env_attr])
                 setattr(self.env, kind.drives, schedule.value)   # resets from now on (workers: published each step)
         return infos
+
+
+def read_checkpoint(path: str, map_location: str = "cpu") -> dict:
+    """The dict of an rsl-rl PPO checkpoint file, with its actor's and critic's state dicts; a missing,
+    unreadable (truncated, foreign) or non-PPO file is a ``CheckpointError`` naming it."""
+    if not os.path.isfile(path):
+        raise CheckpointError(f"checkpoint not found: {path}")
+    try:
+        loaded = torch.load(path, weights_only=False, map_location=map_location)
+    except Exception as e:  # a truncated or foreign file
+        raise CheckpointError(f"cannot read checkpoint {path}: {e}") from None
+    for key in ("actor_state_dict", "critic_state_dict"):
+        if not isinstance(loaded, dict) or key not in loaded:
+            raise CheckpointError(f"{path} has no {key}: not an rsl-rl PPO checkpoint")
+    return loaded
 
 
 def _stream_seed(seed: int, it: int) -> int:
