@@ -354,6 +354,36 @@ def test_coast_speed_on_deck_pays_only_a_rider_on_the_deck(env):
         rc.coast_speed_on_deck = old
 
 
+def test_coast_speed_dismount_pays_a_board_kept_rolling_under_the_right_feet(env):
+    """rewards.coast_speed_dismount: the aid in the dismount window too; with coast_speed_on_deck weighed there by
+    the right feet on the deck (a rider that has stepped down with its left feet earns all of it), in the mount
+    window and CARVING still by all four."""
+    rc = env.cfg.rewards
+    old = rc.coast_speed_dismount, rc.coast_speed_on_deck
+    try:
+        f = perfect(env, CARVING)
+        rc.coast_speed_dismount = True
+        env.phase[:] = 1.0 * math.pi
+        env._mode_now = env.mode
+        f["deck_vel_S"][0, 0] = 0.2
+        paid = math.exp(-0.6 / 0.3)
+        assert env._reward_coast_speed()[0] == pytest.approx(paid)
+        rc.coast_speed_on_deck = True
+        for on, share in (([True] * 4, 1.0), ([True, False, True, False], 1.0), ([False, True, False, True], 0.0),
+                          ([True, False, False, False], 0.5)):               # LEGS: FR, FL, RR, RL
+            f["foot_on_deck"] = np.array([on])
+            assert env._reward_coast_speed()[0] == pytest.approx(share * paid), on
+        env.phase[:] = 1.9 * math.pi                                       # the mount: all four feet count
+        env._mode_now = env.mode
+        f["foot_on_deck"] = np.array([[True, False, True, False]])
+        assert env._reward_coast_speed()[0] == pytest.approx(0.5 * paid)
+        env.phase[:] = 1.5 * math.pi                                       # PUSHING: r1's, not the aid's
+        env._mode_now = env.mode
+        assert env._reward_coast_speed()[0] == 0.0
+    finally:
+        rc.coast_speed_dismount, rc.coast_speed_on_deck = old
+
+
 def test_transition_references_run_from_one_mode_to_the_other(env):
     """rewards.transition_refs: the dismount ends in the PUSHING references, the mount in CARVING's;
     the left feet step one after the other and clear the deck's top while they step."""

@@ -234,6 +234,9 @@ rewards:
   coast_speed_on_deck: false   # the coast-speed aid (rewards.scales.coast_speed) times the share of the feet on
                                # the deck (#on / 4): paid for speed kept by a rider that mounts, not by one that
                                # stays beside a rolling board (session 17; false: paid whatever the feet do)
+  coast_speed_dismount: false  # the coast-speed aid in the dismount window [0.8 pi, 1.2 pi) too, for a board that
+                               # keeps rolling while the left feet step down (session 24); with coast_speed_on_deck
+                               # weighed there by the share of the right feet on the deck (false: sessions 16-23)
   clearance_height: 0.1        # m, r7: PUSHING left feet in the air should be at least this high
   contact_force_limit: 80.0    # N, r11: foot contact force above this is penalised per newton
   edge_margin: 0.02            # m, r11: a foot on the deck closer than this to its rim is "on edge"

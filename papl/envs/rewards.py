@@ -173,13 +173,20 @@ class RewardTerms:
         only in PUSHING, and CARVING can turn only at speed (Eq. 1: the yaw rate grows with v); between the
         two lies the mount, where nothing pays for the speed the push made (the mount stopped the board,
         session 16).  One-sided: faster than c_v costs nothing.  With ``rewards.coast_speed_on_deck`` the value is
-        weighed by the share of the feet on the deck, so that a rider beside a rolling board earns at most half."""
+        weighed by the share of the feet on the deck, so that a rider beside a rolling board earns at most half.
+        With ``rewards.coast_speed_dismount`` the dismount window [0.8 pi, 1.2 pi) pays too (session 24: the
+        board stopped in every dismount, so each push started from rest); there the on-deck weight is the share
+        of the right feet on the deck, the ones that stay on while the left feet step down."""
+        rc = self.cfg.rewards
         v = self.frames["deck_vel_S"][:, 0]
         value = np.exp(-np.maximum(self.commands[:, 0] - v, 0.0) / self._temp("coast_speed"))
-        if self.cfg.rewards.coast_speed_on_deck:
-            value = value * self.frames["foot_on_deck"].sum(1) / 4.0
-        where = (self._mode_now == CARVING) | ((self._mode_now == TRANSITION) & in_mount_window(self.phase))
-        return np.where(where, value, 0.0)
+        transition = self._mode_now == TRANSITION
+        mount = transition & in_mount_window(self.phase)
+        dismount = transition & ~mount & rc.coast_speed_dismount
+        if rc.coast_speed_on_deck:
+            on = self.frames["foot_on_deck"]
+            value = value * np.where(dismount, on[:, RIGHT_FEET].sum(1) / 2.0, on.sum(1) / 4.0)
+        return np.where((self._mode_now == CARVING) | mount | dismount, value, 0.0)
 
     # ---------------------------------------------------------------- r8 alignment (every mode)
     def _reward_alignment_body_tilt(self):
