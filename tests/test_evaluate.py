@@ -331,6 +331,37 @@ def test_x_int_violations_finds_the_parameter_that_decides(tmp_path):
     assert n3["draws"] == 250                                          # other draws add theirs
 
 
+def test_x_int_violations_tests_another_outcome_and_leaves_its_nans_out(tmp_path):
+    """--outcome: a continuous per-trial field (mounted_share) that falls with the lateral CoM shift; the trials
+    where it is NaN (no CARVING reached) are left out, a second evaluation of the same draws averages with the
+    first where both measured it, and an unknown field is an error that names the fields there are."""
+    sys.path.insert(0, os.path.join(ROOT, "scripts"))
+    import x_int_violations
+    from papl.envs.domain_rand import DomainRandomizer
+    cfg = load_config("papl")
+    d = DomainRandomizer(cfg.domain_rand.params, "test")
+    x = np.random.default_rng(1).uniform(d.test_low, d.test_high, size=(120, 35))
+    names = ["com_shift[1]"] + [f"other[{i}]" for i in range(1, 35)]
+    share = (d.test_high[0] - x[:, 0]) / (d.test_high[0] - d.test_low[0])   # 1 at the low end, 0 at the high
+    share[:20] = np.nan                                                 # never reached CARVING
+    cols = dict(x_int=x, x_int_names=np.array(names), violated=np.zeros(120, bool),
+                train_low=d.train_low, train_high=d.train_high, test_low=d.test_low, test_high=d.test_high)
+    np.savez(tmp_path / "a.npz", mounted_share=share, **cols)
+    table, n = x_int_violations.rows([str(tmp_path / "a.npz")], shuffles=500, outcome="mounted_share")
+    assert n["draws"] == 100 and n["left_out"] == 20 and n["outcome"] == "mounted_share"
+    assert n["mean"] == pytest.approx(float(np.nanmean(share)), abs=1e-4)
+    assert table[0]["parameter"] == "com_shift[1]" and table[0]["corr"] < -0.9
+    assert table[0]["rate_low"] > table[0]["rate_high"]
+    other = share.copy()
+    other[:10] = 0.25                                                   # measured by the second evaluation only
+    np.savez(tmp_path / "b.npz", mounted_share=other, **cols)
+    _, n2 = x_int_violations.rows([str(tmp_path / "a.npz"), str(tmp_path / "b.npz")], shuffles=100,
+                                  outcome="mounted_share")
+    assert n2["draws"] == 110 and n2["left_out"] == 10 and n2["evaluations"] == 2
+    with pytest.raises(ValueError, match="no per-trial field 'nope'.*mounted_share"):
+        x_int_violations.rows([str(tmp_path / "a.npz")], shuffles=10, outcome="nope")
+
+
 def test_compare_evals_pairs_trials_and_tests_the_discordant_ones(tmp_path):
     """Two synthetic evaluations of the same draws: B keeps 9 trials A loses and loses 1 A keeps; the sign
     test on 9 against 1 (p = 2 * 11 / 1024) and the Wilson intervals are the textbook values."""
