@@ -19,6 +19,9 @@ after it, e.g. ``--set env.episode_length_s=4.5`` to record only each episode's 
 
   python scripts/record_starts.py --checkpoint resources/policies/papl_wip --protocol --at 5.655 \\
       --count 384 --num_envs 64 --out resources/starts/push_end_protocol.npz --set env.episode_length_s=4.5
+
+--max_feet_on_deck N keeps only the crossings with at most N feet on the deck (session 24: ``2`` records the riders
+a failed mount left standing beside the board, the left feet on the ground, to start a recovery from there).
 """
 import argparse
 import json
@@ -41,12 +44,16 @@ def parse(argv=None):
     p.add_argument("--num_envs", type=int, default=16)
     p.add_argument("--max_steps", type=int, default=20000, help="policy steps at most")
     p.add_argument("--seed", type=int, default=7)
+    p.add_argument("--max_feet_on_deck", type=int, default=4,
+                   help="record only the crossings with at most this many feet on the deck (4: every crossing)")
     p.add_argument("--protocol", action="store_true",
                    help="ride the evaluation protocol's conditions (test domain, T_phi 10 s, phi_0 = pi, impulses)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override")
     a = p.parse_args(argv)
     if a.count < 1 or a.num_envs < 1 or a.max_steps < 1:
         p.error("--count, --num_envs and --max_steps must be >= 1")
+    if not 0 <= a.max_feet_on_deck <= 4:
+        p.error(f"--max_feet_on_deck must be 0-4, got {a.max_feet_on_deck}")
     a.at = a.at % (2 * math.pi)
     return a
 
@@ -84,7 +91,7 @@ def main(argv=None):
     torch.manual_seed(a.seed)
     rows = {k: [] for k in (*SNAPSHOT_SHAPES, *DYNAMIC_SHAPES)}
     extra = {"feet_on_deck": [], "left_feet_ground": []}
-    obs, steps, ends = env.get_observations(), 0, 0
+    obs, steps, ends, crossings = env.get_observations(), 0, 0, 0
     two_pi = 2 * math.pi
     while len(rows["phase"]) < a.count and steps < a.max_steps:
         before = env.phase.copy()
@@ -95,8 +102,10 @@ def main(argv=None):
         ends += int(done.sum())
         after = env.phase
         crossed = (np.mod(a.at - before, two_pi) < np.mod(after - before, two_pi)) & ~done   # before < at <= after
+        crossings += int(crossed.sum())
+        f = env.frames
+        crossed &= f["foot_on_deck"].sum(1) <= a.max_feet_on_deck
         if crossed.any():
-            f = env.frames
             for k, v in (("body_pos_S", f["body_pos_S"]), ("body_rpy_S", f["body_rpy_S"]),
                          ("body_vel_S", f["body_vel_S"]), ("q", env.world.q), ("board_speed", f["board_vel_S"][:, 0]),
                          ("phase", after), ("qd", env.world.qd), ("last_action", env.actions),
@@ -106,14 +115,15 @@ def main(argv=None):
             extra["left_feet_ground"].extend(f["foot_on_ground"][crossed][:, LEFT_FEET].sum(1))
     env.close()
     if not rows["phase"]:
-        sys.exit(f"error: no environment's clock crossed {a.at:.3f} rad alive in {steps} steps")
+        sys.exit(f"error: no environment's clock crossed {a.at:.3f} rad alive with at most {a.max_feet_on_deck} feet "
+                 f"on the deck in {steps} steps ({crossings} crossings)")
     states = {k: np.array(v[:a.count]) for k, v in rows.items()}
     meta = {"checkpoint": os.path.abspath(ckpt), "at": a.at, "seed": a.seed, "protocol": a.protocol,
-            "overrides": a.set, "steps": steps}
+            "overrides": a.set, "steps": steps, "max_feet_on_deck": a.max_feet_on_deck, "crossings": crossings}
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
     save_snapshots(a.out, states, meta)
     n = len(states["phase"])
-    print(json.dumps({"out": a.out, "states": n, "steps": steps, "episodes_ended": ends,
+    print(json.dumps({"out": a.out, "states": n, "steps": steps, "episodes_ended": ends, "crossings": crossings,
                       "board_speed_mean": float(states["board_speed"].mean()),
                       "board_speed_range": [float(states["board_speed"].min()), float(states["board_speed"].max())],
                       "deck_roll_mean": float(states["board_q"][:, 0].mean()),

@@ -111,6 +111,15 @@ def test_record_starts_under_the_protocol_starts_at_pi(tmp_path):
     assert summary["steps"] == math.ceil((3.3 - math.pi) / (2 * math.pi) * 10.0 / 0.02)     # the first crossing
     s = np.load(out)
     assert json.loads(str(s["meta"]))["protocol"] is True and len(s["phase"]) == 2
+    # --max_feet_on_deck: at 0.26 s the robot still crouches in rho_0 with four feet on the deck, so a filter of
+    # riders beside the board keeps none of the crossings and says so; a bad value is a usage error
+    r = run_script("record_starts.py", "--checkpoint", str(pol), "--protocol", "--at", "3.3", "--count", "2",
+                   "--num_envs", "2", "--max_steps", "20", "--max_feet_on_deck", "2", "--out", str(tmp_path / "f.npz"))
+    assert r.returncode != 0 and "at most 2 feet on the deck" in r.stderr and "(2 crossings)" in r.stderr
+    assert "Traceback" not in r.stderr and not (tmp_path / "f.npz").exists()
+    r = run_script("record_starts.py", "--checkpoint", str(pol), "--at", "3.3", "--max_feet_on_deck", "5",
+                   "--out", str(tmp_path / "f.npz"))
+    assert r.returncode == 2 and "--max_feet_on_deck must be 0-4" in r.stderr
 
 
 def test_the_protocol_starts_in_rho_0_whatever_start_training_used(tmp_path):
