@@ -13,6 +13,11 @@ speed from a robot that stays beside the board and stops it (session 17).
   python scripts/trace_ride.py --checkpoint resources/policies/papl_merged_wip --command 1.0,0.0
   python scripts/trace_ride.py --checkpoint <ckpt> --command 0.5,0.3 --trials 4 --duration_s 20 --out trace.npz
 
+--feet START,END (seconds) adds, for each trial, every --feet_every_s seconds of that span, each foot's state
+(FR FL RR RL: D on the deck, g on the ground, . in the air), the trunk's lateral place body_y and the left feet's
+x, y, z in S, the deck's roll and the feet's normal forces on the deck, and above it the trial's lateral CoM shift,
+friction and payload (session 24: where a failed mount leaves the left feet; the deck's left edge is at y = 0.135).
+
 --out writes the per-step arrays (t, phase, deck_speed, feet_on_deck, left_feet_ground, violated: (steps, trials));
 the ride stops early once every trial has violated.
 The last line of stdout is a JSON summary (the mounts and their means).
@@ -28,6 +33,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
 from papl.config import ConfigError  # noqa: E402
+from papl.envs.domain_rand import X_INT_NAMES  # noqa: E402
 from papl.envs.phase_windows import VIOLATION_WINDOWS, violation_window  # noqa: E402
 from papl.envs.robot import LEFT_FEET  # noqa: E402
 from papl.eval.report import Evaluation  # noqa: E402
@@ -55,6 +61,31 @@ def window_speeds(phase: np.ndarray, speed: np.ndarray, violated: np.ndarray) ->
     return out
 
 
+def print_feet(feet: dict, x_int: np.ndarray, phase: np.ndarray, speed: np.ndarray, violated: np.ndarray,
+               t: np.ndarray, span: tuple, every_s: float) -> None:
+    """--feet's table: per trial, its draw's lateral CoM shift, friction and payload, then one row per
+    ``every_s`` of ``span``: the feet's contacts, the trunk's y and the left feet's places in S, the deck's roll
+    and the feet's forces on the deck (N)."""
+    pick = {n: X_INT_NAMES.index(n) for n in ("com_shift[1]", "friction", "payload_mass")}
+    dt = t[1] - t[0] if len(t) > 1 else t[0]
+    every = max(1, int(round(every_s / dt)))
+    rows = [k for k in range(len(t)) if span[0] <= t[k] <= span[1]][::every]
+    for i in range(x_int.shape[0]):
+        print(f"feet: trial {i}: " + ", ".join(f"{n} {x_int[i, j]:+.3f}" for n, j in pick.items()))
+        for k in rows:
+            if violated[k, i]:
+                print(f"  t {t[k]:5.2f}  violated")
+                break
+            code = "".join("D" if feet["on_deck"][k, i, j] else ("g" if feet["on_ground"][k, i, j] else ".")
+                           for j in range(4))
+            p = feet["foot_pos_S"][k, i]
+            left = "  ".join(f"{leg} {p[j, 0]:+.2f},{p[j, 1]:+.2f},{p[j, 2]:+.2f}"
+                             for j, leg in enumerate(("FR", "FL", "RR", "RL")) if LEFT_FEET[j])
+            force = " ".join(f"{x:3.0f}" for x in feet["deck_force"][k, i])
+            print(f"  t {t[k]:5.2f} phase {phase[k, i] / np.pi:4.2f} pi  v {speed[k, i]:+.2f}  feet {code}  "
+                  f"body_y {feet['body_y'][k, i]:+.3f}  {left}  roll {feet['deck_roll'][k, i]:+.3f}  F {force}")
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--checkpoint", required=True, help="a model_N.pt, a run folder or a shipped policy folder")
@@ -65,10 +96,20 @@ def main(argv=None) -> int:
     p.add_argument("--domain", default="test", choices=("test", "train", "nominal"))
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default=None, help="write the per-step arrays here (.npz)")
+    p.add_argument("--feet", default=None, metavar="START,END", help="the feet's states over this span (s)")
+    p.add_argument("--feet_every_s", type=float, default=0.2, help="seconds between --feet's rows")
     a = p.parse_args(argv)
     try:
-        if a.every_s <= 0:
-            raise ValueError("--every_s must be > 0")
+        if a.every_s <= 0 or a.feet_every_s <= 0:
+            raise ValueError("--every_s and --feet_every_s must be > 0")
+        feet_span = None
+        if a.feet is not None:
+            try:
+                feet_span = tuple(float(x) for x in a.feet.split(","))
+            except ValueError:
+                feet_span = ()
+            if len(feet_span) != 2 or not 0 <= feet_span[0] < feet_span[1]:
+                raise ValueError(f"--feet takes START,END in seconds with 0 <= START < END, got {a.feet!r}")
         ckpt, saved = resolve_policy(a.checkpoint)
         protocol = Protocol(trials=a.trials, duration_s=a.duration_s, domain=a.domain, seed=a.seed)
         ev = Evaluation(ckpt, saved, None, protocol, a.command, None)
@@ -78,9 +119,18 @@ def main(argv=None) -> int:
         print(f"trace_ride.py: error: {e}", file=sys.stderr)
         return 2
     log = {k: [] for k in ("phase", "mode", "deck_speed", "feet_on_deck", "left_feet_ground", "ended")}
+    feet_log = {k: [] for k in ("on_deck", "on_ground", "foot_pos_S", "body_y", "deck_roll", "deck_force")}
+    draws = []
 
     def hook(env, t):
         f = env.frames
+        if feet_span is not None:
+            if not draws:
+                draws.append(np.array(env.x_int, float))
+            feet_log["on_deck"].append(f["foot_on_deck"].copy()); feet_log["on_ground"].append(f["foot_on_ground"].copy())
+            feet_log["foot_pos_S"].append(f["foot_pos_S"].copy()); feet_log["body_y"].append(f["body_pos_S"][:, 1].copy())
+            feet_log["deck_roll"].append(env.world.board_q[:, 0].copy())
+            feet_log["deck_force"].append(np.linalg.norm(env.foot_deck_force_W, axis=-1))
         log["phase"].append(env.phase.copy()); log["mode"].append(env.mode.copy())
         log["deck_speed"].append(f["deck_vel_S"][:, 0].copy())
         log["feet_on_deck"].append(f["foot_on_deck"].sum(1))
@@ -103,6 +153,9 @@ def main(argv=None) -> int:
     for i in range(a.trials):
         print(row(f"v {i:<6d} ", arr["deck_speed"], i, "+5.2f"))
         print(row(f"feet {i:<3d} ", arr["feet_on_deck"], i, "5d"))
+    if feet_span is not None:
+        print_feet({k: np.stack(v) for k, v in feet_log.items()}, draws[0], arr["phase"], arr["deck_speed"],
+                   violated, t, feet_span, a.feet_every_s)
     for m in ms:
         print(f"mount: trial {m['trial']} at {t[m['push_end_step']]:.2f} s: v {m['speed_push_end']:+.2f} -> "
               f"{m['speed_carving_start']:+.2f} m/s at {t[m['carving_start_step']]:.2f} s, "

@@ -558,6 +558,23 @@ def test_trace_ride_cli_prints_the_timeline_and_names_a_bad_command(policy_dir, 
     assert bad.returncode == 2 and "one command" in bad.stderr and "Traceback" not in bad.stderr
 
 
+def test_trace_ride_feet_prints_each_trials_draw_and_its_feet(policy_dir):
+    """--feet START,END: a block per trial headed by its draw (the protocol's Table I draw of that trial, as
+    evaluate.py's trials.npz has it), one row per --feet_every_s with a D/g/. code per foot; a bad span is an error."""
+    r = run_script("trace_ride.py", "--checkpoint", str(policy_dir), "--trials", "2", "--duration_s", "0.6",
+                   "--feet", "0.1,0.5", "--feet_every_s", "0.2")
+    assert r.returncode == 0, r.stderr[-3000:]
+    lines = r.stdout.splitlines()
+    heads = [ln for ln in lines if ln.startswith("feet: trial ")]
+    assert len(heads) == 2 and all("com_shift[1]" in h and "friction" in h for h in heads)
+    rows = [ln for ln in lines if ln.startswith("  t ") and "feet " in ln]
+    assert 2 <= len(rows) <= 6                                       # 0.1 .. 0.5 s every 0.2 s, per living trial
+    assert all(len(ln.split("feet ")[1].split()[0]) == 4 and set(ln.split("feet ")[1].split()[0]) <= set("Dg.")
+               for ln in rows)
+    bad = run_script("trace_ride.py", "--checkpoint", str(policy_dir), "--feet", "2,1")
+    assert bad.returncode == 2 and "--feet takes START,END" in bad.stderr and "Traceback" not in bad.stderr
+
+
 def test_trace_ride_window_speeds_read_each_complete_pass_of_a_living_trial():
     """trace_ride.window_speeds: the deck speed at the first and the last step of each complete pass through
     a window; a pass cut by the ride's start or end, or ending after the trial violated, is not counted."""
