@@ -109,3 +109,20 @@ def test_draw_ranges_replace_a_parameters_training_draw_and_keep_its_normalisati
         DomainRandomizer(cfg.domain_rand.params, "train", {"bounce": [0.0, 0.1]})
     with pytest.raises(ValueError, match="draw_ranges.restitution"):
         DomainRandomizer(cfg.domain_rand.params, "train", {"restitution": [0.2, 0.1]})
+
+
+def test_draw_ranges_take_one_range_per_column_of_a_vector_parameter():
+    """domain_rand.draw_ranges.com_shift as three [low, high] pairs (session 24): the lateral column alone drawn
+    from [0.03, 0.1] (the CoM shifted left), x and z from their own pairs; the wrong number of pairs, a reversed
+    pair, or per-column pairs for a one-column parameter are errors that name the parameter."""
+    params = load_config("papl").domain_rand.params
+    d = DomainRandomizer(params, "train", {"com_shift": [[-0.05, 0.05], [0.03, 0.1], [0.0, 0.0]]})
+    x = d.get(d.sample([np.random.default_rng(i) for i in range(500)], 0.8), "com_shift")
+    assert x[:, 1].min() >= 0.03 and x[:, 1].max() <= 0.1 and x[:, 1].max() > 0.09
+    assert x[:, 0].min() >= -0.05 and x[:, 0].max() <= 0.05 and x[:, 0].min() < -0.04
+    assert np.all(x[:, 2] == 0.0)
+    for bad in ([[-0.05, 0.05], [0.03, 0.1]], [[-0.05, 0.05], [0.1, 0.03], [0.0, 0.0]], [0.1]):
+        with pytest.raises(ValueError, match="draw_ranges.com_shift must be .*3 such pairs"):
+            DomainRandomizer(params, "train", {"com_shift": bad})
+    with pytest.raises(ValueError, match="draw_ranges.friction must be \\[low, high\\]"):
+        DomainRandomizer(params, "train", {"friction": [[0.8, 1.0]]})

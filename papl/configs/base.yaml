@@ -150,7 +150,9 @@ domain_rand:
   draw_ranges: {}              # training aid (issue 11, session 22): parameter name -> [low, high] it is drawn from
                                # in mode train instead of its (widened) training column, e.g. {restitution: [0.08,
                                # 0.15]} to train more where the testing column's violations are; x_int is still
-                               # normalised by Table I's training column.  {}: none. Ignored in modes test, nominal
+                               # normalised by Table I's training column.  {}: none. Ignored in modes test, nominal.
+                               # A parameter of several columns takes one pair for all or one per column: com_shift
+                               # [[-0.1, 0.1], [0.03, 0.1], [-0.1, 0.1]] draws the CoM shifted left only (session 24)
   failure_replay:              # training aid (issue 11, session 18; papl/envs/domain_rand.py: FailureReplay): a share
                                # of resets redraws x_int from recent episodes that fell (Prioritized Level Replay)
     enabled: false

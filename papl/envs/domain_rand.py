@@ -51,6 +51,21 @@ def range_thirds(x, low: float, high: float) -> np.ndarray:
 MODES = ("train", "test", "nominal")
 
 
+def _draw_range(name: str, r, dim: int) -> tuple:
+    """``domain_rand.draw_ranges.<name>`` as per-column (low (dim,), high (dim,)): one [low, high] for every
+    column, or (a parameter of several columns: com_shift) one [low, high] per column, e.g. com_shift
+    [[-0.1, 0.1], [0.03, 0.1], [-0.1, 0.1]] for draws with the CoM shifted left only (session 24)."""
+    def pair(x) -> bool:
+        return isinstance(x, (list, tuple)) and len(x) == 2 and all(isinstance(v, (int, float)) and not
+                                                                  isinstance(v, bool) for v in x) and x[0] <= x[1]
+    if pair(r):
+        return np.full(dim, float(r[0])), np.full(dim, float(r[1]))
+    if dim > 1 and isinstance(r, (list, tuple)) and len(r) == dim and all(pair(x) for x in r):
+        return np.array([x[0] for x in r], float), np.array([x[1] for x in r], float)
+    per = f", or {dim} such pairs (one per column)" if dim > 1 else ""
+    raise ValueError(f"domain_rand.draw_ranges.{name} must be [low, high] with low <= high{per}, got {r}")
+
+
 class DomainRandomizer:
     """Draws x_int per environment and normalises it for the network (train range -> [-1, 1])."""
 
@@ -88,9 +103,8 @@ class DomainRandomizer:
         for name, r in dict(draw_ranges or {}).items():
             if name not in self.slices:
                 raise ValueError(f"domain_rand.draw_ranges: unknown parameter {name!r}; one of {names}")
-            if len(r) != 2 or not r[0] <= r[1]:
-                raise ValueError(f"domain_rand.draw_ranges.{name} must be [low, high] with low <= high, got {r}")
-            self.draw_low[self.slices[name]], self.draw_high[self.slices[name]] = r[0], r[1]
+            lo_r, hi_r = _draw_range(name, r, self.slices[name].stop - self.slices[name].start)
+            self.draw_low[self.slices[name]], self.draw_high[self.slices[name]] = lo_r, hi_r
             self.drawn_apart[self.slices[name]] = True
 
     def sample(self, rngs, share: float = 0.0) -> np.ndarray:
