@@ -121,7 +121,8 @@ def rows(files, shuffles: int = SHUFFLES, outcome: str = "violated") -> tuple:
         r["p"] = round(r["p"], 5) if np.isfinite(r["p"]) else None
     out.sort(key=lambda r: -abs(r["corr"]) if np.isfinite(r["corr"]) else 0.0)
     return out, {"draws": int(len(v)), "evaluations": evaluations, "outcome": outcome,
-                 "violated": round(float(v.sum()), 3), "mean": round(float(v.mean()), 4) if len(v) else None,
+                 "violated": round(float(v.sum()), 3) if outcome == "violated" else None,
+                 "mean": round(float(v.mean()), 4) if len(v) else None,
                  "left_out": int((~known).sum())}
 
 

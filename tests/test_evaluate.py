@@ -348,7 +348,7 @@ def test_x_int_violations_tests_another_outcome_and_leaves_its_nans_out(tmp_path
                 train_low=d.train_low, train_high=d.train_high, test_low=d.test_low, test_high=d.test_high)
     np.savez(tmp_path / "a.npz", mounted_share=share, **cols)
     table, n = x_int_violations.rows([str(tmp_path / "a.npz")], shuffles=500, outcome="mounted_share")
-    assert n["draws"] == 100 and n["left_out"] == 20 and n["outcome"] == "mounted_share"
+    assert n["draws"] == 100 and n["left_out"] == 20 and n["outcome"] == "mounted_share" and n["violated"] is None
     assert n["mean"] == pytest.approx(float(np.nanmean(share)), abs=1e-4)
     assert table[0]["parameter"] == "com_shift[1]" and table[0]["corr"] < -0.9
     assert table[0]["rate_low"] > table[0]["rate_high"]

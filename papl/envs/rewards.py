@@ -175,8 +175,8 @@ class RewardTerms:
         session 16).  One-sided: faster than c_v costs nothing.  With ``rewards.coast_speed_on_deck`` the value is
         weighed by the share of the feet on the deck, so that a rider beside a rolling board earns at most half.
         With ``rewards.coast_speed_dismount`` the dismount window [0.8 pi, 1.2 pi) pays too (session 24: the
-        board stopped in every dismount, so each push started from rest); there the on-deck weight is the share
-        of the right feet on the deck, the ones that stay on while the left feet step down."""
+        dismount took half the board's speed or more, so each push started slow); there the on-deck weight is the
+        share of the right feet on the deck, the ones that stay on while the left feet step down."""
         rc = self.cfg.rewards
         v = self.frames["deck_vel_S"][:, 0]
         value = np.exp(-np.maximum(self.commands[:, 0] - v, 0.0) / self._temp("coast_speed"))
