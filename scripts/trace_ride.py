@@ -32,6 +32,7 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
+from papl.assets.build_urdf import LEGS  # noqa: E402
 from papl.config import ConfigError  # noqa: E402
 from papl.envs.domain_rand import X_INT_NAMES  # noqa: E402
 from papl.envs.phase_windows import VIOLATION_WINDOWS, violation_window  # noqa: E402
@@ -67,8 +68,7 @@ def print_feet(feet: dict, x_int: np.ndarray, phase: np.ndarray, speed: np.ndarr
     ``every_s`` of ``span``: the feet's contacts, the trunk's y and the left feet's places in S, the deck's roll
     and the feet's forces on the deck (N)."""
     pick = {n: X_INT_NAMES.index(n) for n in ("com_shift[1]", "friction", "payload_mass")}
-    dt = t[1] - t[0] if len(t) > 1 else t[0]
-    every = max(1, int(round(every_s / dt)))
+    every = max(1, int(round(every_s / t[0])))         # t[k] = (k + 1) dt
     rows = [k for k in range(len(t)) if span[0] <= t[k] <= span[1]][::every]
     for i in range(x_int.shape[0]):
         print(f"feet: trial {i}: " + ", ".join(f"{n} {x_int[i, j]:+.3f}" for n, j in pick.items()))
@@ -80,7 +80,7 @@ def print_feet(feet: dict, x_int: np.ndarray, phase: np.ndarray, speed: np.ndarr
                            for j in range(4))
             p = feet["foot_pos_S"][k, i]
             left = "  ".join(f"{leg} {p[j, 0]:+.2f},{p[j, 1]:+.2f},{p[j, 2]:+.2f}"
-                             for j, leg in enumerate(("FR", "FL", "RR", "RL")) if LEFT_FEET[j])
+                             for j, leg in enumerate(LEGS) if LEFT_FEET[j])
             force = " ".join(f"{x:3.0f}" for x in feet["deck_force"][k, i])
             print(f"  t {t[k]:5.2f} phase {phase[k, i] / np.pi:4.2f} pi  v {speed[k, i]:+.2f}  feet {code}  "
                   f"body_y {feet['body_y'][k, i]:+.3f}  {left}  roll {feet['deck_roll'][k, i]:+.3f}  F {force}")

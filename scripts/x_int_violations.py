@@ -36,6 +36,7 @@ import argparse
 import json
 import os
 import sys
+import warnings
 
 import numpy as np
 
@@ -78,12 +79,9 @@ def draws_and_outcomes(files, outcome: str = "violated") -> tuple:
                 break
         else:
             groups.append((f, [y]))
-    means = []
-    for g in groups:                                   # the mean over the evaluations that measured it
-        y = np.array(g[1])
-        n = np.isfinite(y).sum(0)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            means.append(np.where(n > 0, np.where(np.isfinite(y), y, 0.0).sum(0) / n, np.nan))
+    with warnings.catch_warnings():                    # a draw no evaluation measured stays NaN, silently
+        warnings.simplefilter("ignore", RuntimeWarning)
+        means = [np.nanmean(g[1], axis=0) for g in groups]   # over the evaluations that measured it
     return [g[0] for g in groups], means, len(loaded)
 
 
