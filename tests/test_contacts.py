@@ -118,3 +118,32 @@ def test_bullet_bounces_a_go1_resting_on_the_ground_so_the_ground_carries_no_res
     assert np.abs(base[-1, :, 2] - 0.3).max() < 0.05                   # standing
     assert np.abs(_ground_stand(0.15, 1.0) - base).max() > 1e-3        # the artifact
     np.testing.assert_array_equal(_ground_stand(0.15, 0.0), base)
+
+
+# ----------------------------------------------------------------- calf contacts (session 25)
+def test_world_reads_calf_contacts_apart_from_the_feet_and_thighs():
+    """SkateWorld.calf_collision (a calf touches anything) and calf_board (... the board): a Go1 kneeling on its
+    calves (thighs near vertical, knees bent to 2 rad: the calves the lowest links) on the deck sets both for all
+    four legs, on the ground beside its board only calf_collision; neither thighs nor feet touch there.  Standing
+    at q0 on the deck, no calf touches."""
+    from papl.config import load_config
+    from papl.envs.robot import posture
+    from papl.envs.world import SkateWorld
+    w = SkateWorld(load_config("base", {}), 2, with_robot=True)
+    o = w.origins
+
+    def settle(pose, heights):
+        w.reset_robot(0, o[0] + [0, 0, heights[0]], [0, 0, 0, 1], [0, 0, 0], pose)
+        w.reset_robot(1, o[1] + [0, 1.0, heights[1]], [0, 0, 0, 1], [0, 0, 0], pose)
+        w.reset_board(0, o[0] + [0, 0, 0.028], [0, 0, 0, 1], [0, 0, 0], [0, 0, 0])
+        for _ in range(300):
+            w.substep(np.stack([pose, pose]))
+
+    settle(np.array([0.0, 0.2, -2.0] * 4), (0.35, 0.22))
+    assert w.calf_collision.all() and w.calf_board[0].all() and not w.calf_board[1].any()
+    assert not w.thigh_collision.any()
+    assert np.linalg.norm(w.foot_deck_force_W, axis=-1).max() < 1e-6 and np.linalg.norm(w.foot_ground_force_W, axis=-1).max() < 1e-6
+    q0 = posture({leg: (0.0, 0.0, 0.28) for leg in ("FR", "FL", "RR", "RL")})
+    settle(q0, (0.13 + 0.3, 0.32))
+    assert np.linalg.norm(w.foot_deck_force_W[0], axis=-1).min() > 1.0          # all four feet on the deck
+    assert not w.calf_collision.any() and not w.calf_board.any()

@@ -131,6 +131,26 @@ def test_safety_events(env):
     env._safety_cache = None
 
 
+def test_collision_counts_a_calf_only_with_collision_calves(env):
+    """r11's collision: the trunk or a thigh (the default); with rewards.collision_calves a calf touching anything too."""
+    perfect(env, CARVING)
+    w = env.world
+    w.body_collision[:] = False; w.thigh_collision[:] = False; w.calf_collision[:] = False
+    w.calf_collision[0, 1] = True                                 # the FL calf touches
+    env._safety_cache = None
+    assert not env.safety_events()["collision"][0]
+    env.cfg.rewards.collision_calves = True
+    try:
+        env._safety_cache = None
+        assert env.safety_events()["collision"][0] and env._reward_safety_collision()[0] == 1.0
+        w.calf_collision[:] = False
+        env._safety_cache = None
+        assert not env.safety_events()["collision"][0]
+    finally:
+        env.cfg.rewards.collision_calves = False
+        env._safety_cache = None
+
+
 def test_zero_scale_terms_are_not_computed_and_sums_are_logged():
     scales = {"command": 5.0, "body_position": 0.0, "termination": -6.0}
     e = SkateEnv(load_config("base", {"rewards": {"scales": scales}}), num_envs=2)

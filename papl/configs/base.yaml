@@ -242,6 +242,9 @@ rewards:
   clearance_height: 0.1        # m, r7: PUSHING left feet in the air should be at least this high
   contact_force_limit: 80.0    # N, r11: foot contact force above this is penalised per newton
   edge_margin: 0.02            # m, r11: a foot on the deck closer than this to its rim is "on edge"
+  collision_calves: false      # r11's "collision" also when a calf touches anything (legged_gym's Go1/A1 penalise
+                               # thigh and calf contacts; session 25: a PUSHING left calf leaning on the deck's edge,
+                               # a failed hop's calves caught on it).  false: the trunk or a thigh (sessions 1-24)
   soft_joint_limit: 0.95       # r11: a joint beyond this fraction of its half-range is at its limit
   riding_posture_pushing: [0.7, 0.3]  # r4 in PUSHING: weights of the right and the left legs' joint errors (Table
                                # III: 0.7, 0.3).  A push stroke moves the left joints away from q^pushing, which

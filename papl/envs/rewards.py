@@ -260,9 +260,12 @@ class RewardTerms:
         force = _norm(f["foot_force_W"])
         lo, hi = self.soft_joint_limits()
         beyond = (w.q < lo) | (w.q > hi)
+        collision = w.body_collision | w.thigh_collision.any(1)
+        if rc.collision_calves:                                       # legged_gym's penalised contacts: thigh and calf
+            collision = collision | w.calf_collision.any(1)
         self._safety_cache = {"foot_on_edge": on_edge,                                       # foot on the deck's rim
                 "foot_force_excess": np.maximum(force - rc.contact_force_limit, 0.0),   # N above 80
-                "collision": w.body_collision | w.thigh_collision.any(1),     # trunk or a thigh touches
+                "collision": collision,                                       # trunk or a thigh (or a calf) touches
                 "termination": self.terminated & ~self.time_outs,
                 "joint_limit": beyond.any(1)}                                 # a joint past its soft limit
         return self._safety_cache

@@ -8,6 +8,7 @@ from papl.assets.build_urdf import GO1, LEGS
 JOINT_NAMES = tuple(f"{leg}_{j}_joint" for leg in LEGS for j in ("hip", "thigh", "calf"))
 FOOT_NAMES = tuple(f"{leg}_foot" for leg in LEGS)
 THIGH_NAMES = tuple(f"{leg}_thigh" for leg in LEGS)
+CALF_NAMES = tuple(f"{leg}_calf" for leg in LEGS)
 LEFT_FEET = np.array([leg[1] == "L" for leg in LEGS])           # F_left: FL, RL
 RIGHT_FEET = ~LEFT_FEET                                          # F_right: FR, RR
 LEFT_JOINTS = np.repeat(LEFT_FEET, 3)                             # J_left

@@ -21,7 +21,7 @@ import pybullet as pb
 
 from papl.assets.build_urdf import BOARD
 from papl.envs import skateboard as sk
-from papl.envs.robot import FOOT_NAMES, JOINT_NAMES, THIGH_NAMES
+from papl.envs.robot import CALF_NAMES, FOOT_NAMES, JOINT_NAMES, THIGH_NAMES
 from papl.utils.rotations import from_frame, quat_to_matrix, to_frame
 
 URDF_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
@@ -161,6 +161,7 @@ class SkateWorld:
         self.foot_deck_force_W = np.zeros((n, 4, 3)); self.foot_ground_force_W = np.zeros((n, 4, 3))
         self.wheel_ground = np.zeros((n, 4), bool)
         self.body_collision = np.zeros(n, bool); self.thigh_collision = np.zeros((n, 4), bool)
+        self.calf_collision = np.zeros((n, 4), bool); self.calf_board = np.zeros((n, 4), bool)
         self.deck_ground = np.zeros(n, bool)
         self.tau_wheel = np.zeros((n, 4)); self.tau_ext = np.zeros((n, 4)); self.tau_fric = np.zeros((n, 4))
         self.f_drive = np.zeros((n, 2)); self.axle_target = np.zeros((n, 2))
@@ -202,6 +203,7 @@ class SkateWorld:
         self.robot_joints = [jm[n] for n in JOINT_NAMES]
         self.foot_links = [lm[n] for n in FOOT_NAMES]
         self.thigh_links = [lm[n] for n in THIGH_NAMES]
+        self.calf_links = [lm[n] for n in CALF_NAMES]
         self.n_robot_links = len(lm)
         c = self.client
         info = pb.getDynamicsInfo(r, -1, physicsClientId=c)
@@ -259,11 +261,14 @@ class SkateWorld:
             self._kind[r], self._env[r] = ROBOT, k
         # link index + 1 (base = -1 -> 0)
         self._foot_of = np.full(64, -1); self._thigh_of = np.full(64, -1); self._wheel_of = np.full(64, -1)
+        self._calf_of = np.full(64, -1)
         if self.with_robot:
             for i, l in enumerate(self.foot_links):
                 self._foot_of[l + 1] = i
             for i, l in enumerate(self.thigh_links):
                 self._thigh_of[l + 1] = i
+            for i, l in enumerate(self.calf_links):
+                self._calf_of[l + 1] = i
         for i, l in enumerate(self.wheel_links):
             self._wheel_of[l + 1] = i
 
@@ -367,6 +372,7 @@ class SkateWorld:
         self.foot_deck_force_W = np.zeros((n, 4, 3)); self.foot_ground_force_W = np.zeros((n, 4, 3))
         self.wheel_ground = np.zeros((n, 4), bool); self.body_collision = np.zeros(n, bool)
         self.thigh_collision = np.zeros((n, 4), bool); self.deck_ground = np.zeros(n, bool)
+        self.calf_collision = np.zeros((n, 4), bool); self.calf_board = np.zeros((n, 4), bool)
         rows = contact_rows(self.client)
         if rows is None:
             return
@@ -393,6 +399,11 @@ class SkateWorld:
         thigh = self._thigh_of[linkA + 1]
         th = robot & (thigh >= 0)
         self.thigh_collision[env[th], thigh[th]] = True
+        calf = self._calf_of[linkA + 1]
+        cf = robot & (calf >= 0)
+        self.calf_collision[env[cf], calf[cf]] = True                 # a calf touches anything (session 25)
+        cb = cf & (kB == BOARD_KIND)
+        self.calf_board[env[cb], calf[cb]] = True                     # ... the board: deck, axles or wheels
         board = kA == BOARD_KIND
         wheel = self._wheel_of[linkA + 1]
         wg = board & (kB == GROUND) & (wheel >= 0)
