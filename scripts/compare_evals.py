@@ -49,7 +49,7 @@ from papl.envs.phase_windows import VIOLATION_WINDOWS, violation_window  # noqa:
 # per-trial behaviour fields of evaluate.py's trials.npz (papl/eval/tracking.py: BEHAVIOUR_FIELDS), compared in pairs
 FIELDS = ("mounted_share", "speed_mount_start", "speed_mount_end", "mean_speed_carving", "mean_speed_pushing",
           "yaw_rate_along_command", "feet_on_deck_carving", "left_feet_ground_pushing", "cycles", "cycles_ridden",
-          "error", "distance_m")
+          "error", "distance_m", "calf_board_pushing", "calf_board_carving")
 PERMUTATIONS = 20000
 
 

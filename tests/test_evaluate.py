@@ -89,6 +89,26 @@ def test_mount_speeds_are_the_deck_speed_leaving_pushing_and_entering_carving():
     assert np.isnan(fresh["speed_mount_start"][0]) and np.isnan(fresh["mounted_share"][0])   # no mount: NaN
 
 
+def test_calf_shares_count_pushing_and_carving_steps_with_a_calf_on_the_board():
+    """calf_board_pushing / _carving: the share of a mode's steps in which any calf touches the board (up to a
+    violation); NaN where the steps never said which calves touch (calf_board not given)."""
+    acc = TrialAccumulator(np.zeros((2, 2)), dt=0.02)
+    no_feet = np.zeros((2, 4), bool)
+    seq = [(PUSHING, [1, 0]), (PUSHING, [0, 0]), (PUSHING, [1, 1]), (TRANSITION, [1, 1]), (CARVING, [0, 1]), (CARVING, [1, 1])]
+    for k, (m, touch) in enumerate(seq):
+        if k == 5:
+            acc.violate(np.array([False, True]))                      # trial 1's last CARVING step is not counted
+        calf = np.zeros((2, 4), bool); calf[:, 1] = touch             # the FL calf
+        calf[0, 3] = m == TRANSITION                                  # a TRANSITION step counts in neither
+        acc.update(np.full(2, m), np.zeros(2), np.zeros(2), no_feet, no_feet, np.zeros((2, 2)), calf_board=calf)
+    rec = acc.trial_records()
+    np.testing.assert_allclose(rec["calf_board_pushing"], [2 / 3, 1 / 3])
+    np.testing.assert_allclose(rec["calf_board_carving"], [1 / 2, 1.0])
+    old = TrialAccumulator(np.zeros((1, 2)), dt=0.02)
+    old.update(np.full(1, PUSHING), np.zeros(1), np.zeros(1), no_feet[:1], no_feet[:1], np.zeros((1, 2)))
+    assert np.isnan(old.trial_records()["calf_board_pushing"][0])
+
+
 def test_violation_window_names_the_phase_windows_of_sec_iv_a():
     from papl.eval.tracking import violation_window
     phases = np.array([0.0, 0.19, 0.2, 0.5, 0.79, 0.8, 1.0, 1.19, 1.2, 1.5, 1.79, 1.8, 1.99]) * math.pi

@@ -17,7 +17,8 @@ from papl.eval.tracking import (Protocol, check_commands, command_records, evalu
 CSV_FIELDS = ("c_v", "c_omega", "trials", "violations", "error", "error_v", "error_w", "distance_m",
               "mean_speed_pushing", "mean_yaw_rate_carving", "mean_speed_carving", "speed_mount_start",
               "speed_mount_end", "mounted_share", "feet_on_deck_carving", "right_feet_on_deck_pushing",
-              "left_feet_ground_pushing", "cycles", "cycles_ridden", "pushing_s", "carving_s", "mean_violation_time_s")
+              "left_feet_ground_pushing", "cycles", "cycles_ridden", "pushing_s", "carving_s", "mean_violation_time_s",
+              "calf_board_pushing", "calf_board_carving")
 
 
 def add_protocol_args(p) -> None:

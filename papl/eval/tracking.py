@@ -182,6 +182,8 @@ class TrialAccumulator:
         self.mount_events: list = []
         self._push_end_step, self._push_end_v = np.full(n, -1), z()
         self.left_ground_push, self.distance = z(), z()
+        # a calf touching the board (SkateWorld.calf_board, session 25): steps of PUSHING and CARVING with one
+        self.calf_push, self.calf_carve, self._calf_seen = z(), z(), False
         self.cycles, self.cycles_ridden = np.zeros(n, int), np.zeros(n, int)
         self.alive = np.ones(n, bool)
         self.violation_step = np.full(n, -1)
@@ -195,9 +197,11 @@ class TrialAccumulator:
         self._seg_n, self._seg_left, self._seg_feet = z(), z(), z()
         self._prev_xy = None if board_xy is None else np.array(board_xy, float)
 
-    def update(self, mode, deck_vel_x, deck_yaw_rate, foot_on_deck, foot_on_ground, board_xy, live=None):
+    def update(self, mode, deck_vel_x, deck_yaw_rate, foot_on_deck, foot_on_ground, board_xy, live=None,
+               calf_board=None):
         """One step.  ``live``: trials whose state this step is still part of the trial (after the
-        step, not violated); the others are ignored from here on."""
+        step, not violated); the others are ignored from here on.  ``calf_board`` (N, 4): which calves touch
+        the board (without it the calf shares are NaN)."""
         live = self.alive.copy() if live is None else (np.asarray(live, bool) & self.alive)
         c = self.commands
         push, carve = (mode == PUSHING) & live, (mode == CARVING) & live
@@ -212,6 +216,10 @@ class TrialAccumulator:
         self.right_deck_push += foot_on_deck[:, RIGHT_FEET].sum(1) * push
         left_ground = foot_on_ground[:, LEFT_FEET].any(1)
         self.left_ground_push += left_ground * push
+        if calf_board is not None:
+            calf = np.asarray(calf_board, bool).any(1)
+            self.calf_push += calf * push; self.calf_carve += calf * carve
+            self._calf_seen = True
         if self._prev_xy is not None:
             self.distance += np.linalg.norm(board_xy - self._prev_xy, axis=1) * live
         self._prev_xy = np.array(board_xy, float)
@@ -283,6 +291,8 @@ class TrialAccumulator:
                 "feet_on_deck_carving": div(self.feet_deck_carve, self.n_carve),
                 "right_feet_on_deck_pushing": div(self.right_deck_push, self.n_push),
                 "left_feet_ground_pushing": div(self.left_ground_push, self.n_push),
+                "calf_board_pushing": div(self.calf_push, self.n_push) if self._calf_seen else np.full(self.n, np.nan),
+                "calf_board_carving": div(self.calf_carve, self.n_carve) if self._calf_seen else np.full(self.n, np.nan),
                 "cycles": self.cycles.astype(float),
                 "cycles_ridden": self.cycles_ridden.astype(float),
                 "pushing_s": self.n_push * self.dt,
@@ -299,7 +309,7 @@ def _nanmean(x) -> float:
 BEHAVIOUR_FIELDS = ("distance_m", "mean_speed_pushing", "mean_yaw_rate_carving", "mean_speed_carving",
                     "speed_mount_start", "speed_mount_end", "mounted_share",
                     "feet_on_deck_carving", "right_feet_on_deck_pushing", "left_feet_ground_pushing", "cycles", "cycles_ridden",
-                    "pushing_s", "carving_s")
+                    "pushing_s", "carving_s", "calf_board_pushing", "calf_board_carving")
 
 
 def command_records(commands: np.ndarray, trials: dict, num_trials: int) -> list[dict]:
@@ -403,7 +413,7 @@ def run_trials(cfg_dict: dict, checkpoint: str | dict, commands: np.ndarray, fir
             acc.violate(ended, env.term_causes, phase=phase)
             f = env.frames
             acc.update(env.mode, f["deck_vel_S"][:, 0], f["deck_angvel_S"][:, 2], f["foot_on_deck"],
-                       f["foot_on_ground"], env.state["board_pos"][:, :2], live=~ended)
+                       f["foot_on_ground"], env.state["board_pos"][:, :2], live=~ended, calf_board=env.world.calf_board)
             env.commands[:] = cmds                        # a reset environment drew a new one
             if not acc.alive.any():                       # every trial of the batch is over
                 break
