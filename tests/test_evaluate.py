@@ -759,3 +759,26 @@ def test_fall_phases_bins_the_violations_of_saved_trials(tmp_path):
     assert run_script("fall_phases.py", d, "--bin", "0.3").returncode == 1
     missing = run_script("fall_phases.py", tmp_path / "none")
     assert missing.returncode == 1 and "trials.npz" in missing.stderr
+
+
+# ------------------------------------------------------------------ scripts/trial_fields.py
+def test_trial_fields_relates_two_per_trial_fields_and_names_a_missing_one(tmp_path):
+    """y's means by thirds of x over the pooled trials (NaN trials left out), the correlation's sign and a
+    permutation p; a field the file lacks is an error that lists the fields it has."""
+    rng = np.random.default_rng(0)
+    x = rng.uniform(0, 1, 90)
+    y = (x < 0.5).astype(float)                                        # y falls with x
+    y[:3] = np.nan
+    for k in (0, 1):
+        np.savez(tmp_path / f"t{k}.npz", calf_board_pushing=x[45 * k:45 * (k + 1)], mounted_share=y[45 * k:45 * (k + 1)],
+                 violated=np.zeros(45, bool), test_low=np.zeros(35))
+    files = [str(tmp_path / "t0.npz"), str(tmp_path / "t1.npz")]
+    r = run_script("trial_fields.py", *files, "--x", "calf_board_pushing", "--y", "mounted_share")
+    assert r.returncode == 0, r.stderr[-2000:]
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert out["trials"] == 87 and out["corr"] < -0.5 and out["p"] < 0.01
+    lo, mid, hi = out["y_by_x_third"]
+    assert lo == 1.0 and hi == 0.0 and sum(out["n_by_x_third"]) == 87
+    bad = run_script("trial_fields.py", files[0], "--x", "calf_board", "--y", "mounted_share")
+    assert bad.returncode == 2 and "no per-trial field 'calf_board'" in bad.stderr and "test_low" not in bad.stderr
+    assert "Traceback" not in bad.stderr

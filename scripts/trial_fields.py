@@ -1,0 +1,81 @@
+#!/usr/bin/env python
+"""How one per-trial field of the protocol follows another, in one or more evaluations (issue 11).
+
+x_int_violations.py asks which Table I draw an outcome follows; this asks which behaviour it follows:
+e.g. whether the riders whose calves lean on the deck in PUSHING mount less (session 25):
+
+  python scripts/trial_fields.py D0 D1 --x calf_board_pushing --y mounted_share
+
+D0, D1, ...: evaluate.py --save_trials folders (or their trials.npz), pooled as trials (each evaluation's
+trials are its own).  Trials where either field is NaN (one never reached the window it measures) are left
+out.  Prints the Pearson correlation with its two-sided permutation p (x_int_violations.permutation_p: 20,000
+shuffles of a fixed seed), and y's mean in the lower, middle and upper third of x (by x's tertiles over the
+pooled trials).  ``violated`` (0/1) may be either field.  The last line of stdout is the JSON of the figures.
+"""
+import argparse
+import json
+import os
+import sys
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+
+from x_int_violations import SHUFFLES, permutation_p  # noqa: E402
+
+
+def load_field(files: list, name: str) -> np.ndarray:
+    """The field ``name`` of every trial of ``files`` (trials.npz paths or their folders), pooled."""
+    out = []
+    for f in files:
+        path = f if f.endswith(".npz") else os.path.join(f, "trials.npz")
+        if not os.path.isfile(path):
+            raise ValueError(f"{f}: no trials.npz (write it with evaluate.py --save_trials)")
+        with np.load(path, allow_pickle=False) as z:
+            if name not in z.files:
+                n = len(z["violated"])
+                numeric = sorted(k for k in z.files if z[k].shape == (n,) and z[k].dtype.kind in "bif")
+                raise ValueError(f"{path} has no per-trial field {name!r}; it has: {', '.join(numeric)}")
+            out.append(np.asarray(z[name], float))
+    return np.concatenate(out)
+
+
+def relate(x: np.ndarray, y: np.ndarray, shuffles: int = SHUFFLES) -> dict:
+    """corr(x, y) over the trials where both are finite, its permutation p, and y's mean by thirds of x."""
+    ok = np.isfinite(x) & np.isfinite(y)
+    x, y = x[ok], y[ok]
+    if len(x) < 3:
+        raise ValueError(f"only {len(x)} trials have both fields")
+    corr = float(np.corrcoef(x, y)[0, 1]) if x.std() > 0 and y.std() > 0 else float("nan")
+    lo, hi = np.quantile(x, [1 / 3, 2 / 3])
+    thirds = [x <= lo, (x > lo) & (x <= hi), x > hi]
+    return {"trials": int(len(x)), "corr": corr, "p": permutation_p(x, y, shuffles),
+            "x_tertiles": [float(lo), float(hi)],
+            "y_by_x_third": [float(y[m].mean()) if m.any() else float("nan") for m in thirds],
+            "n_by_x_third": [int(m.sum()) for m in thirds]}
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("evaluations", nargs="+", help="evaluate.py --save_trials folders or trials.npz files")
+    p.add_argument("--x", required=True, help="the per-trial field split into thirds")
+    p.add_argument("--y", required=True, help="the per-trial field whose means are compared")
+    a = p.parse_args(argv)
+    try:
+        r = relate(load_field(a.evaluations, a.x), load_field(a.evaluations, a.y))
+    except ValueError as e:
+        print(f"trial_fields.py: error: {e}", file=sys.stderr)
+        return 2
+    lo, hi = r["x_tertiles"]
+    print(f"{a.y} against {a.x}: {r['trials']} trials, corr {r['corr']:+.2f} (p {r['p']:.4f})")
+    for name, v, n in zip((f"{a.x} <= {lo:.3f}", f"{lo:.3f} < {a.x} <= {hi:.3f}", f"{a.x} > {hi:.3f}"),
+                          r["y_by_x_third"], r["n_by_x_third"]):
+        print(f"  {name:40s} {a.y} {v:.3f}  ({n} trials)")
+    print(json.dumps({"x": a.x, "y": a.y, "evaluations": a.evaluations, **r}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
