@@ -782,3 +782,31 @@ def test_trial_fields_relates_two_per_trial_fields_and_names_a_missing_one(tmp_p
     bad = run_script("trial_fields.py", files[0], "--x", "calf_board", "--y", "mounted_share")
     assert bad.returncode == 2 and "no per-trial field 'calf_board'" in bad.stderr and "test_low" not in bad.stderr
     assert "Traceback" not in bad.stderr
+
+
+# ------------------------------------------------------------------ scripts/first_mount.py
+def test_first_push_and_mount_reads_the_first_push_and_the_check_step():
+    """first_mount.first_push_and_mount: the calf share over the first PUSHING's steps only (not a later push's),
+    and four feet on the deck at 6.5 s; NaN for a trial that ended before the check."""
+    fm = script_module("first_mount")
+    dt, steps = 0.02, 400
+    t = dt * np.arange(1, steps + 1)
+    phase = np.mod(1.0 + 0.2 * t, 2.0)                                  # phi / pi from pi at T_phi = 10 s
+    phase = np.stack([phase] * 3, 1)
+    calf = np.zeros((steps, 3), bool)
+    calf[(t > 1.0) & (t < 2.5), 0] = True                               # trial 0: half of its first push (1-4 s)
+    calf[t > 4.2, 1] = True                                             # trial 1: only after the push
+    on = np.full((steps, 3), 2); on[:, 1] = 4
+    ended = np.zeros((steps, 3), bool); ended[200, 2] = True            # trial 2 ends at 4 s
+    share, mounted = fm.first_push_and_mount(phase, calf, on, ended, dt)
+    assert share[0] == pytest.approx(0.5, abs=0.02) and share[1] == 0.0
+    assert mounted[0] == 0.0 and mounted[1] == 1.0 and np.isnan(mounted[2])
+
+
+def test_first_mount_cli_runs_a_short_protocol_and_names_a_bad_checkpoint(policy_dir, tmp_path):
+    r = run_script("first_mount.py", "--checkpoint", str(policy_dir), "--commands", "1.0,0.0", "--trials", "2")
+    assert r.returncode == 0, r.stderr[-3000:]
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert out["trials"] == 2 and 0 <= out["counted"] <= 2
+    bad = run_script("first_mount.py", "--checkpoint", str(tmp_path / "none"))
+    assert bad.returncode == 2 and "first_mount.py: error" in bad.stderr and "Traceback" not in bad.stderr
