@@ -14,7 +14,8 @@ speed from a robot that stays beside the board and stops it (session 17).
   python scripts/trace_ride.py --checkpoint <ckpt> --command 0.5,0.3 --trials 4 --duration_s 20 --out trace.npz
 
 --feet START,END (seconds) adds, for each trial, every --feet_every_s seconds of that span, each foot's state
-(FR FL RR RL: D on the deck, g on the ground, . in the air), the trunk's lateral place body_y and the left feet's
+(FR FL RR RL: D on the deck, g on the ground, . in the air), which calves touch the board (C; session 25), the trunk's
+lateral place body_y and the left feet's
 x, y, z in S, the deck's roll and the feet's normal forces on the deck, and above it the trial's lateral CoM shift,
 friction and payload (session 24: where a failed mount leaves the left feet; the deck's left edge is at y = 0.135).
 
@@ -82,7 +83,8 @@ def print_feet(feet: dict, x_int: np.ndarray, phase: np.ndarray, speed: np.ndarr
             left = "  ".join(f"{leg} {p[j, 0]:+.2f},{p[j, 1]:+.2f},{p[j, 2]:+.2f}"
                              for j, leg in enumerate(LEGS) if LEFT_FEET[j])
             force = " ".join(f"{x:3.0f}" for x in feet["deck_force"][k, i])
-            print(f"  t {t[k]:5.2f} phase {phase[k, i] / np.pi:4.2f} pi  v {speed[k, i]:+.2f}  feet {code}  "
+            calf = "".join("C" if feet["calf_board"][k, i, j] else "." for j in range(4))
+            print(f"  t {t[k]:5.2f} phase {phase[k, i] / np.pi:4.2f} pi  v {speed[k, i]:+.2f}  feet {code}  calf {calf}  "
                   f"body_y {feet['body_y'][k, i]:+.3f}  {left}  roll {feet['deck_roll'][k, i]:+.3f}  F {force}")
 
 
@@ -119,7 +121,7 @@ def main(argv=None) -> int:
         print(f"trace_ride.py: error: {e}", file=sys.stderr)
         return 2
     log = {k: [] for k in ("phase", "mode", "deck_speed", "feet_on_deck", "left_feet_ground", "ended")}
-    feet_log = {k: [] for k in ("on_deck", "on_ground", "foot_pos_S", "body_y", "deck_roll", "deck_force")}
+    feet_log = {k: [] for k in ("on_deck", "on_ground", "foot_pos_S", "body_y", "deck_roll", "deck_force", "calf_board")}
     draws = []
 
     def hook(env, t):
@@ -131,6 +133,7 @@ def main(argv=None) -> int:
             feet_log["foot_pos_S"].append(f["foot_pos_S"].copy()); feet_log["body_y"].append(f["body_pos_S"][:, 1].copy())
             feet_log["deck_roll"].append(env.world.board_q[:, 0].copy())
             feet_log["deck_force"].append(np.linalg.norm(env.foot_deck_force_W, axis=-1))
+            feet_log["calf_board"].append(env.world.calf_board.copy())
         log["phase"].append(env.phase.copy()); log["mode"].append(env.mode.copy())
         log["deck_speed"].append(f["deck_vel_S"][:, 0].copy())
         log["feet_on_deck"].append(f["foot_on_deck"].sum(1))

@@ -591,6 +591,8 @@ def test_trace_ride_feet_prints_each_trials_draw_and_its_feet(policy_dir):
     assert 2 <= len(rows) <= 6                                       # 0.1 .. 0.5 s every 0.2 s, per living trial
     assert all(len(ln.split("feet ")[1].split()[0]) == 4 and set(ln.split("feet ")[1].split()[0]) <= set("Dg.")
                for ln in rows)
+    assert all(len(ln.split("calf ")[1].split()[0]) == 4 and set(ln.split("calf ")[1].split()[0]) <= set("C.")
+               for ln in rows)                                          # which calves touch the board
     bad = run_script("trace_ride.py", "--checkpoint", str(policy_dir), "--feet", "2,1")
     assert bad.returncode == 2 and "--feet takes START,END" in bad.stderr and "Traceback" not in bad.stderr
 
