@@ -23,29 +23,30 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
 from papl.config import ConfigError  # noqa: E402
-from papl.eval.report import Evaluation  # noqa: E402
+from papl.envs.phase_windows import violation_window  # noqa: E402
+from papl.eval.report import ISSUE_COMMANDS, Evaluation  # noqa: E402
 from papl.eval.tracking import Protocol, run_trials  # noqa: E402
 from papl.runners.papl_runner import CheckpointError, resolve_policy  # noqa: E402
 
-PROTOCOL_COMMANDS = "0.5,-0.3;0.5,0.0;0.5,0.3;1.0,-0.3;1.0,0.0;1.0,0.3"
 PUSH_END_S = 4.0          # the first PUSHING's end (phi 1.8 pi), from phi_0 = pi at T_phi = 10 s
 MOUNT_CHECK_S = 6.5       # 0.3 pi: 0.5 s into the first CARVING
 
 
-def first_push_and_mount(phase_pi: np.ndarray, calf: np.ndarray, feet_on_deck: np.ndarray, ended: np.ndarray,
+def first_push_and_mount(phase: np.ndarray, calf: np.ndarray, feet_on_deck: np.ndarray, ended: np.ndarray,
                          dt: float) -> tuple:
-    """Per trial (arrays (steps, trials), phase in units of pi): the share of its first PUSHING's steps (phase
-    in [1.2, 1.8), t < PUSH_END_S) with a calf on the board, and 1.0 / 0.0 for four feet on the deck at
-    MOUNT_CHECK_S (NaN where the trial ended by then, or never pushed)."""
-    steps = len(phase_pi)
+    """Per trial (arrays (steps, trials), phase in rad): the share of its first PUSHING's steps (the phase window
+    "pushing", t < PUSH_END_S) with a calf on the board, and 1.0 / 0.0 for four feet on the deck at MOUNT_CHECK_S
+    (NaN where the trial ended by then, or never pushed; every trial's NaN when the ride stopped before it, as
+    run_trials does once all have ended)."""
+    steps = len(phase)
     alive = np.cumsum(ended, 0) == 0
     t = dt * np.arange(1, steps + 1)
-    push = (phase_pi >= 1.2) & (phase_pi < 1.8) & alive & (t < PUSH_END_S + 1e-9)[:, None]
+    push = (violation_window(phase).reshape(phase.shape) == "pushing") & alive & (t < PUSH_END_S + 1e-9)[:, None]
     n = push.sum(0)
     share = np.where(n > 0, (calf & push).sum(0) / np.maximum(n, 1), np.nan)
     k = int(round(MOUNT_CHECK_S / dt)) - 1
     if k >= steps:
-        raise ValueError(f"the ride is shorter than {MOUNT_CHECK_S} s")
+        return share, np.full(share.shape, np.nan)
     mounted = np.where(alive[k], (feet_on_deck[k] == 4).astype(float), np.nan)
     return share, np.where(np.isfinite(share), mounted, np.nan)
 
@@ -53,7 +54,7 @@ def first_push_and_mount(phase_pi: np.ndarray, calf: np.ndarray, feet_on_deck: n
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--checkpoint", required=True, help="a model_N.pt, a run folder or a shipped policy folder")
-    p.add_argument("--commands", default=PROTOCOL_COMMANDS)
+    p.add_argument("--commands", default=ISSUE_COMMANDS)
     p.add_argument("--trials", type=int, default=10, help="trials per command")
     p.add_argument("--seed", type=int, default=0)
     a = p.parse_args(argv)
@@ -67,17 +68,14 @@ def main(argv=None) -> int:
     log = {k: [] for k in ("phase", "calf", "on", "ended")}
 
     def hook(env, t):
-        log["phase"].append(np.mod(env.phase, 2 * np.pi) / np.pi); log["calf"].append(env.world.calf_board.any(1))
+        log["phase"].append(env.phase.copy()); log["calf"].append(env.world.calf_board.any(1))
         log["on"].append(env.frames["foot_on_deck"].sum(1)); log["ended"].append(env.terminated.copy())
 
     n = len(ev.commands) * a.trials
     run_trials(ev.cfg.to_dict(), ckpt, ev.commands, 0, a.trials, None, n, duration, hook=hook)
     arr = {k: np.stack(v) for k, v in log.items()}
-    if len(arr["phase"]) < int(round(MOUNT_CHECK_S / ev.cfg.sim.dt / ev.cfg.sim.substeps)):   # every trial violated early
-        share, mounted = np.full(n, np.nan), np.full(n, np.nan)
-    else:
-        share, mounted = first_push_and_mount(arr["phase"], arr["calf"], arr["on"], arr["ended"],
-                                              ev.cfg.sim.dt * ev.cfg.sim.substeps)
+    share, mounted = first_push_and_mount(arr["phase"], arr["calf"], arr["on"], arr["ended"],
+                                          ev.cfg.sim.dt * ev.cfg.sim.substeps)
     ok = np.isfinite(share) & np.isfinite(mounted)
     out = {"checkpoint": os.path.abspath(ckpt), "seed": a.seed, "trials": int(n), "counted": int(ok.sum()),
            "calf_share_first_push": float(np.mean(share[ok])) if ok.any() else None,

@@ -26,20 +26,21 @@ sys.path.insert(0, os.path.join(ROOT, "scripts"))
 from x_int_violations import SHUFFLES, permutation_p  # noqa: E402
 
 
-def load_field(files: list, name: str) -> np.ndarray:
-    """The field ``name`` of every trial of ``files`` (trials.npz paths or their folders), pooled."""
-    out = []
+def load_fields(files: list, names: tuple) -> list:
+    """The fields ``names`` of every trial of ``files`` (trials.npz paths or their folders), pooled: one array each."""
+    out = [[] for _ in names]
     for f in files:
         path = f if f.endswith(".npz") else os.path.join(f, "trials.npz")
         if not os.path.isfile(path):
             raise ValueError(f"{f}: no trials.npz (write it with evaluate.py --save_trials)")
         with np.load(path, allow_pickle=False) as z:
-            if name not in z.files:
-                n = len(z["violated"])
-                numeric = sorted(k for k in z.files if z[k].shape == (n,) and z[k].dtype.kind in "bif")
-                raise ValueError(f"{path} has no per-trial field {name!r}; it has: {', '.join(numeric)}")
-            out.append(np.asarray(z[name], float))
-    return np.concatenate(out)
+            for name, arrays in zip(names, out):
+                if name not in z.files:
+                    n = len(z["violated"])
+                    numeric = sorted(k for k in z.files if z[k].shape == (n,) and z[k].dtype.kind in "bif")
+                    raise ValueError(f"{path} has no per-trial field {name!r}; it has: {', '.join(numeric)}")
+                arrays.append(np.asarray(z[name], float))
+    return [np.concatenate(a) for a in out]
 
 
 def relate(x: np.ndarray, y: np.ndarray, shuffles: int = SHUFFLES) -> dict:
@@ -64,7 +65,7 @@ def main(argv=None) -> int:
     p.add_argument("--y", required=True, help="the per-trial field whose means are compared")
     a = p.parse_args(argv)
     try:
-        r = relate(load_field(a.evaluations, a.x), load_field(a.evaluations, a.y))
+        r = relate(*load_fields(a.evaluations, (a.x, a.y)))
     except ValueError as e:
         print(f"trial_fields.py: error: {e}", file=sys.stderr)
         return 2

@@ -793,7 +793,7 @@ def test_first_push_and_mount_reads_the_first_push_and_the_check_step():
     fm = script_module("first_mount")
     dt, steps = 0.02, 400
     t = dt * np.arange(1, steps + 1)
-    phase = np.mod(1.0 + 0.2 * t, 2.0)                                  # phi / pi from pi at T_phi = 10 s
+    phase = np.mod(1.0 + 0.2 * t, 2.0) * np.pi                          # phi from pi at T_phi = 10 s
     phase = np.stack([phase] * 3, 1)
     calf = np.zeros((steps, 3), bool)
     calf[(t > 1.0) & (t < 2.5), 0] = True                               # trial 0: half of its first push (1-4 s)
