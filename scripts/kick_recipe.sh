@@ -17,3 +17,14 @@ C="0.5,-0.3;0.5,0.0;0.5,0.3;1.0,-0.3;1.0,0.0;1.0,0.3"
 STD01=(--set 'runner.kickstart.experts=["dismount=resources/policies/papl_dismount_wip", "carving,pushing,mount=resources/policies/papl_merged_wip"]'
        --set 'runner.kickstart.windows=[0.8, 1.2, 1.8, 2.2]' --set runner.kickstart.handoff=shared
        --set runner.actor.distribution_cfg.init_std=0.1 --set 'runner.actor.distribution_cfg.std_range=[0.05, 0.1]')
+# XD (session 24): the coast-speed aid through the dismount, the dismount left to PPO, ground_x_weight 0.2
+# (kick_s24_dcoast_nodis, resources/policies/papl_dcoast_wip)
+XD=(--set rewards.transition_refs.ground_x_weight=0.2 --set rewards.coast_speed_dismount=true
+    --set runner.kickstart.window_weights.dismount=0.0)
+# CALF (session 25): a calf in r11's collision, PUSHING left to PPO (kick_s25_calf_nopbc 4600)
+CALF=(--set rewards.collision_calves=true --set runner.kickstart.window_weights.pushing=0.0)
+# LOWLR (session 26): PPO's fixed rate 3e-5 instead of LEARNER's 1e-4 (kick_s26_lowlr; at 1e-4 the kept count swung
+# 53 -> 78 -> 51 over checkpoints 4600, 4700, 4800).  resources/policies/papl_calf_wip resumes with all of them:
+#   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 4950 64 --run_name X "${K[@]}" "${A[@]}" \
+#       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" > logs/X.out 2>&1 &
+LOWLR=(--set runner.algorithm.learning_rate=3.0e-5)
