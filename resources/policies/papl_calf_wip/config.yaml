@@ -34,9 +34,9 @@ env:
     - 0.0
     - 0.0
   snapshot_start:
-    enabled: false
-    file: ''
-    probability: 1.0
+    enabled: true
+    file: resources/starts/prehop_protocol_calf_wip.npz
+    probability: 0.3
     blend:
     - 1.0
     - 1.0
