@@ -26,8 +26,8 @@ CALF=(--set rewards.collision_calves=true --set runner.kickstart.window_weights.
 # LOWLR (session 26): PPO's fixed rate 3e-5 instead of LEARNER's 1e-4 (kick_s26_lowlr; at 1e-4 the kept count swung
 # 53 -> 78 -> 51 over checkpoints 4600, 4700, 4800)
 LOWLR=(--set runner.algorithm.learning_rate=3.0e-5)
-# HOP (session 26): 30 % of the episodes start in papl_calf_wip's recorded states before the hop (1.45 pi, under the
-# protocol; kick_s26_hop).  resources/policies/papl_calf_wip (kick_s26_hop 5000) resumes with all of them:
+# HOP (session 26): 30 % of the episodes start in states recorded before the hop (1.45 pi) from kick_s26_lowlr 4800 under the
+# protocol (kick_s26_hop).  resources/policies/papl_calf_wip (kick_s26_hop 5000) resumes with all of them:
 #   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 4950 64 --run_name X "${K[@]}" "${A[@]}" \
 #       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" > logs/X.out 2>&1 &
 HOP=(--set env.snapshot_start.enabled=true --set env.snapshot_start.file=resources/starts/prehop_protocol_calf_wip.npz
