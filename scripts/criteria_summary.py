@@ -4,7 +4,8 @@
   python scripts/criteria_summary.py docs/results/session6_eval_8500 docs/results/session6_eval_9250
 
 For each OUT_PREFIX (OUT_PREFIX_criteria/, _carving/, _pushing/; a missing one is skipped) prints one
-JSON line: per command of the paper's protocol, trials without violation, error, cycles, feet on
+JSON line; an evaluate.py folder of the protocol itself (one with a commands.csv, e.g. ``--save_trials --out
+docs/results/session26_<run>_test_seed0``) is read as the criteria folder: per command of the paper's protocol, trials without violation, error, cycles, feet on
 the deck in CARVING, left feet on the ground in PUSHING and the CARVING yaw rate; carving alone and
 pushing alone, survivors and the yaw rate or board speed.
 """
@@ -32,7 +33,9 @@ def main(argv=None):
     a = p.parse_args(argv)
     for prefix in a.prefixes:
         out = {"prefix": prefix}
-        crit = rows(prefix + "_criteria")
+        crit = rows(prefix)                       # an evaluate.py folder of the protocol itself
+        if crit is None:
+            crit = rows(prefix + "_criteria")
         if crit is not None:
             out["criteria"] = [{"c": [float(r["c_v"]), float(r["c_omega"])],
                                 "ok": int(r["trials"]) - int(r["violations"]), "of": int(r["trials"]),
@@ -48,7 +51,8 @@ def main(argv=None):
                 out[name] = [{"c": [float(r["c_v"]), float(r["c_omega"])], "ok": int(r["trials"]) - int(r["violations"]),
                               "of": int(r["trials"]), key: num(r[key]), "error": num(r["error"])} for r in rs]
         if len(out) == 1:
-            p.error(f"no evaluation under {prefix}: none of {prefix}_criteria/, _carving/, _pushing/ has a commands.csv")
+            p.error(f"no evaluation under {prefix}: none of {prefix}/, {prefix}_criteria/, _carving/, _pushing/ has a "
+                    "commands.csv")
         print(json.dumps(out))
 
 

@@ -518,6 +518,12 @@ def test_criteria_summary_reads_the_three_folders(tmp_path):
     assert out["ok_total"] == 8 and out["of_total"] == 20
     assert out["criteria"][0]["left_feet_ground_pushing"] == 0.5 and out["criteria"][1]["error"] is None
     assert out["carving"][0]["mean_yaw_rate_carving"] == 0.25 and "pushing" not in out
+    (tmp_path / "ev").mkdir()                                           # an evaluate.py folder itself
+    (tmp_path / "ev" / "commands.csv").write_text(head + "0.5,-0.3,10,3,0.18,0.6,-0.13,3.8,0.6,3.1\n")
+    r = run_script("criteria_summary.py", str(tmp_path / "ev"))
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["ok_total"] == 7 and out["criteria"][0]["yaw_rate_carving"] == -0.13 and "carving" not in out
     r = run_script("criteria_summary.py", str(tmp_path / "typo"))
     assert r.returncode == 2 and "no evaluation under" in r.stderr
     r = subprocess.run(["bash", "scripts/eval_criteria.sh"], capture_output=True, text=True, cwd=root, timeout=60)
