@@ -27,8 +27,11 @@ CALF=(--set rewards.collision_calves=true --set runner.kickstart.window_weights.
 # 53 -> 78 -> 51 over checkpoints 4600, 4700, 4800)
 LOWLR=(--set runner.algorithm.learning_rate=3.0e-5)
 # HOP (session 26): 30 % of the episodes start in states recorded before the hop (1.45 pi) from kick_s26_lowlr 4800 under the
-# protocol (kick_s26_hop).  resources/policies/papl_calf_wip (kick_s26_hop 5000) resumes with all of them:
-#   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 4950 64 --run_name X "${K[@]}" "${A[@]}" \
-#       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" > logs/X.out 2>&1 &
+# protocol (kick_s26_hop, whose 5000 was papl_calf_wip in session 26)
 HOP=(--set env.snapshot_start.enabled=true --set env.snapshot_start.file=resources/starts/prehop_protocol_calf_wip.npz
      --set env.snapshot_start.probability=0.3)
+# HOP50 (session 27): the same starts in 50 % of the episodes (kick_s27_hop50; after HOP, which it overrides).
+# resources/policies/papl_calf_wip (kick_s27_hop50 5400) resumes with all of them:
+#   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 1000 64 --run_name X "${K[@]}" "${A[@]}" \
+#       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" > logs/X.out 2>&1 &
+HOP50=(--set env.snapshot_start.probability=0.5)

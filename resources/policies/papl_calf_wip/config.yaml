@@ -36,7 +36,7 @@ env:
   snapshot_start:
     enabled: true
     file: resources/starts/prehop_protocol_calf_wip.npz
-    probability: 0.3
+    probability: 0.5
     blend:
     - 1.0
     - 1.0
