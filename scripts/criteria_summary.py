@@ -4,10 +4,11 @@
   python scripts/criteria_summary.py docs/results/session6_eval_8500 docs/results/session6_eval_9250
 
 For each OUT_PREFIX (OUT_PREFIX_criteria/, _carving/, _pushing/; a missing one is skipped) prints one
-JSON line; an evaluate.py folder of the protocol itself (one with a commands.csv, e.g. ``--save_trials --out
-docs/results/session26_<run>_test_seed0``) is read as the criteria folder: per command of the paper's protocol, trials without violation, error, cycles, feet on
-the deck in CARVING, left feet on the ground in PUSHING and the CARVING yaw rate; carving alone and
-pushing alone, survivors and the yaw rate or board speed.
+JSON line; an evaluate.py folder of the protocol itself (one with a commands.csv, e.g. ``--save_trials
+--out docs/results/session26_<run>_test_seed0``) is read as the criteria folder: per command of the
+paper's protocol, trials without violation, error, cycles, feet on the deck in CARVING, left feet on
+the ground in PUSHING and the CARVING yaw rate; carving alone and pushing alone, survivors and the yaw
+rate or board speed.
 """
 import argparse
 import csv
