@@ -91,16 +91,19 @@ def test_skill_figures_of_an_episode_held_in_the_pushing_pose():
     env.phase_period[:] = 12.0                 # 1 s from 4.7 rad stays in PUSHING (ends at 1.8 pi = 5.65)
     env.commands[:] = [0.8, 0.0]
     hold = _hold(env, env.refs.q_pushing)
-    ground, err = [], []
+    ground, err, excess = [], [], []
     for _ in range(50):
         env.step(hold)
         f = env.frames
         ground.append(f["foot_on_ground"][:, LEFT].sum(1)); err.append(np.abs(0.8 - f["deck_vel_S"][:, 0]))
+        excess.append(f["deck_vel_S"][:, 0] - 0.8)
         env.commands[:] = [0.8, 0.0]           # the command of the step (no resample within 1 s anyway)
     assert np.all(env._skill["n_push"] == 50) and np.all(env._skill["n_carve"] == 0)
     log = env._skill_log(np.arange(env.num_envs))
     np.testing.assert_allclose(log["Episode_Skill/left_feet_ground_pushing"], np.mean(ground), rtol=1e-12)
     np.testing.assert_allclose(log["Episode_Skill/speed_error_pushing"], np.mean(err), rtol=1e-12)
+    np.testing.assert_allclose(log["Episode_Skill/speed_excess_pushing"], np.mean(excess), rtol=1e-12)
+    assert log["Episode_Skill/speed_excess_pushing"] < 0.0                    # a held pose does not push to 0.8
     assert log["Episode_Skill/left_feet_ground_pushing"] > 1.8                # the pose keeps them down
     assert "Episode_Skill/feet_on_deck_carving" not in log                    # no CARVING step was seen
 

@@ -355,6 +355,31 @@ def test_coast_speed_pays_for_the_push_speed_kept_through_the_mount_and_carving(
     assert env._reward_coast_speed()[0] == 0.0
 
 
+def test_coast_speed_overspeed_makes_a_board_faster_than_the_command_cost(env):
+    """rewards.coast_speed_overspeed w: the error max(c_v - v, 0) + w max(v - c_v, 0); 0 keeps it one-sided, 1 is
+    symmetric about c_v (c_v 0.8), 0.5 charges half of the overshoot; below c_v w changes nothing."""
+    rc = env.cfg.rewards
+    old = rc.coast_speed_overspeed
+    try:
+        f = perfect(env, CARVING)
+        for w, fast in ((0.0, 1.0), (1.0, math.exp(-0.4 / 0.3)), (0.5, math.exp(-0.2 / 0.3))):
+            rc.coast_speed_overspeed = w
+            f["deck_vel_S"][0, 0] = 1.2
+            assert env._reward_coast_speed()[0] == pytest.approx(fast)
+            f["deck_vel_S"][0, 0] = 0.4
+            assert env._reward_coast_speed()[0] == pytest.approx(math.exp(-0.4 / 0.3))
+            f["deck_vel_S"][0, 0] = 0.8
+            assert env._reward_coast_speed()[0] == pytest.approx(1.0)
+    finally:
+        rc.coast_speed_overspeed = old
+
+
+def test_coast_speed_overspeed_must_not_be_negative():
+    cfg = load_config("papl", {"rewards": {"coast_speed_overspeed": -1.0}})
+    with pytest.raises(ValueError, match="coast_speed_overspeed"):
+        SkateEnv(cfg, num_envs=1)
+
+
 def test_coast_speed_on_deck_pays_only_a_rider_on_the_deck(env):
     """rewards.coast_speed_on_deck: the aid times the share of the feet on the deck; a rider beside a rolling
     board (two feet on it) earns half, one off it nothing."""

@@ -239,6 +239,10 @@ rewards:
   coast_speed_dismount: false  # the coast-speed aid in the dismount window [0.8 pi, 1.2 pi) too, for a board that
                                # keeps rolling while the left feet step down (session 24); with coast_speed_on_deck
                                # weighed there by the share of the right feet on the deck (false: sessions 16-23)
+  coast_speed_overspeed: 0.0   # weight w of the deck's speed above c_v in the coast-speed aid's error,
+                               # max(c_v - v, 0) + w max(v - c_v, 0): 0 one-sided (sessions 16-27: faster than c_v
+                               # costs nothing, so a push that overshoots is paid through the mount and CARVING),
+                               # 1 two-sided (session 28); must be >= 0
   clearance_height: 0.1        # m, r7: PUSHING left feet in the air should be at least this high
   contact_force_limit: 80.0    # N, r11: foot contact force above this is penalised per newton
   edge_margin: 0.02            # m, r11: a foot on the deck closer than this to its rim is "on edge"

@@ -172,14 +172,18 @@ class RewardTerms:
         in the mount window [1.8 pi, 0.2 pi) and in CARVING, v the deck's forward speed in S.  r1 pays for c_v
         only in PUSHING, and CARVING can turn only at speed (Eq. 1: the yaw rate grows with v); between the
         two lies the mount, where nothing pays for the speed the push made (the mount stopped the board,
-        session 16).  One-sided: faster than c_v costs nothing.  With ``rewards.coast_speed_on_deck`` the value is
+        session 16).  One-sided by default: faster than c_v costs nothing; ``rewards.coast_speed_overspeed`` w
+        makes the error max(c_v - v, 0) + w max(v - c_v, 0) (session 28: a push that overshoots c_v was paid in
+        the mount and CARVING and cost only r1 in PUSHING).  With ``rewards.coast_speed_on_deck`` the value is
         weighed by the share of the feet on the deck, so that a rider beside a rolling board earns at most half.
         With ``rewards.coast_speed_dismount`` the dismount window [0.8 pi, 1.2 pi) pays too (session 24: the
         dismount took half the board's speed or more, so each push started slow); there the on-deck weight is the
         share of the right feet on the deck, the ones that stay on while the left feet step down."""
         rc = self.cfg.rewards
         v = self.frames["deck_vel_S"][:, 0]
-        value = np.exp(-np.maximum(self.commands[:, 0] - v, 0.0) / self._temp("coast_speed"))
+        over = v - self.commands[:, 0]
+        error = np.maximum(-over, 0.0) + float(rc.coast_speed_overspeed) * np.maximum(over, 0.0)
+        value = np.exp(-error / self._temp("coast_speed"))
         transition = self._mode_now == TRANSITION
         mount = transition & in_mount_window(self.phase)
         dismount = transition & ~mount & rc.coast_speed_dismount

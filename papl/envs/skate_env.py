@@ -81,10 +81,11 @@ class SkateEnv(RewardTerms, VecEnv):
     # per-episode skill figures (tensorboard, Episode_Skill/...): the evaluation's criteria (Sec. V-B,
     # issue 11) measured on the training episodes, each averaged over the episode's steps in its mode;
     # feet_on_deck_after_mount: the feet on the deck at the first CARVING step after the mount window
-    # [1.8 pi, 0.2 pi] (4: mounted), averaged over the episode's mounts
+    # [1.8 pi, 0.2 pi] (4: mounted), averaged over the episode's mounts; speed_excess_pushing: the signed
+    # v_D,x - c_v in PUSHING (session 28: the push drifting faster than c_v came before each drop in the kept count)
     skill_log_keys = ("Episode_Skill/left_feet_ground_pushing", "Episode_Skill/speed_error_pushing",
                       "Episode_Skill/feet_on_deck_carving", "Episode_Skill/yaw_rate_error_carving",
-                      "Episode_Skill/feet_on_deck_after_mount")
+                      "Episode_Skill/feet_on_deck_after_mount", "Episode_Skill/speed_excess_pushing")
 
     def __init__(self, cfg: Config, num_envs: int | None = None, device: str | None = None,
                  env_ids: Sequence[int] | None = None):
@@ -219,7 +220,7 @@ class SkateEnv(RewardTerms, VecEnv):
             raise ValueError(f"normalization.command_scale must have {self.num_commands} values, got {cs}")
         self._init_rewards()
         self._skill = {k: np.zeros(n) for k in ("n_push", "left_ground", "speed_err", "n_carve", "on_deck", "yaw_err",
-                                                "n_mount", "mount_feet")}
+                                                "n_mount", "mount_feet", "speed_excess")}
         self._prev_phase = np.zeros(n)        # the phase of the step before (the mount's end, _accumulate_skills)
         self.extras: dict = {}
         self.log_constants: dict = {}          # scalars logged every step (the runner adds the rank layout)
@@ -526,6 +527,7 @@ class SkateEnv(RewardTerms, VecEnv):
         k["n_push"] += push; k["n_carve"] += carve
         k["left_ground"] += push * f["foot_on_ground"][:, LEFT_FEET].sum(1)
         k["speed_err"] += push * np.abs(c[:, 0] - f["deck_vel_S"][:, 0])
+        k["speed_excess"] += push * (f["deck_vel_S"][:, 0] - c[:, 0])
         k["on_deck"] += carve * f["foot_on_deck"].sum(1)
         k["yaw_err"] += carve * np.abs(c[:, 1] - f["deck_angvel_S"][:, 2])
         mounted = carve & in_mount_window(self._prev_phase)             # the mount window just ended
@@ -535,8 +537,9 @@ class SkateEnv(RewardTerms, VecEnv):
     def _skill_log(self, env_ids: np.ndarray) -> dict:
         """Means over the ended episodes that had steps in the mode; a figure no such episode had is left out."""
         k, out = self._skill, {}
-        for key, total, count in zip(self.skill_log_keys, ("left_ground", "speed_err", "on_deck", "yaw_err", "mount_feet"),
-                                     ("n_push", "n_push", "n_carve", "n_carve", "n_mount")):
+        for key, total, count in zip(self.skill_log_keys,
+                                     ("left_ground", "speed_err", "on_deck", "yaw_err", "mount_feet", "speed_excess"),
+                                     ("n_push", "n_push", "n_carve", "n_carve", "n_mount", "n_push")):
             n = k[count][env_ids]
             seen = n > 0
             if seen.any():
@@ -735,6 +738,8 @@ class SkateEnv(RewardTerms, VecEnv):
                              "the terms: set rewards.only_positive_rewards=false to use exp_negative")
         if rc.exp_negative.enabled and not float(rc.exp_negative.sigma) > 0.0:
             raise ValueError(f"rewards.exp_negative.sigma must be > 0, got {rc.exp_negative.sigma}")
+        if not float(rc.coast_speed_overspeed) >= 0.0:
+            raise ValueError(f"rewards.coast_speed_overspeed must be >= 0, got {rc.coast_speed_overspeed}")
         factor = self.dt if self.cfg.rewards.scale_by_dt else 1.0
         self.reward_scales = {k: float(v) * factor for k, v in scales.items() if v != 0}
         self.reward_functions = {k: getattr(self, f"_reward_{k}") for k in self.reward_scales}
