@@ -10,7 +10,9 @@ D0, D1, ...: evaluate.py --save_trials folders (or their trials.npz), pooled as 
 trials are its own).  Trials where either field is NaN (one never reached the window it measures) are left
 out.  Prints the Pearson correlation with its two-sided permutation p (x_int_violations.permutation_p: 20,000
 shuffles of a fixed seed), and y's mean in the lower, middle and upper third of x (by x's tertiles over the
-pooled trials).  ``violated`` (0/1) may be either field.  The last line of stdout is the JSON of the figures.
+pooled trials).  ``violated`` (0/1) may be either field.  ``--c_v V`` keeps the trials of the commands with
+c_v = V only (session 28: the push's speed against the falls at one speed).  The last line of stdout is the
+JSON of the figures.
 """
 import argparse
 import json
@@ -26,20 +28,29 @@ sys.path.insert(0, os.path.join(ROOT, "scripts"))
 from x_int_violations import SHUFFLES, permutation_p  # noqa: E402
 
 
-def load_fields(files: list, names: tuple) -> list:
-    """The fields ``names`` of every trial of ``files`` (trials.npz paths or their folders), pooled: one array each."""
+def load_fields(files: list, names: tuple, c_v: float | None = None) -> list:
+    """The fields ``names`` of every trial of ``files`` (trials.npz paths or their folders), pooled: one array each;
+    with ``c_v`` only the trials whose command's c_v is that."""
     out = [[] for _ in names]
     for f in files:
         path = f if f.endswith(".npz") else os.path.join(f, "trials.npz")
         if not os.path.isfile(path):
             raise ValueError(f"{f}: no trials.npz (write it with evaluate.py --save_trials)")
         with np.load(path, allow_pickle=False) as z:
+            keep = slice(None)
+            if c_v is not None:
+                if "command" not in z.files:
+                    raise ValueError(f"{path} has no 'command' field to select c_v by")
+                keep = np.isclose(z["command"][:, 0], c_v)
+                if not keep.any():
+                    speeds = ", ".join(f"{v:g}" for v in np.unique(z["command"][:, 0]))
+                    raise ValueError(f"{path} has no trial with c_v = {c_v:g}; its c_v: {speeds}")
             for name, arrays in zip(names, out):
                 if name not in z.files:
                     n = len(z["violated"])
                     numeric = sorted(k for k in z.files if z[k].shape == (n,) and z[k].dtype.kind in "bif")
                     raise ValueError(f"{path} has no per-trial field {name!r}; it has: {', '.join(numeric)}")
-                arrays.append(np.asarray(z[name], float))
+                arrays.append(np.asarray(z[name], float)[keep])
     return [np.concatenate(a) for a in out]
 
 
@@ -63,9 +74,10 @@ def main(argv=None) -> int:
     p.add_argument("evaluations", nargs="+", help="evaluate.py --save_trials folders or trials.npz files")
     p.add_argument("--x", required=True, help="the per-trial field split into thirds")
     p.add_argument("--y", required=True, help="the per-trial field whose means are compared")
+    p.add_argument("--c_v", type=float, default=None, help="only the trials of the commands with this c_v")
     a = p.parse_args(argv)
     try:
-        r = relate(*load_fields(a.evaluations, (a.x, a.y)))
+        r = relate(*load_fields(a.evaluations, (a.x, a.y), a.c_v))
     except ValueError as e:
         print(f"trial_fields.py: error: {e}", file=sys.stderr)
         return 2
@@ -74,7 +86,7 @@ def main(argv=None) -> int:
     for name, v, n in zip((f"{a.x} <= {lo:.3f}", f"{lo:.3f} < {a.x} <= {hi:.3f}", f"{a.x} > {hi:.3f}"),
                           r["y_by_x_third"], r["n_by_x_third"]):
         print(f"  {name:40s} {a.y} {v:.3f}  ({n} trials)")
-    print(json.dumps({"x": a.x, "y": a.y, "evaluations": a.evaluations, **r}))
+    print(json.dumps({"x": a.x, "y": a.y, "c_v": a.c_v, "evaluations": a.evaluations, **r}))
     return 0
 
 

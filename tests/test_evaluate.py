@@ -792,6 +792,29 @@ def test_trial_fields_relates_two_per_trial_fields_and_names_a_missing_one(tmp_p
     assert "Traceback" not in bad.stderr
 
 
+def test_trial_fields_c_v_keeps_one_speeds_trials(tmp_path):
+    """--c_v: only the trials of that c_v; at c_v 1.0 y follows x, at 0.5 it does not; a c_v no trial has is an
+    error that lists the file's."""
+    rng = np.random.default_rng(1)
+    x = rng.uniform(0, 1, 120)
+    cv = np.repeat([0.5, 1.0], 60)
+    y = np.where(cv == 1.0, (x > 0.5).astype(float), rng.uniform(0, 1, 120))
+    np.savez(tmp_path / "t.npz", mean_speed_pushing=x, violated=y, command=np.stack([cv, np.zeros(120)], 1))
+    fast = run_script("trial_fields.py", str(tmp_path / "t.npz"), "--x", "mean_speed_pushing", "--y", "violated",
+                      "--c_v", "1.0")
+    assert fast.returncode == 0, fast.stderr[-2000:]
+    out = json.loads(fast.stdout.strip().splitlines()[-1])
+    assert out["trials"] == 60 and out["c_v"] == 1.0 and out["corr"] > 0.7
+    assert out["y_by_x_third"][0] == 0.0 and out["y_by_x_third"][2] == 1.0
+    allc = json.loads(run_script("trial_fields.py", str(tmp_path / "t.npz"), "--x", "mean_speed_pushing", "--y",
+                                 "violated").stdout.strip().splitlines()[-1])
+    assert allc["trials"] == 120
+    bad = run_script("trial_fields.py", str(tmp_path / "t.npz"), "--x", "mean_speed_pushing", "--y", "violated",
+                     "--c_v", "0.7")
+    assert bad.returncode == 2 and "no trial with c_v = 0.7" in bad.stderr and "0.5, 1" in bad.stderr
+    assert "Traceback" not in bad.stderr
+
+
 # ------------------------------------------------------------------ scripts/first_mount.py
 def test_first_push_and_mount_reads_the_first_push_and_the_check_step():
     """first_mount.first_push_and_mount: the calf share over the first PUSHING's steps only (not a later push's),
