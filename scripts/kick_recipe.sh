@@ -35,3 +35,17 @@ HOP=(--set env.snapshot_start.enabled=true --set env.snapshot_start.file=resourc
 #   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 1000 64 --run_name X "${K[@]}" "${A[@]}" \
 #       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" > logs/X.out 2>&1 &
 HOP50=(--set env.snapshot_start.probability=0.5)
+# OVER (session 28): the coast-speed aid two-sided (rewards.coast_speed_overspeed 1: a board faster than c_v costs in the
+# mount, CARVING and the dismount as one slower does); it keeps the push's speed where papl_calf_wip's is (kick_s28_over)
+OVER=(--set rewards.coast_speed_overspeed=1.0)
+# ANCHOR (session 28): behaviour cloning toward the shipped papl_calf_wip (in session 28 kick_s27_hop50 5400) in every
+# phase window, so that PPO moves the rider only as far as the BC term lets it (kick_s28_anchor; after CALF and XD, whose
+# window weights it sets back to 1):
+#   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 1000 64 --run_name X "${K[@]}" "${A[@]}" \
+#       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${ANCHOR[@]}" > logs/X.out 2>&1 &
+ANCHOR=(--set 'runner.kickstart.experts=["carving,pushing,mount,dismount=resources/policies/papl_calf_wip"]'
+        --set runner.kickstart.window_weights.pushing=1.0 --set runner.kickstart.window_weights.dismount=1.0)
+# ANCHORPUSH (session 28): the same toward papl_calf_wip in PUSHING only; the mount and CARVING cloned from papl_merged_wip
+# and the dismount left to PPO as in STD01, XD (kick_s28_anchorpush)
+ANCHORPUSH=(--set 'runner.kickstart.experts=["dismount=resources/policies/papl_dismount_wip", "pushing=resources/policies/papl_calf_wip", "carving,mount=resources/policies/papl_merged_wip"]'
+            --set runner.kickstart.window_weights.pushing=1.0)
