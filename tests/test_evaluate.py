@@ -793,8 +793,8 @@ def test_trial_fields_relates_two_per_trial_fields_and_names_a_missing_one(tmp_p
 
 
 def test_trial_fields_c_v_keeps_one_speeds_trials(tmp_path):
-    """--c_v: only the trials of that c_v; at c_v 1.0 y follows x, at 0.5 it does not; a c_v no trial has is an
-    error that lists the file's."""
+    """--c_v: only the trials of that c_v (at c_v 1.0 y follows x exactly, at 0.5 it is noise); a c_v no trial has
+    is an error that lists the file's."""
     rng = np.random.default_rng(1)
     x = rng.uniform(0, 1, 120)
     cv = np.repeat([0.5, 1.0], 60)

@@ -374,10 +374,12 @@ def test_coast_speed_overspeed_makes_a_board_faster_than_the_command_cost(env):
         rc.coast_speed_overspeed = old
 
 
-def test_coast_speed_overspeed_must_not_be_negative():
+def test_coast_speed_overspeed_must_be_a_number_not_below_zero():
     cfg = load_config("papl", {"rewards": {"coast_speed_overspeed": -1.0}})
-    with pytest.raises(ValueError, match="coast_speed_overspeed"):
+    with pytest.raises(ValueError, match="coast_speed_overspeed must be >= 0"):
         SkateEnv(cfg, num_envs=1)
+    with pytest.raises(ValueError, match="coast_speed_overspeed' must be of type float"):
+        load_config("papl", {"rewards": {"coast_speed_overspeed": "fast"}})
 
 
 def test_coast_speed_on_deck_pays_only_a_rider_on_the_deck(env):

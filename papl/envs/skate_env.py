@@ -82,7 +82,7 @@ class SkateEnv(RewardTerms, VecEnv):
     # issue 11) measured on the training episodes, each averaged over the episode's steps in its mode;
     # feet_on_deck_after_mount: the feet on the deck at the first CARVING step after the mount window
     # [1.8 pi, 0.2 pi] (4: mounted), averaged over the episode's mounts; speed_excess_pushing: the signed
-    # v_D,x - c_v in PUSHING (session 28: the push drifting faster than c_v came before each drop in the kept count)
+    # v_D,x - c_v in PUSHING (session 28: to see in training whether the push drifts faster than c_v)
     skill_log_keys = ("Episode_Skill/left_feet_ground_pushing", "Episode_Skill/speed_error_pushing",
                       "Episode_Skill/feet_on_deck_carving", "Episode_Skill/yaw_rate_error_carving",
                       "Episode_Skill/feet_on_deck_after_mount", "Episode_Skill/speed_excess_pushing")
@@ -738,7 +738,7 @@ class SkateEnv(RewardTerms, VecEnv):
                              "the terms: set rewards.only_positive_rewards=false to use exp_negative")
         if rc.exp_negative.enabled and not float(rc.exp_negative.sigma) > 0.0:
             raise ValueError(f"rewards.exp_negative.sigma must be > 0, got {rc.exp_negative.sigma}")
-        if not float(rc.coast_speed_overspeed) >= 0.0:
+        if not float(rc.coast_speed_overspeed) >= 0.0:            # a type other than a number: load_config's error
             raise ValueError(f"rewards.coast_speed_overspeed must be >= 0, got {rc.coast_speed_overspeed}")
         factor = self.dt if self.cfg.rewards.scale_by_dt else 1.0
         self.reward_scales = {k: float(v) * factor for k, v in scales.items() if v != 0}
