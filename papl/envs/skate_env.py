@@ -83,9 +83,14 @@ class SkateEnv(RewardTerms, VecEnv):
     # feet_on_deck_after_mount: the feet on the deck at the first CARVING step after the mount window
     # [1.8 pi, 0.2 pi] (4: mounted), averaged over the episode's mounts; speed_excess_pushing: the signed
     # v_D,x - c_v in PUSHING (session 28: to see in training whether the push drifts faster than c_v)
-    skill_log_keys = ("Episode_Skill/left_feet_ground_pushing", "Episode_Skill/speed_error_pushing",
-                      "Episode_Skill/feet_on_deck_carving", "Episode_Skill/yaw_rate_error_carving",
-                      "Episode_Skill/feet_on_deck_after_mount", "Episode_Skill/speed_excess_pushing")
+    # (tensorboard key, the per-episode sum in self._skill, the count of steps or mounts it is divided by)
+    skill_sums = (("Episode_Skill/left_feet_ground_pushing", "left_ground", "n_push"),
+                  ("Episode_Skill/speed_error_pushing", "speed_err", "n_push"),
+                  ("Episode_Skill/feet_on_deck_carving", "on_deck", "n_carve"),
+                  ("Episode_Skill/yaw_rate_error_carving", "yaw_err", "n_carve"),
+                  ("Episode_Skill/feet_on_deck_after_mount", "mount_feet", "n_mount"),
+                  ("Episode_Skill/speed_excess_pushing", "speed_excess", "n_push"))
+    skill_log_keys = tuple(key for key, _, _ in skill_sums)
 
     def __init__(self, cfg: Config, num_envs: int | None = None, device: str | None = None,
                  env_ids: Sequence[int] | None = None):
@@ -219,8 +224,7 @@ class SkateEnv(RewardTerms, VecEnv):
         if self.command_scale.shape != (self.num_commands,):
             raise ValueError(f"normalization.command_scale must have {self.num_commands} values, got {cs}")
         self._init_rewards()
-        self._skill = {k: np.zeros(n) for k in ("n_push", "left_ground", "speed_err", "n_carve", "on_deck", "yaw_err",
-                                                "n_mount", "mount_feet", "speed_excess")}
+        self._skill = {name: np.zeros(n) for _, total, count in self.skill_sums for name in (total, count)}
         self._prev_phase = np.zeros(n)        # the phase of the step before (the mount's end, _accumulate_skills)
         self.extras: dict = {}
         self.log_constants: dict = {}          # scalars logged every step (the runner adds the rank layout)
@@ -537,9 +541,7 @@ class SkateEnv(RewardTerms, VecEnv):
     def _skill_log(self, env_ids: np.ndarray) -> dict:
         """Means over the ended episodes that had steps in the mode; a figure no such episode had is left out."""
         k, out = self._skill, {}
-        for key, total, count in zip(self.skill_log_keys,
-                                     ("left_ground", "speed_err", "on_deck", "yaw_err", "mount_feet", "speed_excess"),
-                                     ("n_push", "n_push", "n_carve", "n_carve", "n_mount", "n_push")):
+        for key, total, count in self.skill_sums:
             n = k[count][env_ids]
             seen = n > 0
             if seen.any():
