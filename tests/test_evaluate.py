@@ -815,6 +815,40 @@ def test_trial_fields_c_v_keeps_one_speeds_trials(tmp_path):
     assert "Traceback" not in bad.stderr
 
 
+# ------------------------------------------------------------------ scripts/draw_consistency.py
+def _same_draws(path, violated, x_int=None):
+    n = len(violated)
+    command = np.stack([np.repeat([0.5, 1.0], n // 2), np.zeros(n)], 1)
+    names = np.array(["payload_mass", "bushing_kp"])
+    x = np.stack([np.linspace(0, 3, n), np.linspace(25, 40, n)], 1) if x_int is None else x_int
+    np.savez(path, violated=np.asarray(violated, bool), command=command, x_int=x, x_int_names=names)
+
+
+def test_draw_consistency_counts_each_draws_violations_over_evaluations(tmp_path):
+    """Trial 0 violated in all three evaluations is hard, trial 1 in one of three is not; the histogram, the per-
+    command counts and the expected kept follow from the table; evaluations on other draws are an error."""
+    table = [[1, 1, 0, 0], [1, 0, 0, 1], [1, 0, 0, 0]]                 # evaluations x trials
+    files = []
+    for k, v in enumerate(table):
+        _same_draws(tmp_path / f"e{k}.npz", v)
+        files.append(str(tmp_path / f"e{k}.npz"))
+    r = run_script("draw_consistency.py", *files, "--params", "bushing_kp")
+    assert r.returncode == 0, r.stderr[-2000:]
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert out["histogram"] == [1, 2, 0, 1]                            # trial 2 never; trials 1, 3 once; trial 0 thrice
+    assert out["hard_total"] == 1 and out["hard_draws"][0]["trial"] == 0 and out["hard_draws"][0]["bushing_kp"] == 25.0
+    slow, fast = out["commands"]
+    assert (slow["c_v"], slow["hard"], slow["never"], slow["expected_kept"]) == (0.5, 1, 0, round(2 / 3, 2))
+    assert (fast["c_v"], fast["hard"], fast["never"], fast["expected_kept"]) == (1.0, 0, 1, round(1 + 2 / 3, 2))
+    _same_draws(tmp_path / "other.npz", [0, 0, 0, 0], x_int=np.ones((4, 2)))
+    bad = run_script("draw_consistency.py", files[0], str(tmp_path / "other.npz"))
+    assert bad.returncode == 2 and "not on the same draws" in bad.stderr and "Traceback" not in bad.stderr
+    unknown = run_script("draw_consistency.py", *files, "--params", "deck_roll")
+    assert unknown.returncode == 2 and "no parameter deck_roll" in unknown.stderr
+    one = run_script("draw_consistency.py", files[0])
+    assert one.returncode == 2 and "at least two" in one.stderr
+
+
 # ------------------------------------------------------------------ scripts/first_mount.py
 def test_first_push_and_mount_reads_the_first_push_and_the_check_step():
     """first_mount.first_push_and_mount: the calf share over the first PUSHING's steps only (not a later push's),
