@@ -49,3 +49,14 @@ ANCHOR=(--set 'runner.kickstart.experts=["carving,pushing,mount,dismount=resourc
 # and the dismount left to PPO as in STD01, XD (kick_s28_anchorpush)
 ANCHORPUSH=(--set 'runner.kickstart.experts=["dismount=resources/policies/papl_dismount_wip", "pushing=resources/policies/papl_calf_wip", "carving,mount=resources/policies/papl_merged_wip"]'
             --set runner.kickstart.window_weights.pushing=1.0)
+# CALF10 (session 28): r11's collision at -10 instead of Table III's -2.5 (kick_s28_calf10, calf10b: the calf off the
+# board in PUSHING, the push slower)
+CALF10=(--set rewards.scales.safety_collision=-10.0)
+# HARD (session 29): the soft bushings and heavy payloads that every checkpoint falls on (scripts/draw_consistency.py
+# over session 28's evaluations) drawn in every training episode: bushing K_P from [25, 33] N m/rad (Table I's
+# training column 30-35, testing 25-40), the payload from [1, 3] kg (training 0-1.5, testing 0-3); the other
+# parameters as the testing column's share 0.8 draws them (kick_s29_hard54):
+#   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 1000 64 --run_name X "${K[@]}" "${A[@]}" \
+#       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
+#       "${HARD[@]}" > logs/X.out 2>&1 &
+HARD=(--set 'domain_rand.draw_ranges.bushing_kp=[25.0, 33.0]' --set 'domain_rand.draw_ranges.payload_mass=[1.0, 3.0]')

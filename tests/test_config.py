@@ -77,3 +77,41 @@ def test_the_protocol_draws_table_i_whatever_draw_ranges_training_used():
     for domain in ("train", "test"):
         _, cfg = protocol_config(saved, None, Protocol(domain=domain))
         assert cfg.domain_rand.draw_ranges.to_dict() == {} and cfg.domain_rand.mode == domain
+
+
+def test_every_recipe_flag_of_the_shell_recipes_is_a_known_config_key():
+    """The flag arrays that docs/RESULTS.md's commands source (scripts/kick_recipe.sh, stage_common.sh,
+    dense_recipe.sh) are --set KEY=VALUE pairs whose keys exist and whose values have the key's type, and the
+    policies and start files they name are in the repository: a typo there would otherwise show only when a
+    documented command is run."""
+    import os
+    import re
+    import subprocess
+
+    import yaml
+
+    from papl.config import apply_overrides
+
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    checked = 0
+    for script in ("kick_recipe.sh", "stage_common.sh", "dense_recipe.sh"):
+        text = open(os.path.join(root, "scripts", script)).read()
+        names = re.findall(r"^([A-Z][A-Z0-9_]*)=\(", text, flags=re.M)
+        assert names, script
+        for name in names:
+            out = subprocess.run(["bash", "-c", f'cd "{root}" && source scripts/{script} && printf "%s\\0" "${{{name}[@]}}"'],
+                                 capture_output=True, text=True, check=True).stdout
+            items = out.split("\0")[:-1]
+            assert len(items) % 2 == 0 and items[::2] == ["--set"] * (len(items) // 2), (script, name, items)
+            cfg = get_task_config("papl")
+            apply_overrides(cfg, items[1::2])                      # raises ConfigError on an unknown key or type
+            for item in items[1::2]:
+                key, value = item.split("=", 1)
+                if key == "runner.kickstart.experts":
+                    for entry in yaml.safe_load(value):
+                        path = entry.split("=", 1)[1]
+                        assert os.path.isfile(os.path.join(root, path, "model.pt")), (name, path)
+                if key == "env.snapshot_start.file":
+                    assert os.path.isfile(os.path.join(root, value)), (name, value)
+            checked += 1
+    assert checked >= 15
