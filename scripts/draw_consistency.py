@@ -8,7 +8,10 @@ This counts, for every trial, in how many of the evaluations it was violated:
 
 - ``histogram``: how many trials were violated in 0, 1, ..., E of the E evaluations.  Violations that belong to
   the draw pile up at E (every checkpoint falls there); violations that belong to the checkpoint spread over the
-  middle.
+  middle.  ``independent``: the histogram expected were every trial equally likely to fall in an evaluation (each
+  evaluation's own violated share for all its trials: a Poisson-binomial), and ``dispersion``: the variance of the
+  per-trial counts over that model's (1: the falls spread over the trials by chance alone; above 1: some draws
+  fall more often than others).
 - ``hard``: the trials violated in at least ``--hard`` of the evaluations (a share; 0.75 unless told), per command,
   with their draw's parameters (``--params``): kept ≥ 8 of 10 in a command needs at most two of them there.
 - ``never``: the trials no evaluation violated, per command.
@@ -52,6 +55,16 @@ def load(folders: list) -> tuple:
     return np.stack(violated), ref[0], ref[1], ref[2]
 
 
+def independent_histogram(violated: np.ndarray) -> tuple:
+    """The per-trial violation count's distribution (length E + 1) and variance if every trial fell in evaluation e
+    with that evaluation's violated share p_e (a Poisson-binomial, by convolution)."""
+    rates = violated.mean(1)
+    dist = np.array([1.0])
+    for p in rates:
+        dist = np.convolve(dist, [1.0 - p, p])
+    return dist, float((rates * (1.0 - rates)).sum())
+
+
 def consistency(violated: np.ndarray, commands: np.ndarray, x_int: np.ndarray, names: list, hard: float,
                 params: list) -> dict:
     """The figures of the module's docstring."""
@@ -73,8 +86,12 @@ def consistency(violated: np.ndarray, commands: np.ndarray, x_int: np.ndarray, n
     hard_draws = [{"trial": int(i), "c_v": float(commands[i, 0]), "c_omega": float(commands[i, 1]),
                    "violated_in": int(counts[i]), **{p: round(float(x_int[i, j]), 3) for p, j in zip(params, cols)}}
                   for i in np.where(is_hard)[0]]
+    dist, var = independent_histogram(violated)
     return {"evaluations": e, "trials": int(violated.shape[1]), "hard_share": hard,
-            "histogram": np.bincount(counts, minlength=e + 1).tolist(), "commands": rows, "hard_draws": hard_draws,
+            "histogram": np.bincount(counts, minlength=e + 1).tolist(),
+            "independent": [round(float(x), 2) for x in dist * violated.shape[1]],
+            "dispersion": round(float(counts.var()) / var, 2) if var > 0 else None,
+            "commands": rows, "hard_draws": hard_draws,
             "hard_total": int(is_hard.sum()), "never_total": int((counts == 0).sum())}
 
 
@@ -92,6 +109,8 @@ def main(argv=None) -> int:
         return 2
     print(f"{out['trials']} trials in {out['evaluations']} evaluations on the same draws")
     print("violated in k of them, k = 0..E:", " ".join(str(n) for n in out["histogram"]))
+    print("expected by chance alone:       ", " ".join(f"{n:.1f}" for n in out["independent"]))
+    print(f"dispersion (variance of the counts over chance's): {out['dispersion']}")
     print(f"{'c_v':>5} {'c_omega':>7} {'trials':>6} {'hard':>4} {'never':>5} {'expected_kept':>13}")
     for r in out["commands"]:
         print(f"{r['c_v']:5.2f} {r['c_omega']:7.2f} {r['trials']:6d} {r['hard']:4d} {r['never']:5d} "

@@ -836,6 +836,9 @@ def test_draw_consistency_counts_each_draws_violations_over_evaluations(tmp_path
     assert r.returncode == 0, r.stderr[-2000:]
     out = json.loads(r.stdout.strip().splitlines()[-1])
     assert out["histogram"] == [1, 2, 0, 1]                            # trial 2 never; trials 1, 3 once; trial 0 thrice
+    # chance alone: rates 1/2, 1/2, 1/4 -> P(k) = (3/16, 7/16, 5/16, 1/16), times 4 trials; variance 1/4 + 1/4 + 3/16
+    assert out["independent"] == [0.75, 1.75, 1.25, 0.25]
+    assert out["dispersion"] == round(np.var([3, 1, 0, 1]) / (11 / 16), 2)
     assert out["hard_total"] == 1 and out["hard_draws"][0]["trial"] == 0 and out["hard_draws"][0]["bushing_kp"] == 25.0
     slow, fast = out["commands"]
     assert (slow["c_v"], slow["hard"], slow["never"], slow["expected_kept"]) == (0.5, 1, 0, round(2 / 3, 2))
