@@ -17,6 +17,8 @@ This counts, for every trial, in how many of the evaluations it was violated:
 - ``never``: the trials no evaluation violated, per command.
 - ``expected_kept``: per command, the sum over its trials of the share of evaluations that kept it (the mean kept
   count of the pooled checkpoints).
+- ``--score E ...``: further evaluations on the same draws, not pooled: each one's violations on the hard draws and
+  on the others (session 29: whether a recipe trained on the hard draws falls less there, or only elsewhere).
 
 Evaluations whose trials' commands or x_int differ are not on the same draws: that is an error (compare like with
 like).  The last line of stdout is the JSON of the figures.
@@ -100,10 +102,17 @@ def main(argv=None) -> int:
     p.add_argument("evaluations", nargs="+", help="evaluate.py --save_trials folders (or trials.npz) of one seed")
     p.add_argument("--hard", type=float, default=0.75, help="share of the evaluations a hard trial is violated in")
     p.add_argument("--params", default=PARAMS, help="x_int parameters printed for the hard draws (comma-separated)")
+    p.add_argument("--score", nargs="*", default=[], metavar="E",
+                   help="evaluations on the same draws whose violations are counted on the hard draws and the rest")
     a = p.parse_args(argv)
     try:
-        v, c, x, names = load(a.evaluations)
-        out = consistency(v, c, x, names, a.hard, [s.strip() for s in a.params.split(",") if s.strip()])
+        v, c, x, names = load(a.evaluations + a.score)
+        pooled = v[:len(a.evaluations)]
+        out = consistency(pooled, c, x, names, a.hard, [s.strip() for s in a.params.split(",") if s.strip()])
+        hard = pooled.sum(0) >= a.hard * pooled.shape[0]
+        out["scored"] = [{"evaluation": e, "hard_violated": int(row[hard].sum()), "hard": int(hard.sum()),
+                          "other_violated": int(row[~hard].sum()), "other": int((~hard).sum())}
+                         for e, row in zip(a.score, v[len(a.evaluations):])]
     except ValueError as err:
         print(f"draw_consistency.py: {err}", file=sys.stderr)
         return 2
@@ -118,6 +127,9 @@ def main(argv=None) -> int:
     print(f"hard draws (violated in >= {a.hard:g} of the evaluations):")
     for h in out["hard_draws"]:
         print("  " + ", ".join(f"{k} {v}" for k, v in h.items()))
+    for r in out["scored"]:
+        print(f"scored {r['evaluation']}: violated on {r['hard_violated']} of the {r['hard']} hard draws, "
+              f"{r['other_violated']} of the {r['other']} others")
     print(json.dumps(out))
     return 0
 

@@ -843,6 +843,12 @@ def test_draw_consistency_counts_each_draws_violations_over_evaluations(tmp_path
     slow, fast = out["commands"]
     assert (slow["c_v"], slow["hard"], slow["never"], slow["expected_kept"]) == (0.5, 1, 0, round(2 / 3, 2))
     assert (fast["c_v"], fast["hard"], fast["never"], fast["expected_kept"]) == (1.0, 0, 1, round(1 + 2 / 3, 2))
+    _same_draws(tmp_path / "new.npz", [0, 1, 1, 0])
+    scored = run_script("draw_consistency.py", *files, "--params", "bushing_kp", "--score", str(tmp_path / "new.npz"))
+    assert scored.returncode == 0, scored.stderr[-2000:]
+    s = json.loads(scored.stdout.strip().splitlines()[-1])["scored"][0]
+    assert (s["hard_violated"], s["hard"], s["other_violated"], s["other"]) == (0, 1, 2, 3)   # trial 0 hard, kept
+    assert json.loads(scored.stdout.strip().splitlines()[-1])["histogram"] == [1, 2, 0, 1]   # not pooled
     _same_draws(tmp_path / "other.npz", [0, 0, 0, 0], x_int=np.ones((4, 2)))
     bad = run_script("draw_consistency.py", files[0], str(tmp_path / "other.npz"))
     assert bad.returncode == 2 and "not on the same draws" in bad.stderr and "Traceback" not in bad.stderr
