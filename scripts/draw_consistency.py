@@ -1,7 +1,8 @@
 #!/usr/bin/env python
 """Whether the protocol's violations belong to the draws or to the checkpoints (issue 11, session 29).
 
-Evaluations of one ``--seed`` share their trials' draws (command, x_int, impulses); only the checkpoint differs.
+Evaluations of one ``--seed`` share their trials' draws (the command and x_int, checked here, and the impulses that
+come from the same seed); only the checkpoint differs.
 This counts, for every trial, in how many of the evaluations it was violated:
 
   python scripts/draw_consistency.py docs/results/session28_*_test_seed0 docs/results/session27_hop50_5400_test_seed0
@@ -97,6 +98,14 @@ def consistency(violated: np.ndarray, commands: np.ndarray, x_int: np.ndarray, n
             "hard_total": int(is_hard.sum()), "never_total": int((counts == 0).sum())}
 
 
+def score(pooled: np.ndarray, others: np.ndarray, names: list, hard: float) -> list:
+    """Each of ``others`` (evaluations on the same draws, not pooled): its violations on the pool's hard draws (those
+    violated in at least ``hard`` of ``pooled``) and on the rest."""
+    is_hard = pooled.sum(0) >= hard * pooled.shape[0]
+    return [{"evaluation": e, "hard_violated": int(row[is_hard].sum()), "hard": int(is_hard.sum()),
+             "other_violated": int(row[~is_hard].sum()), "other": int((~is_hard).sum())} for e, row in zip(names, others)]
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("evaluations", nargs="+", help="evaluate.py --save_trials folders (or trials.npz) of one seed")
@@ -106,13 +115,12 @@ def main(argv=None) -> int:
                    help="evaluations on the same draws whose violations are counted on the hard draws and the rest")
     a = p.parse_args(argv)
     try:
+        if len(a.evaluations) < 2:
+            raise ValueError("give at least two evaluations of the same seed to pool (--score ones are not pooled)")
         v, c, x, names = load(a.evaluations + a.score)
-        pooled = v[:len(a.evaluations)]
-        out = consistency(pooled, c, x, names, a.hard, [s.strip() for s in a.params.split(",") if s.strip()])
-        hard = pooled.sum(0) >= a.hard * pooled.shape[0]
-        out["scored"] = [{"evaluation": e, "hard_violated": int(row[hard].sum()), "hard": int(hard.sum()),
-                          "other_violated": int(row[~hard].sum()), "other": int((~hard).sum())}
-                         for e, row in zip(a.score, v[len(a.evaluations):])]
+        n = len(a.evaluations)
+        out = consistency(v[:n], c, x, names, a.hard, [s.strip() for s in a.params.split(",") if s.strip()])
+        out["scored"] = score(v[:n], v[n:], a.score, a.hard)
     except ValueError as err:
         print(f"draw_consistency.py: {err}", file=sys.stderr)
         return 2

@@ -856,6 +856,8 @@ def test_draw_consistency_counts_each_draws_violations_over_evaluations(tmp_path
     assert unknown.returncode == 2 and "no parameter deck_roll" in unknown.stderr
     one = run_script("draw_consistency.py", files[0])
     assert one.returncode == 2 and "at least two" in one.stderr
+    one_pooled = run_script("draw_consistency.py", files[0], "--score", files[1])
+    assert one_pooled.returncode == 2 and "at least two" in one_pooled.stderr
 
 
 # ------------------------------------------------------------------ scripts/first_mount.py
