@@ -36,8 +36,6 @@ PARAMS = "payload_mass,bushing_kp,com_shift[1],com_shift[2]"
 
 def load(folders: list) -> tuple:
     """violated (E, N) as 0/1, the commands (N, 2), x_int (N, P) and x_int's names, checked equal across folders."""
-    if len(folders) < 2:
-        raise ValueError("give at least two evaluations of the same seed")
     violated, ref = [], None
     for f in folders:
         path = f if f.endswith(".npz") else os.path.join(f, "trials.npz")

@@ -90,7 +90,6 @@ class SkateEnv(RewardTerms, VecEnv):
                   ("Episode_Skill/yaw_rate_error_carving", "yaw_err", "n_carve"),
                   ("Episode_Skill/feet_on_deck_after_mount", "mount_feet", "n_mount"),
                   ("Episode_Skill/speed_excess_pushing", "speed_excess", "n_push"))
-    skill_log_keys = tuple(key for key, _, _ in skill_sums)
 
     def __init__(self, cfg: Config, num_envs: int | None = None, device: str | None = None,
                  env_ids: Sequence[int] | None = None):
@@ -537,6 +536,11 @@ class SkateEnv(RewardTerms, VecEnv):
         mounted = carve & in_mount_window(self._prev_phase)             # the mount window just ended
         k["n_mount"] += mounted; k["mount_feet"] += mounted * f["foot_on_deck"].sum(1)
         self._prev_phase = self.phase.copy()
+
+    @property
+    def skill_log_keys(self) -> tuple:
+        """The tensorboard keys of ``skill_sums`` (a subclass sets only the table)."""
+        return tuple(key for key, _, _ in self.skill_sums)
 
     def _skill_log(self, env_ids: np.ndarray) -> dict:
         """Means over the ended episodes that had steps in the mode; a figure no such episode had is left out."""

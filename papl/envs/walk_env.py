@@ -34,8 +34,7 @@ class WalkEnv(SkateEnv):
 
     with_board = False
     num_commands = 3          # c = (v_x, v_y, omega_z)
-    skill_sums = ()           # the skateboard's skill figures do not apply
-    skill_log_keys = ()
+    skill_sums = ()           # the skateboard's skill figures do not apply (skill_log_keys follows)
 
     def _accumulate_skills(self) -> None:
         pass
