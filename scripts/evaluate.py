@@ -9,7 +9,8 @@
 --checkpoint: a run folder (its newest model_N.pt), a model_N.pt, or a shipped policy folder
 (model.pt + config.yaml).  --expert WINDOWS=CHECKPOINT (repeated, every phase window once) rides the
 composition of experts by phase window instead, in --checkpoint's config (scripts/merge_experts.py:
-does it ride, before it is distilled into one network?).  The defaults are the paper's: 10 trials
+does it ride, before it is distilled into one network?); an expert A+B+C is an ensemble, the mean of
+those checkpoints' mean actions (--expert "carving,dismount,pushing,mount=A+B+C": the ensemble alone).  The defaults are the paper's: 10 trials
 per command with x_int from Table I's testing column, T_phi = 10 s, 40 s, a random body
 perturbation every 4 s, commands held fixed, the clock starting at phi_0 = pi with the board at
 rest (each trial pushes off, then carves), the paper's bushing whatever training used
@@ -42,7 +43,8 @@ def parse(argv=None):
     p.add_argument("--out", help="output folder (default: <checkpoint folder>/eval/<timestamp>/)")
     p.add_argument("--expert", action="append", default=[], metavar="WINDOW[,WINDOW...]=CHECKPOINT",
                    help="ride a composition of experts by phase window instead (carving, dismount, pushing, mount; "
-                        "each window one expert; papl/runners/merge_runner.py) in --checkpoint's config")
+                        "each window one expert; papl/runners/merge_runner.py) in --checkpoint's config; an expert "
+                        "A+B+C is the ensemble of those checkpoints (the mean of their mean actions)")
     p.add_argument("--windows", metavar="E0,E1,E2,E3",
                    help="with --expert: the windows' ends in units of pi, carving's, dismount's, pushing's, mount's "
                         "(default 0.8,1.2,1.8,2.2)")
@@ -66,8 +68,9 @@ def main(argv=None):
         ckpt, saved = resolve_policy(a.checkpoint)
         experts = None
         if a.expert:
-            from papl.runners.merge_runner import parse_assignment
-            experts = {w: resolve_policy(path)[0] for w, path in parse_assignment(a.expert).items()}
+            from papl.runners.merge_runner import ENSEMBLE_SEPARATOR, expert_members, parse_assignment
+            experts = {w: ENSEMBLE_SEPARATOR.join(resolve_policy(m)[0] for m in expert_members(spec))
+                       for w, spec in parse_assignment(a.expert).items()}
         ev = Evaluation(ckpt, saved, a.task, protocol_from_args(a), a.commands, a.grid, experts, a.windows, a.handoff)
     except (CheckpointError, ConfigError, ValueError) as e:
         sys.exit(f"error: {e}")

@@ -13,6 +13,9 @@ events and model_<it>.pt, ordinary PPO checkpoints (evaluate.py, play.py, train.
   python scripts/merge_experts.py --expert pushing,dismount=resources/policies/papl_wip \\
       --expert carving,mount=resources/policies/papl_mount_wip --iterations 200 --num_envs 32
   ... --windows 0.8,1.2,1.6,2.2 --handoff fresh     # the mount's expert from 1.6 pi, seeing a_{t-1} = 0 then
+  python scripts/merge_experts.py --expert carving,dismount,pushing,mount=A+B+C   # an ensemble into one network
+
+An expert A+B+C is the ensemble of those checkpoints: the mean of their mean actions (session 30).
 
 --ride_only: no learning; ride the composed teacher itself for --iterations rollouts and print its
 figures (does the composition ride, before distilling it?).
@@ -63,16 +66,17 @@ def parse(argv=None):
     p.add_argument("--run_name", default="merge", help="suffix of the log directory")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a config key")
     a = p.parse_args(argv)
-    from papl.runners.merge_runner import parse_assignment, parse_edges
+    from papl.runners.merge_runner import expert_members, parse_assignment, parse_edges
     try:
         a.assignment = parse_assignment(a.expert)
         a.edges = parse_edges(a.windows)
     except ValueError as e:
         p.error(str(e))
+    members = sorted({m for spec in a.assignment.values() for m in expert_members(spec)})
     if a.init is None:
-        a.init = a.assignment["pushing"]
-    if a.init not in a.assignment.values():
-        p.error(f"--init {a.init} is not one of the experts: {sorted(set(a.assignment.values()))}")
+        a.init = expert_members(a.assignment["pushing"])[0]       # an ensemble's: its first member
+    if a.init not in members:
+        p.error(f"--init {a.init} is not one of the experts (or of an ensemble's members): {members}")
     if a.iterations < 1 or a.num_envs < 1:
         p.error("--iterations and --num_envs must be >= 1")
     return a

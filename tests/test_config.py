@@ -109,8 +109,8 @@ def test_every_recipe_flag_of_the_shell_recipes_is_a_known_config_key():
                 key, value = item.split("=", 1)
                 if key == "runner.kickstart.experts":
                     for entry in yaml.safe_load(value):
-                        path = entry.split("=", 1)[1]
-                        assert os.path.isfile(os.path.join(root, path, "model.pt")), (name, path)
+                        for path in entry.split("=", 1)[1].split("+"):      # an ensemble A+B: each member
+                            assert os.path.isfile(os.path.join(root, path, "model.pt")), (name, path)
                 if key == "env.snapshot_start.file":
                     assert os.path.isfile(os.path.join(root, value)), (name, value)
             checked += 1

@@ -258,6 +258,14 @@ def test_evaluate_rides_a_composition_of_experts(experts, tmp_path):
     fresh = evaluate("--out", str(tmp_path / "fresh"), *hand, "--handoff", "fresh")
     assert shared["handoff"] == "shared" and fresh["handoff"] == "fresh" and "handoff" not in plain
     assert [x["distance_m"] for x in rec(fresh)] != [x["distance_m"] for x in rec(shared)]
+    # an ensemble a+b rides (neither a's nor b's figures) and records both members' files
+    mean = evaluate("--out", str(tmp_path / "mean"), "--phase0", "1.2566", "--expert", f"pushing,dismount,carving,mount={a}+{b}")
+    assert mean["experts"]["carving"].split("+") == [str(a / "model_0.pt"), str(b / "model_0.pt")]
+    for other in (carve, only_b):
+        assert any(x["distance_m"] != pytest.approx(y["distance_m"], rel=1e-3) for x, y in zip(rec(mean), rec(other)))
+    r = run_script("evaluate.py", "--checkpoint", str(a), "--commands", "0.5,0.0", "--expert",
+                   f"pushing,dismount,carving,mount={a}+{tmp_path / 'missing'}")
+    assert r.returncode != 0 and "missing" in r.stderr and "Traceback" not in r.stderr
     r = run_script("evaluate.py", "--checkpoint", str(a), "--commands", "0.5,0.0", "--windows", "0.3,1.2,1.8,2.2")
     assert r.returncode != 0 and "needs --expert" in r.stderr and "Traceback" not in r.stderr
     r = run_script("evaluate.py", "--checkpoint", str(a), "--commands", "0.5,0.0", "--handoff", "fresh")
@@ -284,3 +292,35 @@ def test_expert_scales_fill_the_keys_an_older_config_lacks(experts, tmp_path):
     yaml.safe_dump(cfg, open(old / "config.yaml", "w"))
     with pytest.raises(CheckpointError, match="other scales"):
         check_expert_scales([str(a), str(old)], task, scales, "a")
+
+
+def test_an_ensemble_expert_acts_with_its_members_mean_action(experts):
+    """An expert "A+B" is the mean of A's and B's mean actions, in a composition beside a single expert;
+    a malformed ensemble is a ValueError naming it."""
+    from papl.runners.merge_runner import MeanActor, PhaseExperts, expert_members
+    from papl.runners.papl_runner import loaded_runner
+    _, a, b = experts
+    cfg, env = _env(a)
+    try:
+        pair = f"{a}+{b}"
+        teacher = PhaseExperts(env, cfg, {"pushing": pair, "dismount": pair, "carving": str(a), "mount": str(b)})
+        obs = env.get_observations()
+        act_a = loaded_runner(env, cfg, str(a / "model_0.pt")).alg.get_policy()(obs)
+        act_b = loaded_runner(env, cfg, str(b / "model_0.pt")).alg.get_policy()(obs)
+        window = np.array([WINDOW_NAMES.index(w) for w in ("pushing", "carving", "dismount", "mount")])
+        got = teacher(obs, window)
+        close = lambda x, y: torch.allclose(x, y, rtol=0, atol=1e-6)  # noqa: E731
+        assert close(got[0], (act_a[0] + act_b[0]) / 2) and close(got[2], (act_a[2] + act_b[2]) / 2)
+        assert close(got[1], act_a[1]) and close(got[3], act_b[3])
+        assert not close(got[0], act_a[0]) and not close(got[0], act_b[0])
+        assert isinstance(teacher.actors[teacher.of_window[window[0]]], MeanActor)
+    finally:
+        env.close()
+    assert expert_members(f" {a} + {b} ") == [str(a), str(b)]
+    for bad, msg in ((f"{a}+", "empty member"), (f"{a}+{a}", "twice")):
+        with pytest.raises(ValueError, match=msg):
+            expert_members(bad)
+        with pytest.raises(ValueError, match=msg):
+            parse_assignment([f"carving,dismount,pushing,mount={bad}"])
+    with pytest.raises(ValueError, match="at least two"):
+        MeanActor([torch.nn.Identity()])

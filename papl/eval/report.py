@@ -88,7 +88,7 @@ class Evaluation:
         (papl/runners/merge_runner.py) in ``ckpt``'s config instead of ``ckpt``'s own policy; ``edges``:
         its windows' ends (units of pi; default the paper's windows); ``handoff``: the a_{t-1} an expert
         sees when it takes over (``PhaseExperts``; default "shared")."""
-        from papl.runners.merge_runner import DEFAULT_EDGES, HANDOFFS, parse_edges
+        from papl.runners.merge_runner import DEFAULT_EDGES, HANDOFFS, expert_members, parse_edges
         self.ckpt, self.protocol, self.experts = ckpt, protocol, experts
         for flag, v in (("--windows", edges), ("--handoff", handoff)):
             if v is not None and not experts:
@@ -108,7 +108,7 @@ class Evaluation:
             self.grid = grid or "coarse"
             c, self.v_values, self.w_values = grid_commands(self.grid, self.cfg)
         self.commands = check_commands(c, self.cfg)
-        for path in sorted(set((experts or {}).values())) or [ckpt]:
+        for path in sorted({m for spec in (experts or {}).values() for m in expert_members(spec)}) or [ckpt]:
             check_loadable(self.cfg, path)
 
     def run(self, out: str, num_workers: int = 0, device: str = "cpu", label: str | None = None,
@@ -134,7 +134,9 @@ class Evaluation:
                    "env_steps_simulated": simulated, "env_steps_per_s": round(simulated / max(wall, 1e-9), 1),
                    "out": os.path.abspath(out)}
         if self.experts:
-            summary["experts"] = {w: os.path.abspath(c) for w, c in self.experts.items()}
+            from papl.runners.merge_runner import ENSEMBLE_SEPARATOR, expert_members
+            summary["experts"] = {w: ENSEMBLE_SEPARATOR.join(os.path.abspath(m) for m in expert_members(c))
+                                  for w, c in self.experts.items()}
             summary["window_edges"] = list(self.composition["edges"])
             summary["handoff"] = self.composition["handoff"]
         write_outputs(out, summary, records, self.v_values, self.w_values, label or self.task)

@@ -75,13 +75,29 @@ def phase_window(phase, edges=DEFAULT_EDGES) -> np.ndarray:
     return np.searchsorted(np.asarray(edges[:-1]), u, side="right")
 
 
+ENSEMBLE_SEPARATOR = "+"                                                # an expert "A+B+C": the mean of A, B, C
+
+
+def expert_members(spec: str) -> list[str]:
+    """The checkpoints of one expert: ``"A"`` is A alone, ``"A+B+C"`` the ensemble of A, B and C (the mean of
+    their mean actions; session 30).  A ValueError names an empty or repeated member."""
+    members = [m.strip() for m in str(spec).split(ENSEMBLE_SEPARATOR)]
+    if not all(members):
+        raise ValueError(f"expert {spec!r} has an empty member (ensembles are CHECKPOINT+CHECKPOINT+...)")
+    if len(set(members)) != len(members):
+        raise ValueError(f"expert {spec!r} names a member twice")
+    return members
+
+
 def parse_assignment(specs: list[str]) -> dict[str, str]:
-    """``["pushing,dismount=PATH", "carving,mount=PATH2"]`` -> {window: PATH}; every window exactly once."""
+    """``["pushing,dismount=PATH", "carving,mount=PATH2"]`` -> {window: PATH}; every window exactly once.
+    A PATH may be an ensemble ``A+B+C`` (``expert_members``)."""
     out = {}
     for spec in specs:
         if "=" not in spec:
             raise ValueError(f"--expert wants WINDOW[,WINDOW...]=CHECKPOINT, got {spec!r}")
         names, path = spec.split("=", 1)
+        expert_members(path)
         for w in (s.strip() for s in names.split(",")):
             if w not in PHASE_WINDOWS:
                 raise ValueError(f"unknown phase window {w!r} in --expert {spec!r}; windows: {list(WINDOW_NAMES)}")
@@ -104,9 +120,9 @@ def expert_scales(path: str) -> tuple[str, dict]:
 
 
 def check_expert_scales(paths, task: str, normalization: dict, against: str) -> None:
-    """Every expert is of ``task`` and reads its observations at ``normalization`` (``against`` names whose
-    they are), or a ``CheckpointError`` names the first that does not."""
-    for path in sorted(set(paths)):
+    """Every expert (every member of an ensemble) is of ``task`` and reads its observations at
+    ``normalization`` (``against`` names whose they are), or a ``CheckpointError`` names the first that does not."""
+    for path in sorted({m for spec in paths for m in expert_members(spec)}):
         t, scales = expert_scales(path)
         if t != task:
             raise CheckpointError(f"expert {path} is task {t!r}, {against} is {task!r}")
@@ -115,8 +131,36 @@ def check_expert_scales(paths, task: str, normalization: dict, against: str) -> 
                                   f"(normalization {scales} vs {normalization})")
 
 
+class MeanActor(torch.nn.Module):
+    """An ensemble of actors as one: the mean of their mean actions (each reads the observations through its
+    own normaliser).  Session 30: the checkpoints of one line fall on different trials (docs/RESULTS.md,
+    session 29), so their mean may fall on fewer; a teacher for kickstarting or DAgger onto one network."""
+
+    def __init__(self, actors):
+        super().__init__()
+        if len(actors) < 2:
+            raise ValueError("an ensemble needs at least two actors")
+        self.members = torch.nn.ModuleList(actors)
+
+    def forward(self, obs):
+        return torch.stack([actor(obs) for actor in self.members]).mean(0)
+
+
+def load_expert(env, cfg, spec: str, device: str = "cpu"):
+    """The frozen actor of one expert: a checkpoint's (``resolve_policy``), or an ensemble's ``MeanActor``."""
+    actors = []
+    for p in expert_members(spec):
+        actor = loaded_runner(env, cfg, resolve_policy(p)[0], device).alg.get_policy()
+        actor.eval()
+        for q in actor.parameters():
+            q.requires_grad_(False)
+        actors.append(actor)
+    return actors[0] if len(actors) == 1 else MeanActor(actors).eval()
+
+
 class PhaseExperts:
-    """The composed teacher: the mean action of the expert whose window each environment's clock is in."""
+    """The composed teacher: the mean action of the expert whose window each environment's clock is in
+    (an expert may be an ensemble, ``A+B+C``: the mean of its members' mean actions)."""
 
     def __init__(self, env, cfg, assignment: dict[str, str], device: str = "cpu", edges=DEFAULT_EDGES,
                  handoff: str = "shared"):
@@ -128,13 +172,7 @@ class PhaseExperts:
         self.edges, self.handoff = parse_edges(edges), handoff
         self._who_prev = None                               # the acting expert of each environment, last step
         self.paths = sorted(set(assignment.values()))
-        self.actors = []
-        for p in self.paths:
-            actor = loaded_runner(env, cfg, resolve_policy(p)[0], device).alg.get_policy()
-            actor.eval()
-            for q in actor.parameters():
-                q.requires_grad_(False)
-            self.actors.append(actor)
+        self.actors = [load_expert(env, cfg, p, device) for p in self.paths]
         # window index -> actor index
         self.of_window = np.array([self.paths.index(assignment[w]) for w in WINDOW_NAMES])
 
