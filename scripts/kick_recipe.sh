@@ -60,3 +60,22 @@ CALF10=(--set rewards.scales.safety_collision=-10.0)
 #       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
 #       "${HARD[@]}" > logs/X.out 2>&1 &
 HARD=(--set 'domain_rand.draw_ranges.bushing_kp=[25.0, 33.0]' --set 'domain_rand.draw_ranges.payload_mass=[1.0, 3.0]')
+# HARDP (session 30): the hard protocol, evaluate.py flags that draw the region every checkpoint falls in
+# (scripts/draw_consistency.py, session 29): the training column at the testing share 0.8, with soft bushings
+# (K_P 25-28 N m/rad), heavy payloads (2-3 kg) and the trunk's CoM shifted 0.08-0.10 m to the right (-y);
+# the paper's protocol otherwise (40 s, T_phi 10 s, a perturbation every 4 s).  With evaluate.py's --domain train
+# (the draw ranges and the share apply to the training column):
+#   .venv/bin/python scripts/evaluate.py --checkpoint X --commands "$C" --save_trials --seed S --domain train "${HARDP[@]}" --out D
+HARDP=(--set domain_rand.test_share=0.8
+       --set 'domain_rand.draw_ranges.bushing_kp=[25.0, 28.0]' --set 'domain_rand.draw_ranges.payload_mass=[2.0, 3.0]'
+       --set 'domain_rand.draw_ranges.com_shift=[[-0.09, 0.09], [-0.1, -0.08], [-0.1, 0.1]]')
+# FIX (session 30): the hard protocol's region drawn in every training episode (kick_s30_fix; a feasibility test: can
+# the region be learnt at all?), after the recipe above (its draw_ranges override HARD's):
+#   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 1000 64 --run_name X "${K[@]}" "${A[@]}" \
+#       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
+#       "${FIX[@]}" > logs/X.out 2>&1 &
+FIX=(--set 'domain_rand.draw_ranges.bushing_kp=[25.0, 28.0]' --set 'domain_rand.draw_ranges.payload_mass=[2.0, 3.0]'
+     --set 'domain_rand.draw_ranges.com_shift=[[-0.09, 0.09], [-0.1, -0.08], [-0.1, 0.1]]')
+# COMW (session 30): the trunk's CoM shift drawn over all of Table I's testing range (+-0.1 m) in training (kick_s30_hardc,
+# with HARD)
+COMW=(--set 'domain_rand.draw_ranges.com_shift=[[-0.09, 0.09], [-0.1, 0.1], [-0.1, 0.1]]')
