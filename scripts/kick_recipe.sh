@@ -79,3 +79,6 @@ FIX=(--set 'domain_rand.draw_ranges.bushing_kp=[25.0, 28.0]' --set 'domain_rand.
 # COMW (session 30): the trunk's CoM shift drawn over all of Table I's testing range (+-0.1 m) in training (kick_s30_hardc,
 # with HARD)
 COMW=(--set 'domain_rand.draw_ranges.com_shift=[[-0.09, 0.09], [-0.1, 0.1], [-0.1, 0.1]]')
+# CORNER30 (session 30): FIX's corner in 30 % of the draws (domain_rand.draw_ranges_share), the rest from the column as
+# K's test curriculum widens it (kick_s30_corner30lr, at PPO's rate 1e-4: the corner learnt beside the rest?), after FIX
+CORNER30=(--set domain_rand.draw_ranges_share=0.3)

@@ -111,6 +111,39 @@ def test_draw_ranges_replace_a_parameters_training_draw_and_keep_its_normalisati
         DomainRandomizer(cfg.domain_rand.params, "train", {"restitution": [0.2, 0.1]})
 
 
+def test_draw_ranges_share_draws_the_corner_in_that_share_of_the_rows():
+    """domain_rand.draw_ranges_share (session 30): with chance s a row's draw_ranges parameters come from their own
+    ranges, else from the (widened) column; 1 is every row with the same numbers as before; the protocol sets it
+    back to 1 whatever training used, so that an override's draw_ranges hold in every trial; outside [0, 1] it is
+    an error that names the key."""
+    from papl.eval.tracking import Protocol, protocol_config
+    params = load_config("papl").domain_rand.params
+    corner = {"bushing_kp": [25.0, 26.0]}
+    fresh = lambda n: [np.random.default_rng(i) for i in range(n)]  # noqa: E731
+    every = DomainRandomizer(params, "train", corner)
+    np.testing.assert_array_equal(DomainRandomizer(params, "train", corner, 1.0).sample(fresh(50), 0.8),
+                                  every.sample(fresh(50), 0.8))
+    j = every.slices["bushing_kp"]
+    for share in (0.0, 0.3, 0.7):
+        x = DomainRandomizer(params, "train", corner, share).sample(fresh(2000), 0.5)
+        k = x[:, j][:, 0]
+        in_corner, in_column = k <= 26.0, k >= 27.5                       # the column at share 0.5: [27.5, 37.5]
+        assert np.all(in_corner | in_column)
+        assert abs(in_corner.mean() - share) < 0.04, (share, in_corner.mean())
+        others = np.ones(x.shape[1], bool)
+        others[j] = False
+        lo = every.train_low + 0.5 * (every.test_low - every.train_low)     # the other parameters: the widened column
+        hi = every.train_high + 0.5 * (every.test_high - every.train_high)
+        assert np.all((x[:, others] >= lo[others] - 1e-12) & (x[:, others] <= hi[others] + 1e-12))
+    with pytest.raises(ValueError, match="draw_ranges_share must be in \\[0, 1\\]"):
+        DomainRandomizer(params, "train", corner, 1.5)
+    env = SkateEnv(load_config("papl", {"domain_rand": {"draw_ranges": corner, "draw_ranges_share": 0.0}}), num_envs=4)
+    assert np.all(env.domain.get(env.x_int, "bushing_kp") >= 30.0)    # share 0: the training column, 30-35
+    saved = {"task": "papl", "domain_rand": {"draw_ranges_share": 0.3}}
+    _, cfg = protocol_config(saved, None, Protocol(domain="train", overrides=("domain_rand.draw_ranges.bushing_kp=[25.0, 26.0]",)))
+    assert cfg.domain_rand.draw_ranges_share == 1.0 and cfg.domain_rand.draw_ranges.to_dict() == corner
+
+
 def test_draw_ranges_take_one_range_per_column_of_a_vector_parameter():
     """domain_rand.draw_ranges.com_shift as three [low, high] pairs (session 24): the lateral column alone drawn
     from [0.03, 0.1] (the CoM shifted left), x and z from their own pairs; the wrong number of pairs, a reversed

@@ -153,6 +153,9 @@ domain_rand:
                                # normalised by Table I's training column.  {}: none. Ignored in modes test, nominal.
                                # A parameter of several columns takes one pair for all or one per column: com_shift
                                # [[-0.1, 0.1], [0.03, 0.1], [-0.1, 0.1]] draws the CoM shifted left only (session 24)
+  draw_ranges_share: 1.0       # training aid (issue 11, session 30): the chance that a draw takes draw_ranges (per
+                               # reset and environment); the others take the (widened) column, so that a corner of
+                               # Table I is trained beside the rest.  1: every draw, as before.  Set to 1 by the protocol
   failure_replay:              # training aid (issue 11, session 18; papl/envs/domain_rand.py: FailureReplay): a share
                                # of resets redraws x_int from recent episodes that fell (Prioritized Level Replay)
     enabled: false

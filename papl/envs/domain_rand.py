@@ -69,7 +69,8 @@ def _draw_range(name: str, r, dim: int) -> tuple:
 class DomainRandomizer:
     """Draws x_int per environment and normalises it for the network (train range -> [-1, 1])."""
 
-    def __init__(self, params_cfg: Mapping, mode: str, draw_ranges: Mapping | None = None):
+    def __init__(self, params_cfg: Mapping, mode: str, draw_ranges: Mapping | None = None,
+                 draw_ranges_share: float = 1.0):
         if mode not in MODES:
             raise ValueError(f"domain_rand.mode must be one of {MODES}, got {mode!r}")
         names = [n for n, _ in X_INT_LAYOUT]
@@ -106,13 +107,19 @@ class DomainRandomizer:
             lo_r, hi_r = _draw_range(name, r, self.slices[name].stop - self.slices[name].start)
             self.draw_low[self.slices[name]], self.draw_high[self.slices[name]] = lo_r, hi_r
             self.drawn_apart[self.slices[name]] = True
+        # training aid (issue 11, session 30; base.yaml: domain_rand.draw_ranges_share): the share of draws that take
+        # draw_ranges; the others take the (widened) column, so a hard corner is trained beside the rest
+        if not 0.0 <= float(draw_ranges_share) <= 1.0:
+            raise ValueError(f"domain_rand.draw_ranges_share must be in [0, 1], got {draw_ranges_share}")
+        self.draw_ranges_share = float(draw_ranges_share)
 
     def sample(self, rngs, share: float = 0.0) -> np.ndarray:
         """(len(rngs), 35) raw parameters drawn uniformly from the selected column of Table I,
         one row from each environment's own generator.  ``share`` (mode train only; a training aid,
         base.yaml: domain_rand.test_share): each range widened that share of the way from the training
         column's ends to the testing column's (0: the training column, 1: the testing column).  In mode train
-        the parameters of ``draw_ranges`` come from their own ranges instead."""
+        the parameters of ``draw_ranges`` come from their own ranges instead, in every row, or (``draw_ranges_share``
+        below 1) in a row with that chance, decided by one more number of the row's generator, drawn first."""
         if self.mode == "nominal":
             return np.tile(0.5 * (self.train_low + self.train_high), (len(rngs), 1))
         if not 0.0 <= share <= 1.0:
@@ -124,9 +131,16 @@ class DomainRandomizer:
         if share:
             lo = lo + share * (self.test_low - lo)
             hi = hi + share * (self.test_high - hi)
+        if not len(rngs):
+            return np.zeros((0, X_INT_DIM))
         if self.mode == "train" and self.drawn_apart.any():
-            lo, hi = np.where(self.drawn_apart, self.draw_low, lo), np.where(self.drawn_apart, self.draw_high, hi)
-        return np.stack([r.uniform(lo, hi) for r in rngs]) if len(rngs) else np.zeros((0, X_INT_DIM))
+            alo, ahi = np.where(self.drawn_apart, self.draw_low, lo), np.where(self.drawn_apart, self.draw_high, hi)
+            if self.draw_ranges_share >= 1.0:
+                lo, hi = alo, ahi
+            else:                                   # per row: draw_ranges with the share's chance, else the column
+                apart = np.array([r.random() < self.draw_ranges_share for r in rngs])[:, None]
+                return np.stack([r.uniform(np.where(a, alo, lo), np.where(a, ahi, hi)) for r, a in zip(rngs, apart)])
+        return np.stack([r.uniform(lo, hi) for r in rngs])
 
     def normalise(self, x: np.ndarray) -> np.ndarray:
         """Map the training range of each dimension to [-1, 1] (test values may fall outside)."""

@@ -127,7 +127,8 @@ class SkateEnv(RewardTerms, VecEnv):
         build_survival_schedules(self, cfg.domain_rand, self.dt)
         self._survival = np.zeros(n)                 # policy steps since each environment's own reset
         self.ended_survival = np.zeros(0)            # the survival of the environments that ended this step
-        self.domain = DomainRandomizer(cfg.domain_rand.params, cfg.domain_rand.mode, cfg.domain_rand.draw_ranges)
+        self.domain = DomainRandomizer(cfg.domain_rand.params, cfg.domain_rand.mode, cfg.domain_rand.draw_ranges,
+                                       cfg.domain_rand.draw_ranges_share)
         if (self.test_column is not None or self.test_share) and cfg.domain_rand.mode != "train":
             raise ValueError("domain_rand.test_share and domain_rand.test_curriculum widen the training column toward "
                              f"the testing one: they need domain_rand.mode train, not {cfg.domain_rand.mode!r}")

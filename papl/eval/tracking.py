@@ -97,6 +97,7 @@ def protocol_config(saved: dict, task: str | None, protocol: Protocol) -> tuple[
         ("domain_rand.test_curriculum.enabled", False),
         ("domain_rand.failure_replay.enabled", False),
         ("domain_rand.draw_ranges", {}),                                # Table I's columns, every parameter
+        ("domain_rand.draw_ranges_share", 1.0),                         # an override's draw_ranges: every trial
         ("domain_rand.push_interval_s", float(p.perturb_every_s) if p.perturb_every_s > 0 else 1e9),
         ("domain_rand.push_deck_speed", 0.0),                           # body perturbations only
         ("termination.trunk_contact", False),
