@@ -137,6 +137,8 @@ def test_draw_ranges_share_draws_the_corner_in_that_share_of_the_rows():
         assert np.all((x[:, others] >= lo[others] - 1e-12) & (x[:, others] <= hi[others] + 1e-12))
     with pytest.raises(ValueError, match="draw_ranges_share must be in \\[0, 1\\]"):
         DomainRandomizer(params, "train", corner, 1.5)
+    with pytest.raises(ValueError, match="draw_ranges_share 0.3 has no domain_rand.draw_ranges"):
+        DomainRandomizer(params, "train", {}, 0.3)
     env = SkateEnv(load_config("papl", {"domain_rand": {"draw_ranges": corner, "draw_ranges_share": 0.0}}), num_envs=4)
     assert np.all(env.domain.get(env.x_int, "bushing_kp") >= 30.0)    # share 0: the training column, 30-35
     saved = {"task": "papl", "domain_rand": {"draw_ranges_share": 0.3}}

@@ -155,7 +155,8 @@ domain_rand:
                                # [[-0.1, 0.1], [0.03, 0.1], [-0.1, 0.1]] draws the CoM shifted left only (session 24)
   draw_ranges_share: 1.0       # training aid (issue 11, session 30): the chance that a draw takes draw_ranges (per
                                # reset and environment); the others take the (widened) column, so that a corner of
-                               # Table I is trained beside the rest.  1: every draw, as before.  Set to 1 by the protocol
+                               # Table I is trained beside the rest.  1: every draw, as before; below 1 needs
+                               # draw_ranges.  Set to 1 by the protocol
   failure_replay:              # training aid (issue 11, session 18; papl/envs/domain_rand.py: FailureReplay): a share
                                # of resets redraws x_int from recent episodes that fell (Prioritized Level Replay)
     enabled: false

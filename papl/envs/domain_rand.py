@@ -112,6 +112,8 @@ class DomainRandomizer:
         if not 0.0 <= float(draw_ranges_share) <= 1.0:
             raise ValueError(f"domain_rand.draw_ranges_share must be in [0, 1], got {draw_ranges_share}")
         self.draw_ranges_share = float(draw_ranges_share)
+        if mode == "train" and self.draw_ranges_share < 1.0 and not self.drawn_apart.any():
+            raise ValueError(f"domain_rand.draw_ranges_share {draw_ranges_share} has no domain_rand.draw_ranges to share")
 
     def sample(self, rngs, share: float = 0.0) -> np.ndarray:
         """(len(rngs), 35) raw parameters drawn uniformly from the selected column of Table I,
@@ -138,8 +140,8 @@ class DomainRandomizer:
             if self.draw_ranges_share >= 1.0:
                 lo, hi = alo, ahi
             else:                                   # per row: draw_ranges with the share's chance, else the column
-                apart = np.array([r.random() < self.draw_ranges_share for r in rngs])[:, None]
-                return np.stack([r.uniform(np.where(a, alo, lo), np.where(a, ahi, hi)) for r, a in zip(rngs, apart)])
+                apart = [r.random() < self.draw_ranges_share for r in rngs]
+                return np.stack([r.uniform(alo, ahi) if a else r.uniform(lo, hi) for r, a in zip(rngs, apart)])
         return np.stack([r.uniform(lo, hi) for r in rngs])
 
     def normalise(self, x: np.ndarray) -> np.ndarray:
