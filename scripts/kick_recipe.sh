@@ -85,7 +85,7 @@ CORNER30=(--set domain_rand.draw_ranges_share=0.3)
 # LR4 (session 30): PPO's rate back at 1e-4 (after LOWLR, which it overrides).  With 64 environments an update it learns
 # a corner of Table I in 100 iterations and forgets the rest (kick_s30_fixlr, hardclr, corner30lr); with 256 (6,144
 # samples an update) over HARD and COMW it doubled the hard protocol's count and kept the protocol's (kick_s30_wide256
-# 5500, resources/policies/papl_wide_wip).  Resume that line with:
+# 5500; resumed to 5550, kick_s30_wide256b, resources/policies/papl_wide_wip).  Resume that line with:
 #   DENSE=1 RESUME=resources/policies/papl_wide_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
 #       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
 #       "${HARD[@]}" "${COMW[@]}" "${LR4[@]}" > logs/X.out 2>&1 &

@@ -195,6 +195,7 @@ domain_rand:
       - 0.1
     - - -0.1
       - 0.1
+  draw_ranges_share: 1.0
   failure_replay:
     enabled: false
     probability: 0.3
