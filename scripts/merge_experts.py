@@ -66,13 +66,13 @@ def parse(argv=None):
     p.add_argument("--run_name", default="merge", help="suffix of the log directory")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a config key")
     a = p.parse_args(argv)
-    from papl.runners.merge_runner import expert_members, parse_assignment, parse_edges
+    from papl.runners.merge_runner import all_members, expert_members, parse_assignment, parse_edges
     try:
         a.assignment = parse_assignment(a.expert)
         a.edges = parse_edges(a.windows)
     except ValueError as e:
         p.error(str(e))
-    members = sorted({m for spec in a.assignment.values() for m in expert_members(spec)})
+    members = all_members(a.assignment.values())
     if a.init is None:
         a.init = expert_members(a.assignment["pushing"])[0]       # an ensemble's: its first member
     if a.init not in members:

@@ -91,6 +91,7 @@ def test_every_recipe_flag_of_the_shell_recipes_is_a_known_config_key():
     import yaml
 
     from papl.config import apply_overrides
+    from papl.runners.merge_runner import expert_members
 
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     checked = 0
@@ -109,7 +110,7 @@ def test_every_recipe_flag_of_the_shell_recipes_is_a_known_config_key():
                 key, value = item.split("=", 1)
                 if key == "runner.kickstart.experts":
                     for entry in yaml.safe_load(value):
-                        for path in entry.split("=", 1)[1].split("+"):      # an ensemble A+B: each member
+                        for path in expert_members(entry.split("=", 1)[1]):   # an ensemble A+B: each member
                             assert os.path.isfile(os.path.join(root, path, "model.pt")), (name, path)
                 if key == "env.snapshot_start.file":
                     assert os.path.isfile(os.path.join(root, value)), (name, value)

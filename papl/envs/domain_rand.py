@@ -140,8 +140,8 @@ class DomainRandomizer:
             if self.draw_ranges_share >= 1.0:
                 lo, hi = alo, ahi
             else:                                   # per row: draw_ranges with the share's chance, else the column
-                apart = [r.random() < self.draw_ranges_share for r in rngs]
-                return np.stack([r.uniform(alo, ahi) if a else r.uniform(lo, hi) for r, a in zip(rngs, apart)])
+                return np.stack([r.uniform(alo, ahi) if r.random() < self.draw_ranges_share else r.uniform(lo, hi)
+                                 for r in rngs])
         return np.stack([r.uniform(lo, hi) for r in rngs])
 
     def normalise(self, x: np.ndarray) -> np.ndarray:

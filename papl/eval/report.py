@@ -88,7 +88,7 @@ class Evaluation:
         (papl/runners/merge_runner.py) in ``ckpt``'s config instead of ``ckpt``'s own policy; ``edges``:
         its windows' ends (units of pi; default the paper's windows); ``handoff``: the a_{t-1} an expert
         sees when it takes over (``PhaseExperts``; default "shared")."""
-        from papl.runners.merge_runner import DEFAULT_EDGES, HANDOFFS, expert_members, parse_edges
+        from papl.runners.merge_runner import DEFAULT_EDGES, HANDOFFS, all_members, parse_edges
         self.ckpt, self.protocol, self.experts = ckpt, protocol, experts
         for flag, v in (("--windows", edges), ("--handoff", handoff)):
             if v is not None and not experts:
@@ -108,7 +108,7 @@ class Evaluation:
             self.grid = grid or "coarse"
             c, self.v_values, self.w_values = grid_commands(self.grid, self.cfg)
         self.commands = check_commands(c, self.cfg)
-        for path in sorted({m for spec in (experts or {}).values() for m in expert_members(spec)}) or [ckpt]:
+        for path in all_members((experts or {}).values()) or [ckpt]:
             check_loadable(self.cfg, path)
 
     def run(self, out: str, num_workers: int = 0, device: str = "cpu", label: str | None = None,

@@ -89,6 +89,11 @@ def expert_members(spec: str) -> list[str]:
     return members
 
 
+def all_members(specs) -> list[str]:
+    """Every checkpoint the experts ``specs`` name (an ensemble's members one by one), sorted, each once."""
+    return sorted({m for spec in specs for m in expert_members(spec)})
+
+
 def parse_assignment(specs: list[str]) -> dict[str, str]:
     """``["pushing,dismount=PATH", "carving,mount=PATH2"]`` -> {window: PATH}; every window exactly once.
     A PATH may be an ensemble ``A+B+C`` (``expert_members``)."""
@@ -122,7 +127,7 @@ def expert_scales(path: str) -> tuple[str, dict]:
 def check_expert_scales(paths, task: str, normalization: dict, against: str) -> None:
     """Every expert (every member of an ensemble) is of ``task`` and reads its observations at
     ``normalization`` (``against`` names whose they are), or a ``CheckpointError`` names the first that does not."""
-    for path in sorted({m for spec in paths for m in expert_members(spec)}):
+    for path in all_members(paths):
         t, scales = expert_scales(path)
         if t != task:
             raise CheckpointError(f"expert {path} is task {t!r}, {against} is {task!r}")
