@@ -886,3 +886,32 @@ def test_first_mount_cli_runs_a_short_protocol_and_names_a_bad_checkpoint(policy
     assert out["trials"] == 2 and 0 <= out["counted"] <= 2
     bad = run_script("first_mount.py", "--checkpoint", str(tmp_path / "none"))
     assert bad.returncode == 2 and "first_mount.py: error" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_eval_table_rows_come_from_the_compare_files(tmp_path):
+    """scripts/eval_table.py: RESULTS' rows read from compare_evals.py's JSON summaries, the hard protocol's
+    cells blank where its files are missing, and a file that is not a summary named in the error."""
+    def summary(kept, p, pushing_falls, speed, error):
+        return {"total": {"kept_b": kept, "p_sign": p},
+                "fields": [{"field": "mean_speed_pushing", "mean_b": speed}, {"field": "error", "mean_b": error}],
+                "windows": [{"window": "pushing", "fell_b": pushing_falls}, {"window": "mount", "fell_b": 9}]}
+
+    def write(name, s):
+        (tmp_path / name).write_text("a table compare_evals.py prints first\n" + json.dumps(s) + "\n")
+
+    write("s9_compare_ref_vs_a_100_seed0.txt", summary(40, 0.5, 3, 0.61, 0.2))
+    write("s9_compare_ref_vs_a_100_seed1.txt", summary(45, 0.00001, 5, 0.7, 0.25))
+    write("s9_compare_hr_vs_hardp_a_100_seed0.txt", summary(20, 0.01, 1, 0.5, 0.3))
+    write("s9_compare_hr_vs_hardp_a_100_seed1.txt", summary(25, 1.0, 1, 0.5, 0.3))
+    write("s9_compare_ref_vs_b_seed0.txt", summary(30, 0.2, 7, 0.8, 0.3))
+    write("s9_compare_ref_vs_b_seed1.txt", summary(31, 0.3, 8, 0.9, 0.31))
+    write("s9_compare_ref_vs_c_seed0.txt", summary(1, 1.0, 0, 0.0, 0.0))      # no seed 1: left out
+    mod = script_module("eval_table")
+    got = mod.rows(str(tmp_path), "s9", "ref", "hr", [0, 1])
+    assert got == ["| a_100 | 40 / 45 (85) | 0.5 / < 0.0001 | 20 / 25 (45) | 0.01 / 1 | 3 / 5 | 0.61 / 0.70 | 0.20 / 0.25 |",
+                   "| b | 30 / 31 (61) | 0.2 / 0.3 |  |  | 7 / 8 | 0.80 / 0.90 | 0.30 / 0.31 |"]
+    (tmp_path / "s9_compare_ref_vs_b_seed1.txt").write_text("not json\n")
+    with pytest.raises(ValueError, match="s9_compare_ref_vs_b_seed1.txt"):
+        mod.rows(str(tmp_path), "s9", "ref", "hr", [0, 1])
+    r = run_script("eval_table.py", "--prefix", "s8", "--results", str(tmp_path))
+    assert r.returncode == 1 and "no s8_compare_hop50_5400_vs_<name>" in r.stderr

@@ -1,0 +1,97 @@
+#!/usr/bin/env python
+"""One markdown row per checkpoint from compare_evals.py's outputs (issue 11: RESULTS' tables, none typed by hand).
+
+  python scripts/eval_table.py --prefix session31 [--ref hop50_5400] [--hard_ref hardp_5400] [--seeds 0 1]
+
+For every name N with ``docs/results/<prefix>_compare_<ref>_vs_N_seed<S>.txt`` for all --seeds (the protocol,
+paired with the reference) the row holds: the kept trials per seed and in all, the sign test's p per seed, the
+same under the hard protocol (``<prefix>_compare_<hard_ref>_vs_hardp_N_seed<S>.txt``, blank where it is missing),
+the falls in PUSHING, the mean push speed and the mean error (the protocol's, B's paired means).  The last line
+of each compare file is its JSON summary (compare_evals.py).
+"""
+import argparse
+import glob
+import json
+import os
+import re
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def load_summary(path: str) -> dict:
+    """The JSON summary on the last line of a compare_evals.py output file."""
+    with open(path) as f:
+        lines = [line for line in f.read().splitlines() if line.strip()]
+    if not lines:
+        raise ValueError(f"{path} is empty: not a compare_evals.py output")
+    try:
+        return json.loads(lines[-1])
+    except json.JSONDecodeError as e:
+        raise ValueError(f"{path}: its last line is not compare_evals.py's JSON summary ({e})") from None
+
+
+def field_mean(summary: dict, name: str) -> float | None:
+    return next((f["mean_b"] for f in summary.get("fields", []) if f["field"] == name), None)
+
+
+def window_falls(summary: dict, name: str) -> int | None:
+    return next((w["fell_b"] for w in summary.get("windows", []) if w["window"] == name), None)
+
+
+def fmt_p(p: float) -> str:
+    return "< 0.0001" if p < 1e-4 else f"{p:.2g}"
+
+
+def counts_cell(summaries: list[dict]) -> tuple[str, str]:
+    kept = [s["total"]["kept_b"] for s in summaries]
+    return (" / ".join(map(str, kept)) + f" ({sum(kept)})",
+            " / ".join(fmt_p(s["total"]["p_sign"]) for s in summaries))
+
+
+def per_seed(summaries: list[dict], get, fmt: str) -> str:
+    vals = [get(s) for s in summaries]
+    return " / ".join("" if v is None else format(v, fmt) for v in vals)
+
+
+def rows(results: str, prefix: str, ref: str, hard_ref: str, seeds: list[int]) -> list[str]:
+    pat = re.compile(rf"^{re.escape(prefix)}_compare_{re.escape(ref)}_vs_(.+)_seed(\d+)\.txt$")
+    names = sorted({m.group(1) for f in glob.glob(os.path.join(results, f"{prefix}_compare_{ref}_vs_*_seed*.txt"))
+                    if (m := pat.match(os.path.basename(f)))})
+    out = []
+    for name in names:
+        files = [os.path.join(results, f"{prefix}_compare_{ref}_vs_{name}_seed{s}.txt") for s in seeds]
+        if not all(os.path.isfile(f) for f in files):
+            continue
+        prot = [load_summary(f) for f in files]
+        hard_files = [os.path.join(results, f"{prefix}_compare_{hard_ref}_vs_hardp_{name}_seed{s}.txt") for s in seeds]
+        hard = ("", "")
+        if all(os.path.isfile(f) for f in hard_files):
+            hard = counts_cell([load_summary(f) for f in hard_files])
+        kept, p = counts_cell(prot)
+        out.append(f"| {name} | {kept} | {p} | {hard[0]} | {hard[1]} "
+                   f"| {per_seed(prot, lambda s: window_falls(s, 'pushing'), 'd')} "
+                   f"| {per_seed(prot, lambda s: field_mean(s, 'mean_speed_pushing'), '.2f')} "
+                   f"| {per_seed(prot, lambda s: field_mean(s, 'error'), '.2f')} |")
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--prefix", required=True, help="the files' session prefix, e.g. session31")
+    ap.add_argument("--ref", default="hop50_5400", help="the protocol's reference name in the file names")
+    ap.add_argument("--hard_ref", default="hardp_5400", help="the hard protocol's reference name")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
+    ap.add_argument("--results", default=os.path.join(ROOT, "docs", "results"))
+    a = ap.parse_args(argv)
+    table = rows(a.results, a.prefix, a.ref, a.hard_ref, a.seeds)
+    if not table:
+        sys.exit(f"no {a.prefix}_compare_{a.ref}_vs_<name>_seed<S>.txt for seeds {a.seeds} in {a.results}")
+    print("| checkpoint | protocol | p | hard protocol | p | falls in PUSHING (protocol) | push speed (m/s) | error |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("\n".join(table))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
