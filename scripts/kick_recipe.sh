@@ -85,8 +85,10 @@ CORNER30=(--set domain_rand.draw_ranges_share=0.3)
 # LR4 (session 30): PPO's rate back at 1e-4 (after LOWLR, which it overrides).  With 64 environments an update it learns
 # a corner of Table I in 100 iterations and forgets the rest (kick_s30_fixlr, hardclr, corner30lr); with 256 (6,144
 # samples an update) over HARD and COMW it doubled the hard protocol's count and kept the protocol's (kick_s30_wide256
-# 5500; resumed to 5550, kick_s30_wide256b, resources/policies/papl_wide_wip).  Resume that line with:
+# 5500; resumed to 5550, kick_s30_wide256b).  Session 31: at 1e-4 that line slid under the protocol (88, 83, 80 at 5500,
+# 5550, 5600: kick_s31_wide) while keeping the hard corner; carried on from 5600 at the recipe's 3e-5 (without LR4:
+# kick_s31_slow) it kept 89, then 79, and 52, 54 in the corner.  Its 5700 is resources/policies/papl_wide_wip; resume with:
 #   DENSE=1 RESUME=resources/policies/papl_wide_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
 #       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
-#       "${HARD[@]}" "${COMW[@]}" "${LR4[@]}" > logs/X.out 2>&1 &
+#       "${HARD[@]}" "${COMW[@]}" > logs/X.out 2>&1 &
 LR4=(--set runner.algorithm.learning_rate=1.0e-4)

@@ -443,7 +443,7 @@ runner:
     encoders: {}
   algorithm:
     class_name: PPO
-    learning_rate: 0.0001
+    learning_rate: 3.0e-05
     num_learning_epochs: 5
     num_mini_batches: 4
     clip_param: 0.2
