@@ -26,9 +26,12 @@ def load_summary(path: str) -> dict:
     if not lines:
         raise ValueError(f"{path} is empty: not a compare_evals.py output")
     try:
-        return json.loads(lines[-1])
+        summary = json.loads(lines[-1])
     except json.JSONDecodeError as e:
         raise ValueError(f"{path}: its last line is not compare_evals.py's JSON summary ({e})") from None
+    if not isinstance(summary, dict) or "total" not in summary:
+        raise ValueError(f"{path}: its last line has no 'total' (not compare_evals.py's JSON summary)")
+    return summary
 
 
 def field_mean(summary: dict, name: str) -> float | None:

@@ -913,5 +913,8 @@ def test_eval_table_rows_come_from_the_compare_files(tmp_path):
     (tmp_path / "s9_compare_ref_vs_b_seed1.txt").write_text("not json\n")
     with pytest.raises(ValueError, match="s9_compare_ref_vs_b_seed1.txt"):
         mod.rows(str(tmp_path), "s9", "ref", "hr", [0, 1])
+    (tmp_path / "s9_compare_ref_vs_b_seed1.txt").write_text('{"commands": []}\n')
+    with pytest.raises(ValueError, match="no 'total'"):
+        mod.rows(str(tmp_path), "s9", "ref", "hr", [0, 1])
     r = run_script("eval_table.py", "--prefix", "s8", "--results", str(tmp_path))
     assert r.returncode == 1 and "no s8_compare_hop50_5400_vs_<name>" in r.stderr
