@@ -23,7 +23,7 @@ third of the testing column's c_y, and each side's means (the deck roll, the tru
 One process rides every trial in one batch (60 trials of 40 s: ~7 minutes on one core); a trial's course
 can differ from evaluate.py's, whose workers batch the commands otherwise (docs/evaluation.md: a 40 s ride
 is chaotic), so the counts are samples of the same protocol, not the same trials.  --out writes each
-violation's fields (.npz).  The last line of stdout is a JSON summary.
+violation's fields (.npz), --trace_out every trial's steps (.npz).  The last line of stdout is a JSON summary.
 """
 import argparse
 import json
@@ -108,6 +108,9 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_trial_args(p, trials=10, domain="test")
     p.add_argument("--out", default=None, help="write every violation's fields here (.npz)")
+    p.add_argument("--trace_out", default=None,
+                   help="write every trial's per-step fields here (.npz: TRACE_KEYS, each (steps, trials), the x_int "
+                        "draws and the commands), to compare the fallen trials with the others at the same phase")
     a = p.parse_args(argv)
     try:
         ckpt, ev = trial_evaluation(a)
@@ -146,6 +149,9 @@ def main(argv=None) -> int:
         print(f"{side}: " + ", ".join(f"{k} {v:+.3f}" for k, v in m.items() if v is not None))
     if a.out:
         np.savez_compressed(a.out, falls=np.array(json.dumps(falls)), com_y=com_y, commands=ev.commands)
+    if a.trace_out:
+        np.savez_compressed(a.trace_out, dt=dt, x_int=rec["x_int"], x_int_names=np.array(X_INT_NAMES),
+                            commands=ev.commands, trials_per_command=a.trials, **trace)
     summary.update({"checkpoint": os.path.abspath(ckpt), "trials": int(n), "domain": a.domain, "seed": a.seed,
                     "com_y_range": [low, high]})
     print(json.dumps(summary))

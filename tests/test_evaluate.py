@@ -663,12 +663,21 @@ def test_trunk_roll_is_positive_when_the_robot_tips_to_its_right():
 
 def test_trace_falls_cli_tables_every_violation_and_names_a_bad_command(policy_dir, tmp_path):
     r = run_script("trace_falls.py", "--checkpoint", str(policy_dir), "--commands", "1.0,0.0", "--trials", "3",
-                   "--duration_s", "2", "--out", str(tmp_path / "f.npz"))
+                   "--duration_s", "2", "--out", str(tmp_path / "f.npz"), "--trace_out", str(tmp_path / "t.npz"))
     assert r.returncode == 0, r.stderr[-3000:]
     summary = json.loads(r.stdout.strip().splitlines()[-1])
     assert summary["trials"] == 3 and summary["com_y_range"] == [-0.1, 0.1]
     counted = sum(sum(w.values()) for w in summary["by_side_window"].values())
     assert counted == summary["violations"] == len(json.loads(str(np.load(tmp_path / "f.npz")["falls"])))
+    trace = np.load(tmp_path / "t.npz")                   # every trial's steps (up to 2 s of dt steps), 3 trials
+    n, steps = trace["phase"].shape[0], int(round(2.0 / float(trace["dt"])))
+    assert 0 < n <= steps
+    for key in ("deck_roll", "trunk_roll", "feet_on_deck", "ended"):
+        assert trace[key].shape == (n, 3)
+    assert trace["x_int"].shape == (3, len(trace["x_int_names"]))
+    ended = trace["ended"].astype(bool).any(0)
+    assert int(ended.sum()) == summary["violations"]       # a trial that ended is a violation
+    assert n == steps or ended.all()                       # the ride stops early only once every trial has ended
     assert sum(summary["trials_by_third"].values()) == 3
     bad = run_script("trace_falls.py", "--checkpoint", str(policy_dir), "--commands", "9.0,0.0")
     assert bad.returncode == 2 and "outside" in bad.stderr and "Traceback" not in bad.stderr
