@@ -683,6 +683,51 @@ def test_trace_falls_cli_tables_every_violation_and_names_a_bad_command(policy_d
     assert bad.returncode == 2 and "outside" in bad.stderr and "Traceback" not in bad.stderr
 
 
+# ------------------------------------------------------------------ scripts/hop_timing.py
+def _synthetic_hops():
+    """Three trials, 100 steps a cycle from phi_0 = pi for 2.5 cycles: 0 hops at 1.6 pi every cycle and never
+    falls; 1 never hops and ends at 1.9 pi of cycle 0; 2 hops at 1.65 pi and ends at 0.3 pi after it (2.3 pi)."""
+    steps = 250
+    cum = 1.0 + 2.0 * np.arange(steps) / 100.0             # units of pi, from pi
+    phase = np.repeat((np.mod(cum, 2.0) * math.pi)[:, None], 3, 1)
+    feet = np.full((steps, 3), 2)
+    ended = np.zeros((steps, 3), bool)
+    u = np.mod(cum - 0.2, 2.0) + 0.2                       # in [0.2, 2.2): hop windows at 1.6-2.2 and 0.2
+    feet[(u >= 1.6) | (u < 0.8), 0] = 4
+    ended[int(np.searchsorted(cum, 1.9)), 1] = True
+    k = int(np.searchsorted(cum, 1.65)); feet[k:, 2] = 4
+    ended[int(np.searchsorted(cum, 2.3)), 2] = True
+    return phase, feet, ended
+
+
+def test_hop_timing_reads_each_cycles_hop_and_fall():
+    m = script_module("hop_timing")
+    recs = m.hop_cycles(*_synthetic_hops())
+    t0 = [r for r in recs if r["trial"] == 0]
+    assert [r["cycle"] for r in t0] == [0, 1] and not any(r["fell"] for r in t0)   # cycle 2's 2.6 pi is not reached
+    assert all(r["hop"] == pytest.approx(1.6, abs=0.021) for r in t0)
+    (t1,) = [r for r in recs if r["trial"] == 1]
+    assert math.isnan(t1["hop"]) and t1["fell"] and t1["cycle"] == 0
+    (t2,) = [r for r in recs if r["trial"] == 2]
+    assert t2["hop"] == pytest.approx(1.65, abs=0.021) and t2["fell"]
+    s = m.summarize(recs)
+    assert s["cycles"] == 4 and s["fell"] == 2 and s["by_hop_phase_pi"]["none"] == {"cycles": 1, "fell": 1}
+    assert s["by_hop_phase_pi"]["1.6"] == {"cycles": 3, "fell": 1} and s["by_cycle"]["1"] == {"cycles": 1, "fell": 0}
+    with pytest.raises(ValueError, match="one shape"):
+        m.hop_cycles(np.zeros((5, 2)), np.zeros((5, 3)), np.zeros((5, 2)))
+
+
+def test_hop_timing_cli_names_a_file_that_is_not_a_trace(tmp_path):
+    phase, feet, ended = _synthetic_hops()
+    np.savez(tmp_path / "t.npz", phase=phase, feet_on_deck=feet, ended=ended)
+    r = run_script("hop_timing.py", str(tmp_path / "t.npz"))
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert json.loads(r.stdout.strip().splitlines()[-1])["fell"] == 2
+    np.savez(tmp_path / "x.npz", phase=phase)
+    bad = run_script("hop_timing.py", str(tmp_path / "x.npz"))
+    assert bad.returncode == 2 and "trace_falls.py --trace_out" in bad.stderr and "Traceback" not in bad.stderr
+
+
 # ------------------------------------------------------------------ scripts/reward_by_stance.py
 def _stance_module():
     return script_module("reward_by_stance")
