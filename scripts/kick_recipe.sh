@@ -87,8 +87,18 @@ CORNER30=(--set domain_rand.draw_ranges_share=0.3)
 # samples an update) over HARD and COMW it doubled the hard protocol's count and kept the protocol's (kick_s30_wide256
 # 5500; resumed to 5550, kick_s30_wide256b).  Session 31: at 1e-4 that line slid under the protocol (88, 83, 80 at 5500,
 # 5550, 5600: kick_s31_wide) while keeping the hard corner; carried on from 5600 at the recipe's 3e-5 (without LR4:
-# kick_s31_slow) it kept 89, then 79, and 52, 54 in the corner.  Its 5700 is resources/policies/papl_wide_wip; resume with:
+# kick_s31_slow) it kept 89, then 79, and 52, 54 in the corner.  Session 32 carried its 5700 on (kick_s32_cont: 90, 95,
+# 83, 90 at 5750-5900, 55, 60 in the corner); cont 5900 is resources/policies/papl_wide_wip; resume with:
 #   DENSE=1 RESUME=resources/policies/papl_wide_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
 #       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
 #       "${HARD[@]}" "${COMW[@]}" > logs/X.out 2>&1 &
 LR4=(--set runner.algorithm.learning_rate=1.0e-4)
+# STD15 (session 32): the rollouts' std capped at 0.15 instead of STD01's 0.1 (after STD01; the actor's std parameter
+# stands at 0.25-0.31, so the cap is the std).  From papl_wide_wip (kick_s31_slow 5700) with HARD COMW at 3e-5 it kept
+# 92, 96, 101 of 120 under the protocol at 5750, 5800, 5850 (kick_s32_std15; without it, kick_s32_cont: 90, 95, 83, 90)
+# and 33, 42 under the hard protocol at 5800, 5850 (cont: 55, 60).  Its 5850 is resources/policies/papl_calf_wip; resume:
+#   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
+#       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
+#       "${HARD[@]}" "${COMW[@]}" "${STD15[@]}" > logs/X.out 2>&1 &
+# (papl_wide_wip, kick_s32_cont 5900, resumes with LR4's command above, without STD15)
+STD15=(--set 'runner.actor.distribution_cfg.std_range=[0.05, 0.15]')

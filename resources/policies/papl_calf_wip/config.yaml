@@ -2,7 +2,7 @@ task: papl
 world_size: 1
 env:
   class_name: papl.envs.skate_env:SkateEnv
-  num_envs: 64
+  num_envs: 256
   episode_length_s: 20.0
   env_spacing: 6.0
   board_start_speed:
@@ -181,7 +181,21 @@ domain_rand:
     step: 0.1
     advance_survival_s: 12.0
     window: 128
-  draw_ranges: {}
+  draw_ranges:
+    bushing_kp:
+    - 25.0
+    - 33.0
+    payload_mass:
+    - 1.0
+    - 3.0
+    com_shift:
+    - - -0.09
+      - 0.09
+    - - -0.1
+      - 0.1
+    - - -0.1
+      - 0.1
+  draw_ranges_share: 1.0
   failure_replay:
     enabled: false
     probability: 0.3
@@ -279,7 +293,7 @@ rewards:
     stabilization_deck_angacc: 0.0
     safety_foot_edge: -2.0
     safety_foot_force: 0.0
-    safety_collision: -2.5
+    safety_collision: -10.0
     termination: -6.0
     safety_joint_limit: -2.0
     carving_deck_roll: 3.0
@@ -306,6 +320,7 @@ rewards:
     min_speed: 0.3
   coast_speed_on_deck: true
   coast_speed_dismount: true
+  coast_speed_overspeed: 1.0
   clearance_height: 0.1
   contact_force_limit: 80.0
   edge_margin: 0.02
@@ -410,7 +425,7 @@ runner:
       init_std: 0.1
       std_range:
       - 0.05
-      - 0.1
+      - 0.15
   critic:
     class_name: papl.modules.papl_model:PaplModel
     hidden_dims:
