@@ -95,7 +95,8 @@ CORNER30=(--set domain_rand.draw_ranges_share=0.3)
 LR4=(--set runner.algorithm.learning_rate=1.0e-4)
 # STD15 (session 32): the rollouts' std capped at 0.15 instead of STD01's 0.1 (after STD01; the actor's std parameter
 # stands at 0.25-0.31, so the cap is the std).  From papl_wide_wip (kick_s31_slow 5700) with HARD COMW at 3e-5 it kept
-# 92, 96, 101 of 120 under the protocol at 5750, 5800, 5850 (kick_s32_std15; without it, kick_s32_cont: 90, 95, 83, 90)
+# 92, 96, 101 of 120 under the protocol at 5750, 5800, 5850 and 84 at 5900 (kick_s32_std15, std15b; without it,
+# kick_s32_cont: 90, 95, 83, 90)
 # and 33, 42 under the hard protocol at 5800, 5850 (cont: 55, 60).  Its 5850 is resources/policies/papl_calf_wip; resume:
 #   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
 #       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
