@@ -15,11 +15,17 @@ index; the last line is a JSON summary.
 import argparse
 import json
 import math
+import os
 import sys
 
 import numpy as np
 
-HOP_WINDOW = (1.4, 2.2)     # units of pi: PUSHING's second half and the mount window
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+from papl.envs.phase_windows import VIOLATION_WINDOWS  # noqa: E402
+
+MOUNT_END = {name: end for name, _, end in VIOLATION_WINDOWS}["mount"]      # 2.2: the mount window's end
+HOP_WINDOW = (1.4, MOUNT_END)     # units of pi: PUSHING's second half and the mount window
 FALL_BY = 2.6               # units of pi: a fall before this (0.6 pi of the next CARVING) counts against the hop
 
 
