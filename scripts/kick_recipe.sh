@@ -103,3 +103,15 @@ LR4=(--set runner.algorithm.learning_rate=1.0e-4)
 #       "${HARD[@]}" "${COMW[@]}" "${STD15[@]}" > logs/X.out 2>&1 &
 # (papl_wide_wip, kick_s32_cont 5900, resumes with LR4's command above, without STD15)
 STD15=(--set 'runner.actor.distribution_cfg.std_range=[0.05, 0.15]')
+# NOBC (session 33): no behaviour cloning at all (runner.kickstart.coef 0: the BC error is still measured and logged,
+# no step is taken), PPO alone on the recipe's rewards.  With the recipe's BC at 0.2 the actor's mean action matches
+# papl_merged_wip's to a mean squared error of ~3e-5 in the carving and mount windows (tensorboard Loss/bc_carving,
+# Loss/bc_mount of kick_s33_std15c): half of the clock is that old expert, PPO moves only the dismount and PUSHING.
+# From papl_calf_wip with STD15 (kick_s33_nobc; after the recipe and STD15):
+#   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
+#       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
+#       "${HARD[@]}" "${COMW[@]}" "${STD15[@]}" "${NOBC[@]}" > logs/X.out 2>&1 &
+NOBC=(--set runner.kickstart.coef=0.0)
+# NOMOUNT (session 33): the mount window [1.8 pi, 2.2 pi) left to PPO (its BC weight 0), CARVING still cloned toward
+# papl_merged_wip (kick_s33_nomount; in place of NOBC above)
+NOMOUNT=(--set runner.kickstart.window_weights.mount=0.0)
