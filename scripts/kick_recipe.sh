@@ -111,7 +111,10 @@ STD15=(--set 'runner.actor.distribution_cfg.std_range=[0.05, 0.15]')
 #   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
 #       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
 #       "${HARD[@]}" "${COMW[@]}" "${STD15[@]}" "${NOBC[@]}" > logs/X.out 2>&1 &
+# It kept 97, 90, 85 of 120 at 5950, 6050, 6100 (the recipe unchanged, kick_s33_std15c: 89 at 5950), its falls in
+# CARVING 6, 1, 13 on seeds 0+1 (the lines that clone it 0-4): the BC term is what holds CARVING
 NOBC=(--set runner.kickstart.coef=0.0)
 # NOMOUNT (session 33): the mount window [1.8 pi, 2.2 pi) left to PPO (its BC weight 0), CARVING still cloned toward
-# papl_merged_wip (kick_s33_nomount; in place of NOBC above)
+# papl_merged_wip (kick_s33_nomount; in place of NOBC above): 94, 89 at 5950, 6000, its mount-window falls 2 and 5 on
+# seeds 0+1 (papl_calf_wip: 8), its PUSHING falls 14 and 18 (5)
 NOMOUNT=(--set runner.kickstart.window_weights.mount=0.0)
