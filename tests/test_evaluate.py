@@ -530,6 +530,22 @@ def test_criteria_summary_reads_the_three_folders(tmp_path):
     assert r.returncode == 2 and "usage" in r.stderr
 
 
+def test_eval_paired_names_its_bad_input(tmp_path):
+    """scripts/eval_paired.sh stops before any evaluation on a missing argument, checkpoint or malformed REFS."""
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+    def sh(*args, **env):
+        return subprocess.run(["bash", "scripts/eval_paired.sh", *args], capture_output=True, text=True, cwd=root,
+                              timeout=60, env={**os.environ, "TMPDIR": str(tmp_path), **env})
+    r = sh()
+    assert r.returncode == 2 and "usage" in r.stderr
+    r = sh(str(tmp_path / "model_1.pt"), "x")
+    assert r.returncode == 2 and "no checkpoint at" in r.stderr
+    (tmp_path / "model_1.pt").write_bytes(b"")
+    r = sh(str(tmp_path / "model_1.pt"), "x", "0", REFS="docs/results/session27_hop50_5400_test")
+    assert r.returncode == 2 and "is not NAME=DIR" in r.stderr
+
+
 def test_in_blocks_makes_each_row_independent_of_its_batch():
     import torch
     from papl.eval.tracking import in_blocks
