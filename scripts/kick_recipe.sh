@@ -118,3 +118,12 @@ NOBC=(--set runner.kickstart.coef=0.0)
 # papl_merged_wip (kick_s33_nomount; in place of NOBC above): 94, 89 at 5950, 6000, its mount-window falls 2 and 5 on
 # seeds 0+1 (papl_calf_wip: 8), its PUSHING falls 14 and 18 (5)
 NOMOUNT=(--set runner.kickstart.window_weights.mount=0.0)
+# MOUNTONLY (sessions 34-35): every window cloned toward papl_calf_wip itself (ANCHOR) except the mount's (NOMOUNT):
+# PPO moves the mount window [1.8 pi, 2.2 pi) alone (kick_s35_mountonly; session 34's run of it was lost with its
+# machine).  After the recipe and STD15: ... "${STD15[@]}" "${ANCHOR[@]}" "${NOMOUNT[@]}".  It kept 92, 97 of 120 at
+# 5900, 5950 (papl_calf_wip: 101); its falls in 1.8-2.0 pi 4 of 120 a checkpoint (5850: 7) and in 1.7-1.8 pi 10 (5850:
+# 4): the hop's falls move ahead of the BC window's edge, they do not go (fall_phases.py; session 33's NOMOUNT the same)
+# HOPFREE (session 35): the kickstart's pushing window ending at 1.6 pi instead of 1.8 pi, so that with NOMOUNT the
+# whole hop onto the deck (1.6-2.0 pi, where most falls are) is PPO's, the rest still cloned (kick_s35_hopfree; after
+# MOUNTONLY's flags: ... "${ANCHOR[@]}" "${NOMOUNT[@]}" "${HOPFREE[@]}")
+HOPFREE=(--set 'runner.kickstart.windows=[0.8, 1.2, 1.6, 2.2]')
