@@ -125,5 +125,6 @@ NOMOUNT=(--set runner.kickstart.window_weights.mount=0.0)
 # 4): the hop's falls move ahead of the BC window's edge, they do not go (fall_phases.py; session 33's NOMOUNT the same)
 # HOPFREE (session 35): the kickstart's pushing window ending at 1.6 pi instead of 1.8 pi, so that with NOMOUNT the
 # whole hop onto the deck (1.6-2.0 pi, where most falls are) is PPO's, the rest still cloned (kick_s35_hopfree; after
-# MOUNTONLY's flags: ... "${ANCHOR[@]}" "${NOMOUNT[@]}" "${HOPFREE[@]}")
+# MOUNTONLY's flags: ... "${ANCHOR[@]}" "${NOMOUNT[@]}" "${HOPFREE[@]}"): 86, 89 of 120 at 5900, 5950 (kick_s35_hopfreeb),
+# its falls in 1.6-2.0 pi 24, 19 (5850: 12)
 HOPFREE=(--set 'runner.kickstart.windows=[0.8, 1.2, 1.6, 2.2]')
