@@ -505,7 +505,6 @@ def test_analyze_modes_writes_the_figure_and_the_arrays(policy_dir, tmp_path):
 
 def test_criteria_summary_reads_the_three_folders(tmp_path):
     """scripts/criteria_summary.py: one JSON line per prefix from eval_criteria.sh's folders."""
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     head = ("c_v,c_omega,trials,violations,error,mean_speed_pushing,mean_yaw_rate_carving,feet_on_deck_carving,"
             "left_feet_ground_pushing,cycles\n")
     (tmp_path / "x_criteria").mkdir(); (tmp_path / "x_carving").mkdir()
@@ -526,16 +525,15 @@ def test_criteria_summary_reads_the_three_folders(tmp_path):
     assert out["ok_total"] == 7 and out["criteria"][0]["yaw_rate_carving"] == -0.13 and "carving" not in out
     r = run_script("criteria_summary.py", str(tmp_path / "typo"))
     assert r.returncode == 2 and "no evaluation under" in r.stderr
-    r = subprocess.run(["bash", "scripts/eval_criteria.sh"], capture_output=True, text=True, cwd=root, timeout=60)
+    r = subprocess.run(["bash", "scripts/eval_criteria.sh"], capture_output=True, text=True, cwd=ROOT, timeout=60)
     assert r.returncode == 2 and "usage" in r.stderr
 
 
 def test_eval_paired_names_its_bad_input(tmp_path):
     """scripts/eval_paired.sh stops before any evaluation on a missing argument, checkpoint or malformed REFS."""
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
     def sh(*args, **env):
-        return subprocess.run(["bash", "scripts/eval_paired.sh", *args], capture_output=True, text=True, cwd=root,
+        return subprocess.run(["bash", "scripts/eval_paired.sh", *args], capture_output=True, text=True, cwd=ROOT,
                               timeout=60, env={**os.environ, "TMPDIR": str(tmp_path), **env})
     r = sh()
     assert r.returncode == 2 and "usage" in r.stderr
