@@ -128,3 +128,11 @@ NOMOUNT=(--set runner.kickstart.window_weights.mount=0.0)
 # MOUNTONLY's flags: ... "${ANCHOR[@]}" "${NOMOUNT[@]}" "${HOPFREE[@]}"): 86, 89 of 120 at 5900, 5950 (kick_s35_hopfreeb),
 # its falls in 1.6-2.0 pi 24, 19 (5850: 12)
 HOPFREE=(--set 'runner.kickstart.windows=[0.8, 1.2, 1.6, 2.2]')
+# HOPSTAGE (session 36): the hop trained alone, on the main line's network and rewards: every episode starts in a state
+# papl_calf_wip (kick_s32_std15 5850) reached at 1.45 pi under the protocol, in any of a 40 s trial's cycles
+# (resources/starts/prehop_cycles_std15_5850.npz, scripts/record_starts.py --protocol --at 4.555, seed 7), and lasts 5 s
+# (the hop 1.45-2.2 pi takes 1.5-4.5 s at T_phi 4-12 s, then CARVING), so that nearly every sample of an update is the
+# hop and what follows it.  With MOUNTONLY's and HOPFREE's flags (the hop 1.6-2.2 pi PPO's, the rest cloned toward
+# papl_calf_wip): ... "${STD15[@]}" "${ANCHOR[@]}" "${NOMOUNT[@]}" "${HOPFREE[@]}" "${HOPSTAGE[@]}" (kick_s36_hopstage)
+HOPSTAGE=(--set env.snapshot_start.file=resources/starts/prehop_cycles_std15_5850.npz
+          --set env.snapshot_start.probability=1.0 --set env.episode_length_s=5.0)
