@@ -131,8 +131,10 @@ HOPFREE=(--set 'runner.kickstart.windows=[0.8, 1.2, 1.6, 2.2]')
 # HOPSTAGE (session 36): the hop trained alone, on the main line's network and rewards: every episode starts in a state
 # papl_calf_wip (kick_s32_std15 5850) reached at 1.45 pi under the protocol, in any of a 40 s trial's cycles
 # (resources/starts/prehop_cycles_std15_5850.npz, scripts/record_starts.py --protocol --at 4.555, seed 7), and lasts 5 s
-# (the hop 1.45-2.2 pi takes 1.5-4.5 s at T_phi 4-12 s, then CARVING), so that nearly every sample of an update is the
-# hop and what follows it.  With MOUNTONLY's and HOPFREE's flags (the hop 1.6-2.2 pi PPO's, the rest cloned toward
-# papl_calf_wip): ... "${STD15[@]}" "${ANCHOR[@]}" "${NOMOUNT[@]}" "${HOPFREE[@]}" "${HOPSTAGE[@]}" (kick_s36_hopstage)
+# (the hop 1.45-2.2 pi takes 1.5-4.5 s at T_phi 4-12 s, then CARVING): ~26 hops an update of 6,144 steps, ~1.7 times
+# the main line's.  With MOUNTONLY's and HOPFREE's flags (the hop 1.6-2.2 pi PPO's, the rest cloned toward
+# papl_calf_wip): ... "${STD15[@]}" "${ANCHOR[@]}" "${NOMOUNT[@]}" "${HOPFREE[@]}" "${HOPSTAGE[@]}" (kick_s36_hopstage; with
+# LR4 after it kick_s36_hoplr).  96, 93 of 120 at 5900, 5950 (5850: 101), the hop's falls 18, 20 (5850: 12); the share of
+# its 5 s episodes that fall 0.12-0.19 with no trend over 118 iterations (scripts/episode_ends.py): it does not learn the hop
 HOPSTAGE=(--set env.snapshot_start.file=resources/starts/prehop_cycles_std15_5850.npz
           --set env.snapshot_start.probability=1.0 --set env.episode_length_s=5.0)
