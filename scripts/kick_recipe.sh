@@ -136,5 +136,6 @@ HOPFREE=(--set 'runner.kickstart.windows=[0.8, 1.2, 1.6, 2.2]')
 # papl_calf_wip): ... "${STD15[@]}" "${ANCHOR[@]}" "${NOMOUNT[@]}" "${HOPFREE[@]}" "${HOPSTAGE[@]}" (kick_s36_hopstage; with
 # LR4 after it kick_s36_hoplr).  96, 93 of 120 at 5900, 5950 (5850: 101), the hop's falls 18, 20 (5850: 12); the share of
 # its 5 s episodes that fall 0.12-0.19 with no trend over 118 iterations (scripts/episode_ends.py): it does not learn the hop
+# (kick_s36_hopstd, with LR4 and the std cap 0.3 from papl_calf_wip: 95 of 120 at 5900, its training falls rising 0.18 -> 0.36)
 HOPSTAGE=(--set env.snapshot_start.file=resources/starts/prehop_cycles_std15_5850.npz
           --set env.snapshot_start.probability=1.0 --set env.episode_length_s=5.0)
