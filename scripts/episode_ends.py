@@ -54,7 +54,7 @@ def episode_ends(run_dir: str, block: int) -> dict:
         for c, series in causes.items():
             b["counts"][c] = b["counts"].get(c, 0.0) + series.get(it, 0.0)
     rows = [{"from": k, "iterations": b["iterations"], **summarise(b["counts"])} for k, b in sorted(blocks.items())]
-    total = {c: sum(series.get(it, 0.0) for it in iters) for c, series in causes.items()}
+    total = {c: sum(b["counts"][c] for b in blocks.values()) for c in causes}      # the blocks' sums, not a second pass
     return {"run": run_dir, "iterations": [first, iters[-1]], "blocks": rows, "all": summarise(total)}
 
 
