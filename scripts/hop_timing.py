@@ -11,6 +11,14 @@ carve, where a failed hop ends).  The clock is unwrapped, so any T_phi and phi_0
 
 Prints the cycles and their falls by the hop's phase (0.1 pi bins, "none": no hop in the window) and by cycle
 index; the last line is a JSON summary.
+
+With ``--precursors LO,HI`` (units of pi, e.g. 1.3,1.6: PUSHING before the hop) it also reads what each cycle did
+then: the mean of every traced field over the cycle's steps in [LO, HI) (the deck's roll, the trunk's roll and
+lateral offset, the feet), the share of those steps with no left foot on the ground and with a right foot off the
+deck, and prints per field the fallen cycles' and the kept cycles' mean and std and the cycles and falls by
+quartile of the field (session 37: whether the push's state foretells the hop's falls).
+
+  python scripts/hop_timing.py docs/results/<trace>.npz --precursors 1.3,1.6
 """
 import argparse
 import json
@@ -29,9 +37,13 @@ HOP_WINDOW = (1.4, MOUNT_END)     # units of pi: PUSHING's second half and the m
 FALL_BY = 2.6               # units of pi: a fall before this (0.6 pi of the next CARVING) counts against the hop
 
 
-def hop_cycles(phase: np.ndarray, feet_on_deck: np.ndarray, ended: np.ndarray, feet: int = 3) -> list[dict]:
+def hop_cycles(phase: np.ndarray, feet_on_deck: np.ndarray, ended: np.ndarray, feet: int = 3,
+               fields: dict | None = None, window: tuple[float, float] | None = None) -> list[dict]:
     """One record per (trial, cycle) alive at the cycle's 1.4 pi: {trial, cycle, hop (the phase in units of pi,
-    in [1.4, 2.2), of the first step with >= feet on the deck; NaN: none), fell}.  Arrays (steps, trials)."""
+    in [1.4, 2.2), of the first step with >= feet on the deck; NaN: none), fell}.  Arrays (steps, trials).
+    With ``fields`` ({name: (steps, trials) array}) and ``window`` (lo, hi in units of pi of the cycle, hi <= 1.4
+    + 2, lo >= 2.2 - 2: within the record's cycle) each record also holds every field's mean over the cycle's steps
+    in [lo, hi) before the trial's end (NaN where none)."""
     phase, feet_on_deck, ended = (np.asarray(x) for x in (phase, feet_on_deck, ended))
     if not (phase.shape == feet_on_deck.shape == ended.shape) or phase.ndim != 2:
         raise ValueError(f"phase, feet_on_deck and ended must be (steps, trials) arrays of one shape, got "
@@ -55,7 +67,12 @@ def hop_cycles(phase: np.ndarray, feet_on_deck: np.ndarray, ended: np.ndarray, f
             by = int(np.searchsorted(c, FALL_BY + 2 * k))     # e where it ended first
             if by >= steps:                 # the ride stopped before the cycle could be judged
                 break
-            out.append({"trial": j, "cycle": k, "hop": hop, "fell": bool(by == e)})
+            rec = {"trial": j, "cycle": k, "hop": hop, "fell": bool(by == e)}
+            if fields:
+                w0, w1 = (int(np.searchsorted(c, x + 2 * k)) for x in window)
+                for name, x in fields.items():
+                    rec[name] = float(np.mean(x[w0:w1, j])) if w1 > w0 else math.nan
+            out.append(rec)
             if by == e:
                 break
             k += 1
@@ -76,19 +93,64 @@ def summarize(records: list[dict]) -> dict:
             "by_hop_phase_pi": dict(sorted(by_bin.items())), "by_cycle": dict(sorted(by_cycle.items(), key=lambda t: int(t[0])))}
 
 
+def precursor_fields(trace) -> dict:
+    """The per-step fields of a trace_falls.py trace whose window means hop_cycles reads: every traced field but
+    the clock and the ends, and two stance shares (no left foot on the ground, a right foot off the deck)."""
+    out = {k: np.asarray(trace[k], float) for k in ("deck_roll", "trunk_roll", "trunk_y", "right_feet_y",
+                                                      "feet_on_deck", "left_ground") if k in trace}
+    if "left_ground" in trace:
+        out["no_left_foot_down"] = (np.asarray(trace["left_ground"]) == 0).astype(float)
+    if "right_ground" in trace and "feet_on_deck" in trace:     # a right foot neither on the deck nor on the ground
+        out["feet_on_deck_below_2"] = (np.asarray(trace["feet_on_deck"]) < 2).astype(float)
+    return out
+
+
+def precursors(records: list[dict], names) -> dict:
+    """Per field: the fallen and the kept cycles' mean and std, and {cycles, fell} by quartile of the field."""
+    out = {}
+    fell = np.array([r["fell"] for r in records], bool)
+    for n in names:
+        x = np.array([r[n] for r in records], float)
+        ok = ~np.isnan(x)
+        x, f = x[ok], fell[ok]
+        if len(x) == 0:
+            continue
+        edges = np.quantile(x, [0.0, 0.25, 0.5, 0.75, 1.0])
+        q = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, 3)
+        out[n] = {"fell_mean": float(x[f].mean()) if f.any() else None, "fell_std": float(x[f].std()) if f.any() else None,
+                  "kept_mean": float(x[~f].mean()) if (~f).any() else None,
+                  "kept_std": float(x[~f].std()) if (~f).any() else None,
+                  "quartile_edges": [float(e) for e in edges],
+                  "by_quartile": [{"cycles": int((q == i).sum()), "fell": int(f[q == i].sum())} for i in range(4)]}
+    return out
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("traces", nargs="+", help="trace_falls.py --trace_out files (.npz), pooled")
     p.add_argument("--feet", type=int, default=3, help="feet on the deck that make a hop (1-4)")
+    p.add_argument("--precursors", default=None, metavar="LO,HI",
+                   help="units of pi of a cycle, LO < HI, within [0.2, 3.4): each field's mean there, fallen vs kept")
     a = p.parse_args(argv)
     if not 1 <= a.feet <= 4:
         print(f"hop_timing.py: error: --feet must be 1-4, got {a.feet}", file=sys.stderr)
         return 2
+    window = None
+    if a.precursors is not None:
+        try:
+            window = tuple(float(x) for x in a.precursors.split(","))
+            if len(window) != 2 or not (MOUNT_END - 2.0 <= window[0] < window[1] <= HOP_WINDOW[0] + 2.0):
+                raise ValueError
+        except ValueError:
+            print(f"hop_timing.py: error: --precursors must be LO,HI with {MOUNT_END - 2.0:.1f} <= LO < HI <= "
+                  f"{HOP_WINDOW[0] + 2.0:.1f} (units of pi), got {a.precursors!r}", file=sys.stderr)
+            return 2
     records = []
     for f in a.traces:
         try:
             d = np.load(f)
-            recs = hop_cycles(d["phase"], d["feet_on_deck"], d["ended"], a.feet)
+            fields = precursor_fields(d) if window else None
+            recs = hop_cycles(d["phase"], d["feet_on_deck"], d["ended"], a.feet, fields, window)
         except (OSError, KeyError, ValueError) as e:
             print(f"hop_timing.py: error: {f}: {e} (expected a trace_falls.py --trace_out file)", file=sys.stderr)
             return 2
@@ -100,6 +162,17 @@ def main(argv=None) -> int:
     print(f"{'cycle':>12s} {'cycles':>7s} {'fell':>5s}")
     for b, c in s["by_cycle"].items():
         print(f"{b:>12s} {c['cycles']:7d} {c['fell']:5d}")
+    if window:
+        names = [n for n in (records[0] if records else {}) if n not in ("trial", "cycle", "hop", "fell")]
+        pre = precursors(records, names)
+        print(f"precursors over [{window[0]}, {window[1]}) pi: {'field':>20s} {'fell mean (std)':>17s} "
+              f"{'kept mean (std)':>17s}  cycles/fell by quartile (edges)")
+        for n, v in pre.items():
+            fm = "-" if v["fell_mean"] is None else f"{v['fell_mean']:+.3f} ({v['fell_std']:.3f})"
+            km = "-" if v["kept_mean"] is None else f"{v['kept_mean']:+.3f} ({v['kept_std']:.3f})"
+            qs = " ".join(f"{c['cycles']}/{c['fell']}" for c in v["by_quartile"])
+            print(f"{'':>37s}{n:>20s} {fm:>17s} {km:>17s}  {qs} ({' '.join(f'{e:+.2f}' for e in v['quartile_edges'])})")
+        s["precursors"] = pre; s["precursor_window_pi"] = list(window)
     s["traces"] = a.traces; s["feet"] = a.feet
     print(json.dumps(s))
     return 0

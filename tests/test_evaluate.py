@@ -731,6 +731,25 @@ def test_hop_timing_reads_each_cycles_hop_and_fall():
         m.hop_cycles(np.zeros((5, 2)), np.zeros((5, 3)), np.zeros((5, 2)))
 
 
+def test_hop_timing_precursors_average_each_field_over_the_cycles_window():
+    """--precursors: a field's mean over [lo, hi) pi of each record's own cycle, set apart for the fallen cycles."""
+    m = script_module("hop_timing")
+    phase, feet, ended = _synthetic_hops()
+    cum = 1.0 + 2.0 * np.arange(len(phase)) / 100.0
+    roll = np.zeros(phase.shape)
+    roll[:, 1] = 0.3                                       # trial 1 (falls in cycle 0) leans throughout
+    roll[(cum >= 3.3) & (cum < 3.6), 0] = 0.1              # trial 0 leans in cycle 1's window only
+    roll[(cum >= 1.3) & (cum < 1.45), 2] = 0.2             # trial 2: half of cycle 0's window
+    recs = m.hop_cycles(phase, feet, ended, 3, {"deck_roll": roll}, (1.3, 1.6))
+    by = {(r["trial"], r["cycle"]): r["deck_roll"] for r in recs}
+    assert by[(0, 0)] == 0.0 and by[(0, 1)] == pytest.approx(0.1) and by[(1, 0)] == pytest.approx(0.3)
+    assert by[(2, 0)] == pytest.approx(0.1, abs=0.01)
+    pre = m.precursors(recs, ["deck_roll"])["deck_roll"]
+    assert pre["fell_mean"] == pytest.approx(0.2, abs=0.01) and pre["kept_mean"] == pytest.approx(0.05)
+    assert sum(q["cycles"] for q in pre["by_quartile"]) == 4 and sum(q["fell"] for q in pre["by_quartile"]) == 2
+    assert pre["by_quartile"][3] == {"cycles": 1, "fell": 1}          # the largest roll: trial 1's fall
+
+
 def test_hop_timing_cli_names_a_file_that_is_not_a_trace(tmp_path):
     phase, feet, ended = _synthetic_hops()
     np.savez(tmp_path / "t.npz", phase=phase, feet_on_deck=feet, ended=ended)
@@ -740,6 +759,11 @@ def test_hop_timing_cli_names_a_file_that_is_not_a_trace(tmp_path):
     np.savez(tmp_path / "x.npz", phase=phase)
     bad = run_script("hop_timing.py", str(tmp_path / "x.npz"))
     assert bad.returncode == 2 and "trace_falls.py --trace_out" in bad.stderr and "Traceback" not in bad.stderr
+    pre = run_script("hop_timing.py", str(tmp_path / "t.npz"), "--precursors", "1.3,1.6")
+    assert pre.returncode == 0 and json.loads(pre.stdout.strip().splitlines()[-1])["precursor_window_pi"] == [1.3, 1.6]
+    for w in ("1.6,1.3", "1.3", "0.1,1.0", "a,b"):
+        bad = run_script("hop_timing.py", str(tmp_path / "t.npz"), "--precursors", w)
+        assert bad.returncode == 2 and "--precursors must be LO,HI" in bad.stderr and "Traceback" not in bad.stderr
 
 
 # ------------------------------------------------------------------ scripts/reward_by_stance.py

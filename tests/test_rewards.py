@@ -337,6 +337,33 @@ def test_carving_deck_roll_pays_for_the_roll_whose_turn_is_the_command(env):
         w.board_q[:] = q
 
 
+def test_pushing_deck_level_pays_for_a_level_deck_in_pushing_only(env):
+    """The pushing deck-level aid (session 37): exp(-|psi_D| / 0.1) in PUSHING, either sign of the roll; nothing
+    in CARVING or TRANSITION, the mount window only with rewards.pushing_deck_level_mount."""
+    rc, w = env.cfg.rewards, env.world
+    q, old = w.board_q.copy(), rc.pushing_deck_level_mount
+    try:
+        perfect(env, PUSHING)
+        for roll in (0.0, 0.15, -0.05):
+            w.board_q[:, 0] = roll
+            assert env._reward_pushing_deck_level()[0] == pytest.approx(math.exp(-abs(roll) / 0.1))
+        perfect(env, CARVING)
+        w.board_q[:, 0] = 0.0
+        assert env._reward_pushing_deck_level()[0] == 0.0
+        for flag in (False, True):
+            rc.pushing_deck_level_mount = flag
+            for phase, mount in ((1.9 * math.pi, True), (1.0 * math.pi, False)):    # the mount, the dismount
+                env.phase[:] = phase
+                env._mode_now = env.mode
+                assert env._mode_now[0] == TRANSITION
+                w.board_q[:, 0] = 0.05
+                assert env._reward_pushing_deck_level()[0] == pytest.approx(
+                    math.exp(-0.5) if flag and mount else 0.0)
+    finally:
+        w.board_q[:] = q
+        rc.pushing_deck_level_mount = old
+
+
 def test_coast_speed_pays_for_the_push_speed_kept_through_the_mount_and_carving(env):
     """The coast-speed aid: exp(-max(c_v - v, 0) / 0.3) in the mount window and CARVING (c_v 0.8), nothing in
     PUSHING (r1's) or in the dismount; one-sided."""

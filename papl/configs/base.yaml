@@ -231,6 +231,7 @@ rewards:
     alignment_feet: 0.9        # r8, foot frames' roll and yaw relative to S
     carving_deck_roll: 0.05    # rad, the carving deck-roll aid (rewards.carving_roll; not in Table III)
     coast_speed: 0.3           # m/s, the coast-speed aid (rewards.scales.coast_speed; not in Table III)
+    pushing_deck_level: 0.1    # rad, the pushing deck-level aid (rewards.scales.pushing_deck_level; not in Table III)
   carving_roll:                # training aid (issue 11; rewards.py: _reward_carving_deck_roll, on when
                                # rewards.scales.carving_deck_roll is set): CARVING pays for the deck roll psi* whose
                                # steady turn is c_omega (Eq. 1 inverted)
@@ -247,6 +248,9 @@ rewards:
                                # max(c_v - v, 0) + w max(v - c_v, 0): 0 one-sided (sessions 16-27: faster than c_v
                                # costs nothing, so a push that overshoots is paid through the mount and CARVING),
                                # 1 two-sided (session 28); must be >= 0
+  pushing_deck_level_mount: false  # the pushing deck-level aid (rewards.scales.pushing_deck_level: exp(-|psi_D| / T),
+                               # the deck's roll) in the mount window [1.8 pi, 2.2 pi) too, where the left feet step
+                               # onto the deck (session 37); false: PUSHING only
   clearance_height: 0.1        # m, r7: PUSHING left feet in the air should be at least this high
   contact_force_limit: 80.0    # N, r11: foot contact force above this is penalised per newton
   edge_margin: 0.02            # m, r11: a foot on the deck closer than this to its rim is "on edge"

@@ -167,6 +167,20 @@ class RewardTerms:
         e = np.abs(w.board_q[:, 0] - target)
         return self._by_mode(np.exp(-e / self._temp("carving_deck_roll")), np.zeros(self.num_envs))
 
+    def _reward_pushing_deck_level(self):
+        """Training aid (issue 11, session 37; not in Table III; scale 0 in every task): exp(-|psi_D| / T) in
+        PUSHING, psi_D the deck's roll on its bushings.  r1's PUSHING error asks for no yaw rate, and by Eq. 1 a
+        rolling board turns at a rate that grows with its roll: the level deck is the roll of that straight push
+        (the carving aid's psi* at c_omega = 0).  A rider pushing with its weight on the right feet holds the deck
+        right edge down (papl_calf_wip: +0.15 rad on average over 1.3-1.6 pi) and the hop that follows lands on a
+        spring that lets go as the weight moves left (the hop's falls: +0.21).  With
+        ``rewards.pushing_deck_level_mount`` the mount window [1.8 pi, 2.2 pi) pays too."""
+        level = np.exp(-np.abs(self.world.board_q[:, 0]) / self._temp("pushing_deck_level"))
+        paid = self._mode_now == PUSHING
+        if self.cfg.rewards.pushing_deck_level_mount:
+            paid = paid | ((self._mode_now == TRANSITION) & in_mount_window(self.phase))
+        return np.where(paid, level, 0.0)
+
     def _reward_coast_speed(self):
         """Training aid (issue 11, session 16; not in Table III; scale 0 in every task): exp(-max(c_v - v, 0) / T)
         in the mount window [1.8 pi, 0.2 pi) and in CARVING, v the deck's forward speed in S.  r1 pays for c_v
