@@ -139,3 +139,19 @@ HOPFREE=(--set 'runner.kickstart.windows=[0.8, 1.2, 1.6, 2.2]')
 # (kick_s36_hopstd, with LR4 and the std cap 0.3 from papl_calf_wip: 95 of 120 at 5900, its training falls rising 0.18 -> 0.36)
 HOPSTAGE=(--set env.snapshot_start.file=resources/starts/prehop_cycles_std15_5850.npz
           --set env.snapshot_start.probability=1.0 --set env.episode_length_s=5.0)
+# LEVEL (session 37): the pushing deck-level aid (rewards.scales.pushing_deck_level 2: exp(-|psi_D| / 0.1) in PUSHING;
+# papl_calf_wip pushes with the deck +0.15 rad right edge down) on the main line (kick_s37_level; after the recipe and
+# STD15): 84 of 120 at 5900 (5850: 101), the push faster (0.81-0.85 m/s against 0.70-0.75), its falls at 1.7-1.8 pi 15
+LEVEL=(--set rewards.scales.pushing_deck_level=2.0)
+# CARVE (session 37): the carving stepping stone trained alone, as evaluate.py --hold_phase 1.571 --board_speed 1.0 grades
+# it: the clock held at 0.5 pi (env.phase_rate 0), the board started at 0.8-1.2 m/s, c_omega uniform in [-0.4, 0.4],
+# c_v in [0.8, 1.2], no kickstart (PPO alone at 1e-4, the std cap 0.15), the testing share 0.8 (kick_s37_carve):
+#   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${CARVE[@]}" > logs/X.out 2>&1 &
+CARVE=(--set 'runner.kickstart.experts=[]' --set domain_rand.test_curriculum.enabled=true
+       --set domain_rand.test_curriculum.window=128 --set domain_rand.test_curriculum.end=0.8
+       --set env.phase_rate=0.0 --set 'env.init_phase=[1.571, 1.571]' --set 'env.board_start_speed=[0.8, 1.2]'
+       --set env.pushing_start.enabled=false --set commands.curriculum.enabled=false
+       --set 'commands.lin_vel_x=[0.8, 1.2]' --set 'commands.ang_vel_yaw=[-0.4, 0.4]'
+       --set rewards.scales.coast_speed=5.0 --set rewards.coast_speed_on_deck=true --set rewards.coast_speed_overspeed=1.0
+       --set runner.actor.distribution_cfg.init_std=0.1 --set 'runner.actor.distribution_cfg.std_range=[0.05, 0.15]'
+       --set runner.algorithm.learning_rate=1.0e-4)
