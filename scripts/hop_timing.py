@@ -100,7 +100,7 @@ def precursor_fields(trace) -> dict:
                                                       "feet_on_deck", "left_ground") if k in trace}
     if "left_ground" in trace:
         out["no_left_foot_down"] = (np.asarray(trace["left_ground"]) == 0).astype(float)
-    if "right_ground" in trace and "feet_on_deck" in trace:     # a right foot neither on the deck nor on the ground
+    if "feet_on_deck" in trace:     # in PUSHING: a right foot off the deck (the left feet are on the ground)
         out["feet_on_deck_below_2"] = (np.asarray(trace["feet_on_deck"]) < 2).astype(float)
     return out
 
@@ -130,7 +130,7 @@ def main(argv=None) -> int:
     p.add_argument("traces", nargs="+", help="trace_falls.py --trace_out files (.npz), pooled")
     p.add_argument("--feet", type=int, default=3, help="feet on the deck that make a hop (1-4)")
     p.add_argument("--precursors", default=None, metavar="LO,HI",
-                   help="units of pi of a cycle, LO < HI, within [0.2, 3.4): each field's mean there, fallen vs kept")
+                   help="units of pi of a cycle, 0.2 <= LO < HI <= 3.4: each field's mean there, fallen vs kept")
     a = p.parse_args(argv)
     if not 1 <= a.feet <= 4:
         print(f"hop_timing.py: error: --feet must be 1-4, got {a.feet}", file=sys.stderr)

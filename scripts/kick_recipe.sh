@@ -145,8 +145,9 @@ HOPSTAGE=(--set env.snapshot_start.file=resources/starts/prehop_cycles_std15_585
 LEVEL=(--set rewards.scales.pushing_deck_level=2.0)
 # CARVE (session 37): the carving stepping stone trained alone, as evaluate.py --hold_phase 1.571 --board_speed 1.0 grades
 # it: the clock held at 0.5 pi (env.phase_rate 0), the board started at 0.8-1.2 m/s, c_omega uniform in [-0.4, 0.4],
-# c_v in [0.8, 1.2], no kickstart (PPO alone at 1e-4, the std cap 0.15), the testing share 0.8 (kick_s37_carve):
-#   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${CARVE[@]}" > logs/X.out 2>&1 &
+# c_v in [0.8, 1.2], no kickstart (PPO alone at 1e-4, the std cap 0.15), the testing share 0.8 (kick_s37_carve; its 6000
+# is resources/policies/papl_carve_wip: carving alone 0.190 / 0.154 on seed 0, 0.111 / 0.120 on seed 1; 5850: 0.237 / 0.211):
+#   DENSE=1 RESUME=resources/policies/papl_carve_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${CARVE[@]}" > logs/X.out 2>&1 &
 CARVE=(--set 'runner.kickstart.experts=[]' --set domain_rand.test_curriculum.enabled=true
        --set domain_rand.test_curriculum.window=128 --set domain_rand.test_curriculum.end=0.8
        --set env.phase_rate=0.0 --set 'env.init_phase=[1.571, 1.571]' --set 'env.board_start_speed=[0.8, 1.2]'

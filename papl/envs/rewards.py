@@ -171,9 +171,9 @@ class RewardTerms:
         """Training aid (issue 11, session 37; not in Table III; scale 0 in every task): exp(-|psi_D| / T) in
         PUSHING, psi_D the deck's roll on its bushings.  r1's PUSHING error asks for no yaw rate, and by Eq. 1 a
         rolling board turns at a rate that grows with its roll: the level deck is the roll of that straight push
-        (the carving aid's psi* at c_omega = 0).  A rider pushing with its weight on the right feet holds the deck
-        right edge down (papl_calf_wip: +0.15 rad on average over 1.3-1.6 pi) and the hop that follows lands on a
-        spring that lets go as the weight moves left (the hop's falls: +0.21).  With
+        (the carving aid's psi* at c_omega = 0).  papl_calf_wip pushes with its weight on the right feet and the
+        deck right edge down (+0.155 rad on average over 1.3-1.6 pi; +0.18 before the hops that fall).  At scale 2
+        on the main line (docs/RESULTS.md, session 37) the push got faster and fell more.  With
         ``rewards.pushing_deck_level_mount`` the mount window [1.8 pi, 2.2 pi) pays too."""
         level = np.exp(-np.abs(self.world.board_q[:, 0]) / self._temp("pushing_deck_level"))
         paid = self._mode_now == PUSHING
