@@ -94,8 +94,10 @@ def summarize(records: list[dict]) -> dict:
 
 
 def precursor_fields(trace) -> dict:
-    """The per-step fields of a trace_falls.py trace whose window means hop_cycles reads: every traced field but
-    the clock and the ends, and two stance shares (no left foot on the ground, a right foot off the deck)."""
+    """The per-step fields of a trace_falls.py trace whose window means hop_cycles reads: the deck's and the
+    trunk's roll, the trunk's and the right feet's lateral offset, the feet on the deck, the left feet on the
+    ground (right_ground, the clock and the ends are not read), and two stance shares (no left foot on the
+    ground, fewer than two feet on the deck)."""
     out = {k: np.asarray(trace[k], float) for k in ("deck_roll", "trunk_roll", "trunk_y", "right_feet_y",
                                                       "feet_on_deck", "left_ground") if k in trace}
     if "left_ground" in trace:
