@@ -338,7 +338,7 @@ rewards:
     - 1.0
     two_sided: true
   com_references:
-    enabled: false
+    enabled: true
     gain: 0.5
   transition_refs:
     enabled: true
