@@ -157,10 +157,17 @@ CARVE=(--set 'runner.kickstart.experts=[]' --set domain_rand.test_curriculum.ena
        --set runner.actor.distribution_cfg.init_std=0.1 --set 'runner.actor.distribution_cfg.std_range=[0.05, 0.15]'
        --set runner.algorithm.learning_rate=1.0e-4)
 # CARVECOM (session 38): CARVE with r2's and r4's references moved against the draw's CoM shift (rewards.com_references;
-# kick_s38_carvecom from kick_s38_carve 6050, whose 6200 is resources/policies/papl_carve_wip: the turn no longer follows
-# the lateral CoM shift, but it is too weak, about 0.6 of c_omega; carving alone 0.170 / 0.128 and 0.181 / 0.148):
+# kick_s38_carvecom from kick_s38_carve 6050, 6050 → 6200: the turn no longer follows
+# the lateral CoM shift, but it is too weak, about 0.6 of c_omega; carving alone 0.170 / 0.128 and 0.181 / 0.148; that
+# 6200 is resources/policies/papl_carve_wip at commit 1ad8e48):
 #   DENSE=1 RESUME=resources/policies/papl_carve_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${CARVE[@]}" "${CARVECOM[@]}" > logs/X.out 2>&1 &
 CARVECOM=(--set rewards.com_references.enabled=true)
+# CARVEROLL (session 38): CARVECOM with the carving deck-roll aid at 6 instead of ride.sh's 3 (kick_s38_carveroll from
+# carvecom 6200, whose 6250 is resources/policies/papl_carve_wip: the turn's full gain, +0.31 / -0.37 rad/s for +-0.3 on
+# seed 0, errors 0.142 / 0.149, but 7 and 8 of 10 kept for +0.3 on seeds 0 and 1, late overturns; carvecom 6200, all kept and
+# turning 0.56 of c_omega, is that folder at commit 1ad8e48):
+#   DENSE=1 RESUME=resources/policies/papl_carve_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${CARVE[@]}" "${CARVECOM[@]}" "${CARVEROLL[@]}" > logs/X.out 2>&1 &
+CARVEROLL=(--set rewards.scales.carving_deck_roll=6.0)
 # PUSH (session 38; prepared, not yet run): the pushing stepping stone trained alone, as evaluate.py --hold_phase 4.712 --board_speed 0 grades
 # it: the clock held at 1.5 pi, the board at rest, half the episodes in rho_0 (as the evaluation starts) and half in
 # the PUSHING pose, c_v uniform in [0.4, 1.2] (no command curriculum), PPO alone at 1e-4 with the std cap 0.15, the
