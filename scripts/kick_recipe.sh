@@ -148,14 +148,16 @@ LEVEL=(--set rewards.scales.pushing_deck_level=2.0)
 # c_v in [0.8, 1.2], no kickstart (PPO alone at 1e-4, the std cap 0.15), the testing share 0.8 (kick_s37_carve; its 6000
 # is resources/policies/papl_carve_wip: carving alone 0.190 / 0.154 on seed 0, 0.111 / 0.120 on seed 1; 5850: 0.237 / 0.211):
 #   DENSE=1 RESUME=resources/policies/papl_carve_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${CARVE[@]}" > logs/X.out 2>&1 &
-CARVE=(--set 'runner.kickstart.experts=[]' --set domain_rand.test_curriculum.enabled=true
-       --set domain_rand.test_curriculum.window=128 --set domain_rand.test_curriculum.end=0.8
-       --set env.phase_rate=0.0 --set 'env.init_phase=[1.571, 1.571]' --set 'env.board_start_speed=[0.8, 1.2]'
-       --set env.pushing_start.enabled=false --set commands.curriculum.enabled=false
-       --set 'commands.lin_vel_x=[0.8, 1.2]' --set 'commands.ang_vel_yaw=[-0.4, 0.4]'
-       --set rewards.scales.coast_speed=5.0 --set rewards.coast_speed_on_deck=true --set rewards.coast_speed_overspeed=1.0
-       --set runner.actor.distribution_cfg.init_std=0.1 --set 'runner.actor.distribution_cfg.std_range=[0.05, 0.15]'
-       --set runner.algorithm.learning_rate=1.0e-4)
+# STAGE_PPO: what the clock-held stages (CARVE, PUSH) share: no kickstart (PPO alone at 1e-4, the std cap 0.15), the
+# testing share 0.8, no command curriculum, the two-sided coast-speed aid on the deck
+STAGE_PPO=(--set 'runner.kickstart.experts=[]' --set domain_rand.test_curriculum.enabled=true
+           --set domain_rand.test_curriculum.window=128 --set domain_rand.test_curriculum.end=0.8
+           --set env.phase_rate=0.0 --set commands.curriculum.enabled=false
+           --set rewards.scales.coast_speed=5.0 --set rewards.coast_speed_on_deck=true --set rewards.coast_speed_overspeed=1.0
+           --set runner.actor.distribution_cfg.init_std=0.1 --set 'runner.actor.distribution_cfg.std_range=[0.05, 0.15]'
+           --set runner.algorithm.learning_rate=1.0e-4)
+CARVE=("${STAGE_PPO[@]}" --set 'env.init_phase=[1.571, 1.571]' --set 'env.board_start_speed=[0.8, 1.2]'
+       --set env.pushing_start.enabled=false --set 'commands.lin_vel_x=[0.8, 1.2]' --set 'commands.ang_vel_yaw=[-0.4, 0.4]')
 # CARVECOM (session 38): CARVE with r2's and r4's references moved against the draw's CoM shift (rewards.com_references;
 # kick_s38_carvecom from kick_s38_carve 6050, 6050 → 6200: the turn no longer follows
 # the lateral CoM shift, but it is too weak, about 0.6 of c_omega; carving alone 0.170 / 0.128 and 0.181 / 0.148; that
@@ -173,11 +175,6 @@ CARVEROLL=(--set rewards.scales.carving_deck_roll=6.0)
 # the PUSHING pose, c_v uniform in [0.4, 1.2] (no command curriculum), PPO alone at 1e-4 with the std cap 0.15, the
 # testing share 0.8, from papl_calf_wip (pushing alone 0.297 at c_v 0.5, 0.42 at 1.0; 0.3 wanted):
 #   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${PUSH[@]}" > logs/X.out 2>&1 &
-PUSH=(--set 'runner.kickstart.experts=[]' --set domain_rand.test_curriculum.enabled=true
-      --set domain_rand.test_curriculum.window=128 --set domain_rand.test_curriculum.end=0.8
-      --set env.phase_rate=0.0 --set 'env.init_phase=[4.712, 4.712]' --set 'env.board_start_speed=[0.0, 0.0]'
+PUSH=("${STAGE_PPO[@]}" --set 'env.init_phase=[4.712, 4.712]' --set 'env.board_start_speed=[0.0, 0.0]'
       --set env.pushing_start.enabled=true --set env.pushing_start.probability=0.5
-      --set commands.curriculum.enabled=false --set 'commands.lin_vel_x=[0.4, 1.2]' --set 'commands.ang_vel_yaw=[-0.3, 0.3]'
-      --set rewards.scales.coast_speed=5.0 --set rewards.coast_speed_on_deck=true --set rewards.coast_speed_overspeed=1.0
-      --set runner.actor.distribution_cfg.init_std=0.1 --set 'runner.actor.distribution_cfg.std_range=[0.05, 0.15]'
-      --set runner.algorithm.learning_rate=1.0e-4)
+      --set 'commands.lin_vel_x=[0.4, 1.2]' --set 'commands.ang_vel_yaw=[-0.3, 0.3]')
