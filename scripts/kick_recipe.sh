@@ -146,8 +146,8 @@ LEVEL=(--set rewards.scales.pushing_deck_level=2.0)
 # CARVE (session 37): the carving stepping stone trained alone, as evaluate.py --hold_phase 1.571 --board_speed 1.0 grades
 # it: the clock held at 0.5 pi (env.phase_rate 0), the board started at 0.8-1.2 m/s, c_omega uniform in [-0.4, 0.4],
 # c_v in [0.8, 1.2], no kickstart (PPO alone at 1e-4, the std cap 0.15), the testing share 0.8 (kick_s37_carve; its 6000
-# is resources/policies/papl_carve_wip: carving alone 0.190 / 0.154 on seed 0, 0.111 / 0.120 on seed 1; 5850: 0.237 / 0.211):
-#   DENSE=1 RESUME=resources/policies/papl_carve_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${CARVE[@]}" > logs/X.out 2>&1 &
+# was resources/policies/papl_carve_wip at commit 2976ac0: carving alone 0.190 / 0.154 on seed 0, 0.111 / 0.120 on seed 1; 5850: 0.237 / 0.211):
+#   DENSE=1 RESUME=<that model.pt> nohup bash scripts/ride.sh 1000 256 --run_name X "${CARVE[@]}" > logs/X.out 2>&1 &
 # STAGE_PPO: what the clock-held stages (CARVE, PUSH) share: no kickstart (PPO alone at 1e-4, the std cap 0.15), the
 # testing share 0.8, no command curriculum, the two-sided coast-speed aid on the deck
 STAGE_PPO=(--set 'runner.kickstart.experts=[]' --set domain_rand.test_curriculum.enabled=true
@@ -162,14 +162,21 @@ CARVE=("${STAGE_PPO[@]}" --set 'env.init_phase=[1.571, 1.571]' --set 'env.board_
 # kick_s38_carvecom from kick_s38_carve 6050, 6050 → 6200: the turn no longer follows
 # the lateral CoM shift, but it is too weak, about 0.6 of c_omega; carving alone 0.170 / 0.128 and 0.181 / 0.148; that
 # 6200 is resources/policies/papl_carve_wip at commit 1ad8e48):
-#   DENSE=1 RESUME=resources/policies/papl_carve_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${CARVE[@]}" "${CARVECOM[@]}" > logs/X.out 2>&1 &
+#   DENSE=1 RESUME=<that model.pt> nohup bash scripts/ride.sh 1000 256 --run_name X "${CARVE[@]}" "${CARVECOM[@]}" > logs/X.out 2>&1 &
 CARVECOM=(--set rewards.com_references.enabled=true)
 # CARVEROLL (session 38): CARVECOM with the carving deck-roll aid at 6 instead of ride.sh's 3 (kick_s38_carveroll from
-# carvecom 6200, whose 6250 is resources/policies/papl_carve_wip: the turn's full gain, +0.31 / -0.37 rad/s for +-0.3 on
+# carvecom 6200, whose 6250 is resources/policies/papl_carve_wip at commit 2520179: the turn's full gain, +0.31 / -0.37 rad/s for +-0.3 on
 # seed 0, errors 0.142 / 0.149, but 7 and 8 of 10 kept for +0.3 on seeds 0 and 1, late overturns; carvecom 6200, all kept and
 # turning 0.56 of c_omega, is that folder at commit 1ad8e48):
-#   DENSE=1 RESUME=resources/policies/papl_carve_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${CARVE[@]}" "${CARVECOM[@]}" "${CARVEROLL[@]}" > logs/X.out 2>&1 &
+#   DENSE=1 RESUME=<that model.pt> nohup bash scripts/ride.sh 1000 256 --run_name X "${CARVE[@]}" "${CARVECOM[@]}" "${CARVEROLL[@]}" > logs/X.out 2>&1 &
 CARVEROLL=(--set rewards.scales.carving_deck_roll=6.0)
+# (session 39: carveroll resumed from 6250 overshot and fell, 6300: 7 and 8 of 10 kept on seed 0, errors 0.182 / 0.204)
+# CARVEROLL45 (session 39): the carving aid at 4.5, between ride.sh's 3 and CARVEROLL's 6 (kick_s39_roll45 from carvecom
+# 6200; after CARVECOM, in place of CARVEROLL).  Its 6300 meets the carving stone (10/10 and 10/10 kept on seeds 0 and 1,
+# 9/10 and 9/10 on seed 2; yaw-rate errors 0.128 / 0.108, 0.088 / 0.088, 0.146 / 0.073) and is resources/policies/papl_carve
+# (with its optimizer state); resume it with:
+#   DENSE=1 RESUME=resources/policies/papl_carve nohup bash scripts/ride.sh 1000 256 --run_name X "${CARVE[@]}" "${CARVECOM[@]}" "${CARVEROLL45[@]}" > logs/X.out 2>&1 &
+CARVEROLL45=(--set rewards.scales.carving_deck_roll=4.5)
 # PUSH (session 38; prepared, not yet run): the pushing stepping stone trained alone, as evaluate.py --hold_phase 4.712 --board_speed 0 grades
 # it: the clock held at 1.5 pi, the board at rest, half the episodes in rho_0 (as the evaluation starts) and half in
 # the PUSHING pose, c_v uniform in [0.4, 1.2] (no command curriculum), PPO alone at 1e-4 with the std cap 0.15, the

@@ -283,7 +283,7 @@ rewards:
     safety_collision: -2.5
     termination: -6.0
     safety_joint_limit: -2.0
-    carving_deck_roll: 6.0
+    carving_deck_roll: 4.5
     coast_speed: 5.0
     pushing_deck_level: 0.0
   scale_by_dt: true
