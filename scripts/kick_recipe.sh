@@ -186,3 +186,13 @@ CARVEROLL45=(--set rewards.scales.carving_deck_roll=4.5)
 PUSH=("${STAGE_PPO[@]}" --set 'env.init_phase=[4.712, 4.712]' --set 'env.board_start_speed=[0.0, 0.0]'
       --set env.pushing_start.enabled=true --set env.pushing_start.probability=0.5
       --set 'commands.lin_vel_x=[0.4, 1.2]' --set 'commands.ang_vel_yaw=[-0.3, 0.3]')
+# CARVET (session 40): the carving window's kickstart teacher resources/policies/papl_carve (the carving stone, trained
+# with the clock held at 0.5 pi and CARVECOM's references) in place of papl_merged_wip, the mount's and PUSHING's still
+# papl_merged_wip (PUSHING's weight 0 under CALF), the dismount's papl_dismount_wip (its weight 0 under XD); after STD15:
+#   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
+#       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
+#       "${HARD[@]}" "${COMW[@]}" "${STD15[@]}" "${CARVET[@]}" > logs/X.out 2>&1 &
+# (kick_s40_carvet 5850 -> 5900: 22 and 31 of 60 on seeds 0 and 1 (papl_calf_wip 50, 51), its falls in CARVING 9 and
+# 5 (0, 1), in the dismount 14 and 11 (3, 2), in PUSHING 8 and 12 (3, 2); the turn for -0.3 stronger, -0.21..-0.26
+# rad/s against -0.12..-0.16: the stage's carving does not fit the clock's window.  Stopped)
+CARVET=(--set 'runner.kickstart.experts=["dismount=resources/policies/papl_dismount_wip", "pushing,mount=resources/policies/papl_merged_wip", "carving=resources/policies/papl_carve"]')
