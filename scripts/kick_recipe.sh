@@ -179,13 +179,14 @@ CARVEROLL=(--set rewards.scales.carving_deck_roll=6.0)
 CARVEROLL45=(--set rewards.scales.carving_deck_roll=4.5)
 # PUSH (session 38; first run in session 39, kick_s39_push: 50 iterations, 5900 at 0.289 / 0.489 for c_v 0.5 / 1.0 on
 # seed 0, half of c_v 1.0 overturning; carried on in session 40, kick_s40_push, whose 6000 meets the stone, errors
-# 0.090-0.214 on seeds 0-2, and is resources/policies/papl_push: resume it with RESUME=resources/policies/papl_push
-# below; with env.pushing_start.probability 0.2, kick_s40_pushrho, no better): the pushing stepping
+# 0.090-0.214 on seeds 0-2, and is resources/policies/papl_push (its resume command below the first one; with
+# env.pushing_start.probability 0.2, kick_s40_pushrho, no better): the pushing stepping
 # stone trained alone, as evaluate.py --hold_phase 4.712 --board_speed 0 grades it: the clock held at 1.5 pi, the
 # board at rest, half the episodes in rho_0 (as the evaluation starts) and half in
 # the PUSHING pose, c_v uniform in [0.4, 1.2] (no command curriculum), PPO alone at 1e-4 with the std cap 0.15, the
 # testing share 0.8, from papl_calf_wip (pushing alone 0.297 at c_v 0.5, 0.42 at 1.0; 0.3 wanted):
 #   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${PUSH[@]}" > logs/X.out 2>&1 &
+#   DENSE=1 RESUME=resources/policies/papl_push nohup bash scripts/ride.sh 1000 256 --run_name X "${PUSH[@]}" > logs/X.out 2>&1 &
 PUSH=("${STAGE_PPO[@]}" --set 'env.init_phase=[4.712, 4.712]' --set 'env.board_start_speed=[0.0, 0.0]'
       --set env.pushing_start.enabled=true --set env.pushing_start.probability=0.5
       --set 'commands.lin_vel_x=[0.4, 1.2]' --set 'commands.ang_vel_yaw=[-0.3, 0.3]')
