@@ -856,7 +856,19 @@ def test_fall_phases_bins_the_violations_of_saved_trials(tmp_path):
     assert s["by_cycle"] == {"0": 1, "1": 1, "2": 1}                     # t 3.7, 13.8, 20.1 s of T_phi = 10 s
     assert [b["violations"] for b in s["bins"]] == [1, 0, 0, 2]         # 0.05 pi; 1.75 pi and 3.75 pi = 1.75 pi
     assert [b["window"] for b in s["bins"]] == ["carving", "carving", "pushing", "pushing"]   # of each middle
+    assert s["by_occurrence"]["pushing"] == {"-1": 2}                  # no phase0 in summary.json: unknown
     assert run_script("fall_phases.py", d, "--bin", "0.3").returncode == 1
+    # the protocol's phi_0 = pi (in the dismount window): a fall at 1.74 pi (t 3.7 s) is the first push's, at
+    # 1.76 pi (13.8 s) the second's, at 1.02 pi (t 20.1 s) the second dismount from a rolling deck (the first at
+    # ~9 s; the one the clock started in is occurrence 0), and at 1.1 pi (t 0.5 s) that start's own
+    np.savez(d / "trials.npz", violated=np.array([True, True, True, True]),
+             violation_phase=np.array([1.74, 1.76, 1.02, 1.1]) * np.pi, violation_time_s=np.array([3.7, 13.8, 20.1, 0.5]))
+    (d / "summary.json").write_text(json.dumps({"protocol": {"phase_period": 10.0, "phase0": np.pi, "hold_phase": None}}))
+    r = run_script("fall_phases.py", d)
+    assert r.returncode == 0, r.stderr
+    s = json.loads(r.stdout.strip().splitlines()[-1])
+    assert s["by_occurrence"]["pushing"] == {"1": 1, "2": 1} and s["by_occurrence"]["dismount"] == {"0": 1, "2": 1}
+    assert s["by_occurrence"]["carving"] == {} and s["by_occurrence"]["mount"] == {}
     missing = run_script("fall_phases.py", tmp_path / "none")
     assert missing.returncode == 1 and "trials.npz" in missing.stderr
 
