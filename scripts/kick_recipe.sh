@@ -200,3 +200,14 @@ PUSH=("${STAGE_PPO[@]}" --set 'env.init_phase=[4.712, 4.712]' --set 'env.board_s
 # 5 (0, 1), in the dismount 14 and 11 (3, 2), in PUSHING 8 and 12 (3, 2); the turn for -0.3 stronger, -0.21..-0.26
 # rad/s against -0.12..-0.16: the stage's carving does not fit the clock's window.  Stopped)
 CARVET=(--set 'runner.kickstart.experts=["dismount=resources/policies/papl_dismount_wip", "pushing,mount=resources/policies/papl_merged_wip", "carving=resources/policies/papl_carve"]')
+# PROTO (session 41): every episode that is not a snapshot start (HOP50: half of them) starts as the protocol's
+# trials do, in rho_0 at phi_0 = pi with the board at rest (env.init_phase [pi, pi], no pushing_start, no board
+# speed), instead of the recipe's phi_0 uniform over the cycle, half in the PUSHING pose, the board at 0-1.5 m/s:
+# under the protocol papl_calf_wip falls twice as often in its first cycle (14 of 35 falls on seeds 0-2, the first
+# dismount from a rolling deck 5 of the 7 dismount falls; scripts/fall_phases.py's occurrences), a start the
+# recipe draws in ~0.25 % of its episodes (no snapshot 0.5 x phi_0 in [pi, 1.2 pi] 0.1 x rho_0 rather than the PUSHING
+# pose 0.5 x the board under 0.15 m/s 0.1).  After the recipe and STD15:
+#   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
+#       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
+#       "${HARD[@]}" "${COMW[@]}" "${STD15[@]}" "${PROTO[@]}" > logs/X.out 2>&1 &
+PROTO=(--set 'env.init_phase=[3.1416, 3.1416]' --set 'env.board_start_speed=[0.0, 0.0]' --set env.pushing_start.enabled=false)
