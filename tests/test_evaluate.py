@@ -896,6 +896,26 @@ def test_trial_fields_relates_two_per_trial_fields_and_names_a_missing_one(tmp_p
     assert "Traceback" not in bad.stderr
 
 
+def test_trial_fields_reads_an_x_int_column_and_bins_it_by_edges(tmp_path):
+    """x_int:NAME is that column of the draws; --edges bins x (the last bin closed, x outside in none); an unknown
+    column and bad edges are errors that name them."""
+    cy = np.array([-0.09, -0.08, -0.03, 0.0, 0.04, 0.1, 0.2])
+    violated = np.array([1, 1, 0, 0, 1, 1, 1], bool)
+    x_int = np.stack([np.zeros(7), cy], axis=1)
+    np.savez(tmp_path / "t.npz", violated=violated, x_int=x_int, x_int_names=np.array(["payload_mass", "com_shift[1]"]))
+    f = str(tmp_path / "t.npz")
+    r = run_script("trial_fields.py", f, "--x", "x_int:com_shift[1]", "--y", "violated", "--edges=-0.1,-0.05,0.05,0.1")
+    assert r.returncode == 0, r.stderr[-2000:]
+    bins = json.loads(r.stdout.strip().splitlines()[-1])["bins"]
+    assert [b["trials"] for b in bins] == [2, 3, 1]                      # 0.1 in the closed last bin, 0.2 in none
+    assert [b["y_sum"] for b in bins] == [2.0, 1.0, 1.0] and bins[1]["y_mean"] == 1 / 3
+    bad = run_script("trial_fields.py", f, "--x", "x_int:com_shift[9]", "--y", "violated")
+    assert bad.returncode == 2 and "no x_int column 'com_shift[9]'" in bad.stderr and "payload_mass" in bad.stderr
+    bad = run_script("trial_fields.py", f, "--x", "x_int:com_shift[1]", "--y", "violated", "--edges", "0.1,0")
+    assert bad.returncode == 2 and "--edges must be two or more increasing numbers" in bad.stderr
+    assert "Traceback" not in bad.stderr
+
+
 def test_trial_fields_c_v_keeps_one_speeds_trials(tmp_path):
     """--c_v: only the trials of that c_v (at c_v 1.0 y follows x exactly, at 0.5 it is noise); a c_v no trial has
     is an error that lists the file's."""
