@@ -62,6 +62,10 @@ def window_occurrence(phase: np.ndarray, time_s: np.ndarray, period: float, phas
     ``time_s``: 1 for the first time it comes round, 0 for the window the clock started in."""
     starts = {name: a * math.pi for name, a, _ in VIOLATION_WINDOWS}
     unwrapped = phase0 + 2.0 * math.pi * np.asarray(time_s, float) / period
+    # snapped to the recorded phase (the nearest unwrapped angle equal to it mod 2 pi), so that a fall recorded
+    # just inside a window's start is counted in that window's occurrence whatever the time's rounding
+    phase = np.asarray(phase, float)
+    unwrapped = unwrapped + np.mod(phase - unwrapped + math.pi, 2 * math.pi) - math.pi
     out = np.zeros(len(unwrapped), int)
     for i, (w, psi) in enumerate(zip(violation_window(phase), unwrapped)):
         a = starts[w]

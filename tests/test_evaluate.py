@@ -869,6 +869,11 @@ def test_fall_phases_bins_the_violations_of_saved_trials(tmp_path):
     s = json.loads(r.stdout.strip().splitlines()[-1])
     assert s["by_occurrence"]["pushing"] == {"1": 1, "2": 1} and s["by_occurrence"]["dismount"] == {"0": 1, "2": 1}
     assert s["by_occurrence"]["carving"] == {} and s["by_occurrence"]["mount"] == {}
+    # a fall recorded at 1.801 pi (the mount window) whose time says 1.799 pi (t 3.995 s) is the first mount's
+    np.savez(d / "trials.npz", violated=np.array([True]), violation_phase=np.array([1.801]) * np.pi,
+             violation_time_s=np.array([3.995]))
+    s = json.loads(run_script("fall_phases.py", d).stdout.strip().splitlines()[-1])
+    assert s["by_occurrence"]["mount"] == {"1": 1}
     missing = run_script("fall_phases.py", tmp_path / "none")
     assert missing.returncode == 1 and "trials.npz" in missing.stderr
 
