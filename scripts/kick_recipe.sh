@@ -210,4 +210,6 @@ CARVET=(--set 'runner.kickstart.experts=["dismount=resources/policies/papl_dismo
 #   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
 #       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
 #       "${HARD[@]}" "${COMW[@]}" "${STD15[@]}" "${PROTO[@]}" > logs/X.out 2>&1 &
+# (kick_s41_proto 5850 -> 5950: 46 + 46, 47 + 44 of 120 at 5900, 5950 (papl_calf_wip 101); the first cycle's falls
+# 12, 7 (8), PUSHING's 12, 18 (5) on seeds 0+1: the starts it gave up taught the push.  Stopped)
 PROTO=(--set 'env.init_phase=[3.1416, 3.1416]' --set 'env.board_start_speed=[0.0, 0.0]' --set env.pushing_start.enabled=false)
