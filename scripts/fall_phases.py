@@ -8,7 +8,8 @@ trial it happened at, pooled over evaluation folders (evaluate.py --save_trials)
 Prints one row per phase bin (violations, share, the window its middle lies in) and the violations by the
 clock's cycle they happened in (t // T_phi, T_phi read from each folder's summary.json: the protocol's 10 s),
 then by window and occurrence (session 41): the k-th time that window came round in the trial, counted from
-the clock's start phi_0 (summary.json's phase0; 0: the window the trial started in).  With the protocol's
+the clock's start phi_0 (summary.json's phase0; 0: the window the trial started in; none for a held clock,
+evaluate.py --hold_phase).  With the protocol's
 phi_0 = pi, occurrence 1 of the mount window is the first hop onto the deck after the first push from rest,
 occurrence 1 of the dismount the first step off a rolling deck.  Then a JSON summary as its last line.
 """
@@ -47,11 +48,10 @@ def load_violations(folders: list[str]) -> tuple[np.ndarray, np.ndarray, np.ndar
             with open(summary) as fh:
                 protocol = json.load(fh).get("protocol") or {}
         period, phase0 = protocol.get("phase_period"), protocol.get("phase0")
-        if protocol.get("hold_phase") is not None:                       # a held clock has no cycles
-            period = None
         cycles.append(np.floor(times[-1] / period).astype(int) if period else np.full(int(v.sum()), -1))
+        running = period and phase0 is not None and protocol.get("hold_phase") is None   # a held clock: no occurrences
         occurrences.append(window_occurrence(phases[-1], times[-1], period, phase0)
-                           if period and phase0 is not None else np.full(int(v.sum()), -1))
+                           if running else np.full(int(v.sum()), -1))
     return (np.concatenate(phases), np.concatenate(times), np.concatenate(cycles), trials,
             np.concatenate(occurrences))
 
@@ -106,7 +106,7 @@ def main(argv=None):
                             for k in np.unique(occurrence[windows == name])}
                      for name, _, _ in VIOLATION_WINDOWS}
     print("by window and occurrence (1: the first time it comes round; 0: the window the clock started in; "
-          "-1: no protocol in summary.json):")
+          "-1: no protocol in summary.json, or the clock held):")
     for name, counts in by_occurrence.items():
         print(f"  {name:9s} " + ", ".join(f"{k}: {n}" for k, n in counts.items()))
     print(json.dumps({"folders": a.folders, "by_cycle": by_cycle, "by_occurrence": by_occurrence, "trials": trials, "violations": int(len(phase)), "bin_pi": a.bin,

@@ -874,6 +874,10 @@ def test_fall_phases_bins_the_violations_of_saved_trials(tmp_path):
              violation_time_s=np.array([3.995]))
     s = json.loads(run_script("fall_phases.py", d).stdout.strip().splitlines()[-1])
     assert s["by_occurrence"]["mount"] == {"1": 1}
+    # a held clock (evaluate.py --hold_phase): its cycles by time as before, no occurrences
+    (d / "summary.json").write_text(json.dumps({"protocol": {"phase_period": 10.0, "phase0": np.pi, "hold_phase": 4.712}}))
+    s = json.loads(run_script("fall_phases.py", d).stdout.strip().splitlines()[-1])
+    assert s["by_cycle"] == {"0": 1} and s["by_occurrence"]["mount"] == {"-1": 1}
     missing = run_script("fall_phases.py", tmp_path / "none")
     assert missing.returncode == 1 and "trials.npz" in missing.stderr
 
