@@ -10,6 +10,7 @@ the CoM shifted right (c_y in the lower third of the testing column), then one J
 
   python scripts/probe_com_correction.py --checkpoint resources/policies/papl_merged_wip --gains 0,0.5,1
   python scripts/probe_com_correction.py --checkpoint resources/policies/papl_merged_wip --gains 0.5,1 --windows dismount
+  python scripts/probe_com_correction.py --checkpoint resources/policies/papl_calf_wip --gains 0,0.4,0.8 --windows pushing --axes y
 """
 import argparse
 import json
@@ -71,6 +72,8 @@ def main(argv=None) -> int:
     p.add_argument("--windows", default=None,
                    help="comma-separated phase windows the correction acts in (carving, dismount, pushing, mount; "
                         "default: all)")
+    p.add_argument("--axes", default="x,y",
+                   help="comma-separated axes the trunk is moved along (x, y; runner.kickstart.com_correction_axes)")
     a = p.parse_args(argv)
     try:
         try:
@@ -85,11 +88,13 @@ def main(argv=None) -> int:
         ckpt, saved = resolve_policy(a.checkpoint)
         protocol = Protocol(trials=a.trials, duration_s=a.duration_s, seed=a.seed)
         ev = Evaluation(ckpt, saved, None, protocol, a.commands, None)
+        from papl.config import set_by_path
+        set_by_path(ev.cfg, "runner.kickstart.com_correction_axes", [x.strip() for x in a.axes.split(",")])
+        from papl.runners.com_correction import ComCorrection
+        correction = ComCorrection(ev.cfg)
     except (ValueError, ConfigError, CheckpointError, FileNotFoundError) as e:
         print(f"probe_com_correction.py: error: {e}", file=sys.stderr)
         return 2
-    from papl.runners.com_correction import ComCorrection
-    correction = ComCorrection(ev.cfg)
     column = correction.cols.start + 1                                    # c_y
     low, high = correction.domain.test_low[column], correction.domain.test_high[column]
     n = len(ev.commands) * a.trials
@@ -105,6 +110,7 @@ def main(argv=None) -> int:
               + f"  CoM right: {share} of {r['com_right_trials']}", flush=True)
     print(json.dumps({"checkpoint": os.path.abspath(ckpt), "commands": ev.commands.tolist(),
                       "trials_per_command": a.trials, "duration_s": a.duration_s, "windows": windows,
+                      "axes": list(ev.cfg.runner.kickstart.com_correction_axes),
                       "gains": {str(g): r for g, r in out.items()}}))
     return 0
 

@@ -232,3 +232,34 @@ def test_the_kickstart_labels_carry_the_com_correction(experts):
         assert np.abs(delta[0]).max() > 0.1 and np.abs(delta[1]).max() == 0.0
     finally:
         env.close()
+
+
+def test_the_com_correction_keeps_to_its_windows_and_axes():
+    """runner.kickstart.com_correction_windows / _axes (session 42): a lateral-only correction in PUSHING's window
+    moves no label for a shift along x alone, moves PUSHING's samples for a shift along y exactly as the
+    unrestricted correction does, and leaves the other windows' samples alone; a bad name is a clear error."""
+    from papl.config import load_config
+    from papl.runners.com_correction import ComCorrection
+    from papl.runners.merge_runner import WINDOW_NAMES
+    full = ComCorrection(load_config("papl"))
+    part = ComCorrection(load_config("papl", {"runner": {"kickstart": {"com_correction_windows": ["pushing"],
+                                                                       "com_correction_axes": ["y"]}}}))
+    cols = full.cols.start
+    x = np.zeros((4, 35))
+    x[:, cols] = 1.5                                          # c_x 0.075 m
+    x[2:, cols + 1] = -2.0                                    # c_y -0.1 m in the last two
+    phase = np.array([1.5, 1.5, 1.5, 0.5]) * PI
+    window = np.array([WINDOW_NAMES.index(w) for w in ("pushing", "carving", "pushing", "carving")])
+    d = part.delta_actions(x, phase, window)
+    assert np.abs(d[:2]).max() == 0.0                         # no lateral shift, or not PUSHING's window
+    assert np.abs(d[3]).max() == 0.0                          # CARVING's window
+    y_only = x[2:3].copy()
+    y_only[:, cols] = 0.0
+    np.testing.assert_allclose(d[2], full.delta_actions(y_only, phase[2:3])[0], atol=1e-12)
+    assert np.abs(d[2]).max() > 0.2
+    carving_y = part.delta_actions(x, phase)[3]               # no window given: every sample corrected
+    np.testing.assert_allclose(carving_y, full.delta_actions(y_only, phase[3:])[0], atol=1e-12)
+    for key, value in (("com_correction_windows", ["hop"]), ("com_correction_windows", []),
+                       ("com_correction_axes", ["z"]), ("com_correction_axes", ["y", "y"])):
+        with pytest.raises(ValueError, match=key):
+            ComCorrection(load_config("papl", {"runner": {"kickstart": {key: value}}}))

@@ -131,3 +131,40 @@ def test_probe_com_correction_acts_only_in_the_named_windows(policy_pair):
     assert torch.allclose(every, torch.full((2, 12), 0.5))
     bad = run_script("probe_com_correction.py", "--checkpoint", str(policy_pair[0]), "--windows", "landing")
     assert bad.returncode == 2 and "--windows" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_probe_lateral_offset_sets_every_trials_c_y_and_names_a_bad_flag(policy_pair):
+    """scripts/probe_lateral_offset.py (session 42): one ride per (c_y, b), every trial's drawn c_y the one asked
+    for (the script checks it), each summarised; a --com_y that is not a number is a clear error."""
+    a, _ = policy_pair
+    r = run_script("probe_lateral_offset.py", "--checkpoint", str(a), "--trials", "2", "--duration_s", "0.5",
+                   "--commands", "1.0,0.0", "--com_y=-0.1", "--offsets=0,0.03", "--hold_phase", "4.712")
+    assert r.returncode == 0, r.stderr[-3000:]
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert set(out["results"]) == {"-0.1"} and set(out["results"]["-0.1"]) == {"0.0", "0.03"}
+    for s in out["results"]["-0.1"].values():
+        assert s["trials"] == 2 and sum(s["windows"].values()) == s["violated"]
+    bad = run_script("probe_lateral_offset.py", "--checkpoint", str(a), "--com_y", "left")
+    assert bad.returncode == 2 and "--com_y" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_the_lateral_offset_is_the_references_trunk_move_in_its_windows():
+    """probe_lateral_offset.lateral_offset: b times the references' lateral column (PUSHING's at 1.5 pi), in
+    action units, added in the named windows only; b = 0 is the policy's action."""
+    import importlib.util
+    import math
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    spec = importlib.util.spec_from_file_location("plo", os.path.join(root, "scripts", "probe_lateral_offset.py"))
+    plo = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(plo)
+    jac_c, jac_p = np.zeros((12, 2)), np.zeros((12, 2))
+    jac_c[:, 1], jac_p[:, 1] = 1.0, np.arange(12.0)
+    env = type("Env", (), {"phase": np.array([1.5 * math.pi, 0.5 * math.pi])})()   # PUSHING, CARVING
+    act = plo.lateral_offset(jac_c, jac_p, 0.25, 0.02, ["pushing"])(lambda obs: torch.zeros(2, 12), env)
+    a = act({})
+    np.testing.assert_allclose(a[0].numpy(), np.arange(12.0) * 0.02 / 0.25, rtol=1e-6)
+    assert torch.all(a[1] == 0)
+    every = plo.lateral_offset(jac_c, jac_p, 0.25, 0.02, None)(lambda obs: torch.zeros(2, 12), env)({})
+    np.testing.assert_allclose(every[1].numpy(), np.full(12, 0.08), rtol=1e-6)
+    same = plo.lateral_offset(jac_c, jac_p, 0.25, 0.0, None)(lambda obs: torch.ones(2, 12), env)({})
+    assert torch.all(same == 1)

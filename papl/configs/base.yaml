@@ -327,6 +327,9 @@ runner:                        # rsl-rl-lib 5.5.1 train config (papl/runners/pap
     com_correction: false      # training aid (session 19; papl/runners/com_correction.py): each label moved by the
                                # joint change that shifts the trunk by -rewards.com_references.gain x the sample's
                                # CoM shift (read from its x_int), as r4's moved references; the experts' skill kept
+    com_correction_windows: [carving, dismount, pushing, mount]   # the phase windows (by `windows`' edges) whose
+                               # labels com_correction moves (session 42: PUSHING's alone, where the falls are)
+    com_correction_axes: [x, y]  # the trunk's axes com_correction moves it along (session 42: [y], the lateral)
     coef: 1.0                  # weight of the BC term (mean squared error of the mean action) at the start: it scales
                                # the BC steps' learning rate (their Adam's step does not depend on the loss's scale)
     coef_end: 0.0              # ... falling linearly to this over decay_iterations

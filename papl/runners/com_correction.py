@@ -21,6 +21,11 @@ Measured (docs/RESULTS.md, session 19, run kick_comfix): the student learnt the 
 (the hips' response to c_y 38 -> 279 mrad) and the training overturns quadrupled (0.04 -> 0.17 per step
 window); the static posture, added to skills that already react to the tilt, does not keep the stepping robot
 up.  Kept for the experiments that restrict it (a window, a stance, a smaller gain); off by default.
+
+Session 42 (``scripts/probe_lateral_offset.py``): with the clock held in PUSHING, a trunk moved sideways against
+a right CoM shift (c_y -0.1 m, the trunk +0.02 / +0.04 m to the left) keeps papl_calf_wip up in 17 / 19 of 20
+trials against 12 as it is.  ``runner.kickstart.com_correction_windows`` restricts the correction to phase windows
+(the kickstart's, by its ``windows`` edges) and ``com_correction_axes`` to the lateral axis.
 """
 from __future__ import annotations
 
@@ -31,13 +36,25 @@ from papl.envs.domain_rand import DomainRandomizer
 from papl.envs.references import com_shifted_postures, pushing_weight, references_from_config
 
 STEP = 0.01     # m, the finite difference of the references' Jacobian
+AXES = ("x", "y")
 
 
 class ComCorrection:
     def __init__(self, cfg):
+        from papl.runners.merge_runner import WINDOW_NAMES
         self.domain = DomainRandomizer(cfg.domain_rand.params, "train")     # x_int's normalisation only
         self.cols = self.domain.slices["com_shift"]
         self.gain = float(cfg.rewards.com_references.gain)
+        kc = cfg.runner.kickstart
+        windows, axes = list(kc.com_correction_windows), list(kc.com_correction_axes)
+        bad = [w for w in windows if w not in WINDOW_NAMES]
+        if bad or not windows or len(set(windows)) != len(windows):
+            raise ValueError(f"runner.kickstart.com_correction_windows must name distinct windows among "
+                             f"{list(WINDOW_NAMES)}, got {windows}")
+        if not axes or any(x not in AXES for x in axes) or len(set(axes)) != len(axes):
+            raise ValueError(f"runner.kickstart.com_correction_axes must name distinct axes among {list(AXES)}, got {axes}")
+        self.window_mask = np.array([w in windows for w in WINDOW_NAMES])    # by merge_runner's window index
+        self.axis_mask = np.array([x in axes for x in AXES], float)
         self.action_scale = float(cfg.robot.action_scale)
         offsets = np.array([[0.0, 0.0, 0.0], [STEP, 0.0, 0.0], [0.0, STEP, 0.0]])
         q_c, q_p, used = com_shifted_postures(references_from_config(cfg), offsets)
@@ -50,14 +67,19 @@ class ComCorrection:
         """The trunk's CoM shift (M, 3), m, of samples whose actor input holds their normalised x_int (M, 35)."""
         return self.domain.denormalise(np.asarray(x_int_normalised, float))[:, self.cols]
 
-    def delta_actions(self, x_int_normalised, phase) -> np.ndarray:
-        """(M, 12) added to the teacher's mean actions: the joint change that moves the trunk by -gain c_xy."""
-        offset = -self.gain * self.com_shift(x_int_normalised)[:, :2]
+    def delta_actions(self, x_int_normalised, phase, window=None) -> np.ndarray:
+        """(M, 12) added to the teacher's mean actions: the joint change that moves the trunk by -gain c_xy
+        (the axes of ``com_correction_axes``); zero where ``window`` (M,), the kickstart's window index of each
+        sample, is not one of ``com_correction_windows`` (``window`` None: every sample corrected)."""
+        offset = -self.gain * self.com_shift(x_int_normalised)[:, :2] * self.axis_mask
+        if window is not None:
+            offset = offset * self.window_mask[np.asarray(window, int)][:, None]
         w = pushing_weight(phase)[:, None]
         dq = (1.0 - w) * offset @ self.jac_carving.T + w * offset @ self.jac_pushing.T
         return dq / self.action_scale
 
-    def correct(self, targets: torch.Tensor, x_int_normalised: torch.Tensor, phase: np.ndarray) -> torch.Tensor:
+    def correct(self, targets: torch.Tensor, x_int_normalised: torch.Tensor, phase: np.ndarray,
+                window=None) -> torch.Tensor:
         """The corrected labels of one rollout step: ``targets`` (N, 12) + ``delta_actions``."""
-        d = self.delta_actions(x_int_normalised.detach().cpu().numpy(), phase)
+        d = self.delta_actions(x_int_normalised.detach().cpu().numpy(), phase, window)
         return targets + torch.as_tensor(d, dtype=targets.dtype, device=targets.device)

@@ -129,7 +129,7 @@ class KickstartRunner(PaplRunner):
             window, fresh = self.teacher.step_inputs(phase[t])
             target = self.teacher(observations[t], window, fresh)
             if self.correction is not None:                     # aid: the labels moved against the CoM shift
-                target = self.correction.correct(target, observations[t]["x_int"], phase[t])
+                target = self.correction.correct(target, observations[t]["x_int"], phase[t], window)
             targets.append(target)
             windows.append(window)
         return torch.stack(targets), np.stack(windows)
