@@ -215,14 +215,16 @@ CARVET=(--set 'runner.kickstart.experts=["dismount=resources/policies/papl_dismo
 PROTO=(--set 'env.init_phase=[3.1416, 3.1416]' --set 'env.board_start_speed=[0.0, 0.0]' --set env.pushing_start.enabled=false)
 # PUSHLEAN (session 42): PUSHING's window [1.2 pi, 1.8 pi) cloned toward papl_calf_wip itself (ANCHORPUSH's teacher, the
 # window's BC weight back at 1 after CALF) with its labels moved by the lateral lean against the draw's CoM shift
-# (runner.kickstart.com_correction in that window and along y only, the trunk moved 0.2 of -c_y; the mount, CARVING
-# and the dismount as in the recipe): scripts/probe_lateral_offset.py with the clock held in PUSHING keeps
-# papl_calf_wip up at c_y -0.1 m in 12 / 17 / 19 of 20 trials with the trunk 0 / +0.02 / +0.04 m to the left, and
-# at c_y +0.05 in 17 / 12 / 1 (a survival band that the shift moves); after the recipe and STD15:
+# (runner.kickstart.com_correction in that window, along y and for a right shift only, the trunk moved 0.2 of -c_y
+# to the left; the mount, CARVING and the dismount as in the recipe): scripts/probe_lateral_offset.py with the clock
+# held in PUSHING keeps papl_calf_wip up at c_y -0.1 m in 12 / 17 / 19 of 20 trials with the trunk 0 / +0.02 / +0.04 m
+# to the left, and at c_y +0.05 in 17 / 12 / 1 (a survival band that the shift moves); with the running clock at c_y
+# -0.1 in 4 / 17 of 30 (0 / +0.02), at +0.1 in 19 / 14 (0 / -0.02: moved right it pushes slower), and the two-sided
+# correction (kick_s42_pushlean 5900: 45 + 45 of 120) doubled the falls of a left shift; after the recipe and STD15:
 #   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
 #       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
 #       "${HARD[@]}" "${COMW[@]}" "${STD15[@]}" "${PUSHLEAN[@]}" > logs/X.out 2>&1 &
 PUSHLEAN=(--set 'runner.kickstart.experts=["dismount=resources/policies/papl_dismount_wip", "pushing=resources/policies/papl_calf_wip", "carving,mount=resources/policies/papl_merged_wip"]'
           --set runner.kickstart.window_weights.pushing=1.0 --set runner.kickstart.com_correction=true
           --set 'runner.kickstart.com_correction_windows=[pushing]' --set 'runner.kickstart.com_correction_axes=[y]'
-          --set rewards.com_references.gain=0.2)
+          --set 'runner.kickstart.com_correction_sides=[right]' --set rewards.com_references.gain=0.2)

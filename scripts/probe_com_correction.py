@@ -11,6 +11,7 @@ the CoM shifted right (c_y in the lower third of the testing column), then one J
   python scripts/probe_com_correction.py --checkpoint resources/policies/papl_merged_wip --gains 0,0.5,1
   python scripts/probe_com_correction.py --checkpoint resources/policies/papl_merged_wip --gains 0.5,1 --windows dismount
   python scripts/probe_com_correction.py --checkpoint resources/policies/papl_calf_wip --gains 0,0.4,0.8 --windows pushing --axes y
+  python scripts/probe_com_correction.py --checkpoint resources/policies/papl_calf_wip --gains 0.4 --windows pushing --axes y --sides right
 """
 import argparse
 import json
@@ -74,6 +75,9 @@ def main(argv=None) -> int:
                         "default: all)")
     p.add_argument("--axes", default="x,y",
                    help="comma-separated axes the trunk is moved along (x, y; runner.kickstart.com_correction_axes)")
+    p.add_argument("--sides", default="right,left",
+                   help="comma-separated sides of a lateral shift corrected (right: c_y < 0, left; "
+                        "runner.kickstart.com_correction_sides)")
     a = p.parse_args(argv)
     try:
         try:
@@ -90,6 +94,7 @@ def main(argv=None) -> int:
         ev = Evaluation(ckpt, saved, None, protocol, a.commands, None)
         from papl.config import set_by_path
         set_by_path(ev.cfg, "runner.kickstart.com_correction_axes", [x.strip() for x in a.axes.split(",")])
+        set_by_path(ev.cfg, "runner.kickstart.com_correction_sides", [x.strip() for x in a.sides.split(",")])
         from papl.runners.com_correction import ComCorrection
         correction = ComCorrection(ev.cfg)
     except (ValueError, ConfigError, CheckpointError, FileNotFoundError) as e:
@@ -111,6 +116,7 @@ def main(argv=None) -> int:
     print(json.dumps({"checkpoint": os.path.abspath(ckpt), "commands": ev.commands.tolist(),
                       "trials_per_command": a.trials, "duration_s": a.duration_s, "windows": windows,
                       "axes": list(ev.cfg.runner.kickstart.com_correction_axes),
+                      "sides": list(ev.cfg.runner.kickstart.com_correction_sides),
                       "gains": {str(g): r for g, r in out.items()}}))
     return 0
 

@@ -263,3 +263,28 @@ def test_the_com_correction_keeps_to_its_windows_and_axes():
                        ("com_correction_axes", ["z"]), ("com_correction_axes", ["y", "y"])):
         with pytest.raises(ValueError, match=key):
             ComCorrection(load_config("papl", {"runner": {"kickstart": {key: value}}}))
+
+
+def test_a_one_sided_com_correction_moves_only_the_draws_shifted_to_that_side():
+    """runner.kickstart.com_correction_sides [right] (session 42): a right shift (c_y < 0) is corrected as with
+    both sides, a left one not at all; c_x keeps its correction whatever the side."""
+    from papl.config import load_config
+    from papl.runners.com_correction import ComCorrection
+    both = ComCorrection(load_config("papl", {"runner": {"kickstart": {"com_correction_axes": ["y"]}}}))
+    right = ComCorrection(load_config("papl", {"runner": {"kickstart": {"com_correction_axes": ["y"],
+                                                                        "com_correction_sides": ["right"]}}}))
+    cols = both.cols.start
+    x = np.zeros((2, 35))
+    x[0, cols + 1], x[1, cols + 1] = -2.0, 2.0               # c_y -0.1 (right), +0.1 (left)
+    phase = np.full(2, 1.5 * PI)
+    d_both, d_right = both.delta_actions(x, phase), right.delta_actions(x, phase)
+    np.testing.assert_allclose(d_right[0], d_both[0], atol=1e-12)
+    assert np.abs(d_both[1]).max() > 0.2 and np.abs(d_right[1]).max() == 0.0
+    xy = ComCorrection(load_config("papl", {"runner": {"kickstart": {"com_correction_sides": ["right"]}}}))
+    x[:, cols] = 1.0                                           # c_x 0.05 on both
+    d = xy.delta_actions(x, phase)
+    x_only = x.copy()
+    x_only[:, cols + 1] = 0.0
+    np.testing.assert_allclose(d[1], xy.delta_actions(x_only, phase)[1], atol=1e-12)
+    with pytest.raises(ValueError, match="com_correction_sides"):
+        ComCorrection(load_config("papl", {"runner": {"kickstart": {"com_correction_sides": ["up"]}}}))

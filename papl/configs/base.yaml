@@ -330,6 +330,8 @@ runner:                        # rsl-rl-lib 5.5.1 train config (papl/runners/pap
     com_correction_windows: [carving, dismount, pushing, mount]   # the phase windows (by `windows`' edges) whose
                                # labels com_correction moves (session 42: PUSHING's alone, where the falls are)
     com_correction_axes: [x, y]  # the trunk's axes com_correction moves it along (session 42: [y], the lateral)
+    com_correction_sides: [right, left]   # the lateral shifts com_correction moves the trunk against: right (c_y < 0),
+                               # left (c_y > 0); session 42: [right] (moved right, a rider on a left shift pushes less)
     coef: 1.0                  # weight of the BC term (mean squared error of the mean action) at the start: it scales
                                # the BC steps' learning rate (their Adam's step does not depend on the loss's scale)
     coef_end: 0.0              # ... falling linearly to this over decay_iterations

@@ -25,7 +25,11 @@ up.  Kept for the experiments that restrict it (a window, a stance, a smaller ga
 Session 42 (``scripts/probe_lateral_offset.py``): with the clock held in PUSHING, a trunk moved sideways against
 a right CoM shift (c_y -0.1 m, the trunk +0.02 / +0.04 m to the left) keeps papl_calf_wip up in 17 / 19 of 20
 trials against 12 as it is.  ``runner.kickstart.com_correction_windows`` restricts the correction to phase windows
-(the kickstart's, by its ``windows`` edges) and ``com_correction_axes`` to the lateral axis.
+(the kickstart's, by its ``windows`` edges), ``com_correction_axes`` to the lateral axis and ``com_correction_sides``
+to the draws shifted to one side: with the running clock (the protocol's draws otherwise) the trunk moved 0.02 m
+left in PUSHING keeps 17 of 30 trials at c_y -0.1 against 4, while moved 0.02 m right at c_y +0.1 it keeps 14
+against 19 (the push slows: 0.27 m/s against 0.71), and a network trained on the two-sided correction fell twice as
+often with a left shift (kick_s42_pushlean 5900).
 """
 from __future__ import annotations
 
@@ -37,6 +41,7 @@ from papl.envs.references import com_shifted_postures, pushing_weight, reference
 
 STEP = 0.01     # m, the finite difference of the references' Jacobian
 AXES = ("x", "y")
+SIDES = ("right", "left")     # a lateral CoM shift c_y < 0 (right) or > 0 (left)
 
 
 class ComCorrection:
@@ -53,8 +58,13 @@ class ComCorrection:
                              f"{list(WINDOW_NAMES)}, got {windows}")
         if not axes or any(x not in AXES for x in axes) or len(set(axes)) != len(axes):
             raise ValueError(f"runner.kickstart.com_correction_axes must name distinct axes among {list(AXES)}, got {axes}")
+        sides = list(kc.com_correction_sides)
+        if not sides or any(x not in SIDES for x in sides) or len(set(sides)) != len(sides):
+            raise ValueError(f"runner.kickstart.com_correction_sides must name distinct sides among {list(SIDES)}, "
+                             f"got {sides}")
         self.window_mask = np.array([w in windows for w in WINDOW_NAMES])    # by merge_runner's window index
         self.axis_mask = np.array([x in axes for x in AXES], float)
+        self.right, self.left = "right" in sides, "left" in sides
         self.action_scale = float(cfg.robot.action_scale)
         offsets = np.array([[0.0, 0.0, 0.0], [STEP, 0.0, 0.0], [0.0, STEP, 0.0]])
         q_c, q_p, used = com_shifted_postures(references_from_config(cfg), offsets)
@@ -70,8 +80,11 @@ class ComCorrection:
     def delta_actions(self, x_int_normalised, phase, window=None) -> np.ndarray:
         """(M, 12) added to the teacher's mean actions: the joint change that moves the trunk by -gain c_xy
         (the axes of ``com_correction_axes``); zero where ``window`` (M,), the kickstart's window index of each
-        sample, is not one of ``com_correction_windows`` (``window`` None: every sample corrected)."""
-        offset = -self.gain * self.com_shift(x_int_normalised)[:, :2] * self.axis_mask
+        sample, is not one of ``com_correction_windows`` (``window`` None: every sample corrected); a lateral
+        shift to a side not in ``com_correction_sides`` gets no lateral correction."""
+        c = self.com_shift(x_int_normalised)[:, :2].copy()
+        c[:, 1] = np.where(c[:, 1] < 0, c[:, 1] if self.right else 0.0, c[:, 1] if self.left else 0.0)
+        offset = -self.gain * c * self.axis_mask
         if window is not None:
             offset = offset * self.window_mask[np.asarray(window, int)][:, None]
         w = pushing_weight(phase)[:, None]
