@@ -224,7 +224,13 @@ PROTO=(--set 'env.init_phase=[3.1416, 3.1416]' --set 'env.board_start_speed=[0.0
 #   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
 #       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
 #       "${HARD[@]}" "${COMW[@]}" "${STD15[@]}" "${PUSHLEAN[@]}" > logs/X.out 2>&1 &
+# (kick_s42_leanright 5900: 47 + 48 of 120 (papl_calf_wip 101), the right end's falls 4 against 7 but the hop's start
+# (1.7-1.8 pi) 13 against 4; stopped at 5915.  Next: BC and the lean in 1.2-1.6 pi only, the hop's start PPO's)
 PUSHLEAN=(--set 'runner.kickstart.experts=["dismount=resources/policies/papl_dismount_wip", "pushing=resources/policies/papl_calf_wip", "carving,mount=resources/policies/papl_merged_wip"]'
           --set runner.kickstart.window_weights.pushing=1.0 --set runner.kickstart.com_correction=true
           --set 'runner.kickstart.com_correction_windows=[pushing]' --set 'runner.kickstart.com_correction_axes=[y]'
           --set 'runner.kickstart.com_correction_sides=[right]' --set rewards.com_references.gain=0.2)
+# LEAN16 (session 42, not yet run): PUSHLEAN with the BC term (and so its lean) off at the hop's start, 1.6-1.8 pi
+# (runner.kickstart.phase_weights), left to PPO as under CALF, so that the labels lean in the push proper only
+# (after PUSHLEAN: ... "${STD15[@]}" "${PUSHLEAN[@]}" "${LEAN16[@]}")
+LEAN16=(--set 'runner.kickstart.phase_weights=[[1.6, 1.8, 0.0]]')

@@ -40,7 +40,9 @@ def test_kickstart_config_errors_name_the_key(experts):
     check_kickstart_cfg(good)
     for key, value, msg in (("handoff", "zero", "handoff"), ("coef", -1.0, "coef"), ("num_epochs", 0, "num_epochs"),
                             ("decay_iterations", 1.5, "decay_iterations"), ("learning_rate", 0.0, "learning_rate"),
-                            ("windows", [0.8, 1.2], "window edges"), ("experts", [f"pushing,dismount={a}"], "without an expert")):
+                            ("windows", [0.8, 1.2], "window edges"), ("experts", [f"pushing,dismount={a}"], "without an expert"),
+                            ("phase_weights", [[1.8, 1.6, 0.0]], "phase_weights"), ("phase_weights", [[1.6, 1.8]], "phase_weights"),
+                            ("phase_weights", [[1.6, 2.5, 0.0]], "phase_weights"), ("phase_weights", [[1.6, 1.8, -1.0]], "phase_weights")):
         with pytest.raises(ValueError, match=msg):
             check_kickstart_cfg({**good, key: value})
 
@@ -288,3 +290,32 @@ def test_a_one_sided_com_correction_moves_only_the_draws_shifted_to_that_side():
     np.testing.assert_allclose(d[1], xy.delta_actions(x_only, phase)[1], atol=1e-12)
     with pytest.raises(ValueError, match="com_correction_sides"):
         ComCorrection(load_config("papl", {"runner": {"kickstart": {"com_correction_sides": ["up"]}}}))
+
+
+def test_phase_weights_leave_part_of_a_window_to_ppo(experts):
+    """runner.kickstart.phase_weights [[1.6, 1.8, 0]] (session 42): every sample of PUSHING's window cloned at its
+    window's weight except those in 1.6-1.8 pi; a rollout there alone moves nothing, one sample at 1.3 pi moves
+    the actor; sample_weights gives the window's weight outside the interval, wrapping the phase."""
+    from papl.runners.kickstart import sample_weights
+    _, a, b = experts
+    cfg = _cfg(a, b, n=4, phase_weights=[[1.6, 1.8, 0.0]])
+    env, runner = _runner(cfg)
+    try:
+        obs = runner.alg.storage.observations
+        targets, windows = runner.label(obs)
+        targets = targets + 0.5
+        actor = runner.alg._raw_actor
+        before = {k: v.clone() for k, v in actor.state_dict().items()}
+        pushing = np.full_like(windows, WINDOW_NAMES.index("pushing"))
+        phase = np.full(windows.shape, 1.7 * PI)
+        out = runner.behaviour_cloning(obs, targets, pushing, 1.0, phase=phase)
+        assert out["bc"] > 0.2
+        assert all(torch.equal(v, actor.state_dict()[k]) for k, v in before.items())
+        phase[0, 0] = 1.3 * PI
+        runner.behaviour_cloning(obs, targets, pushing, 1.0, phase=phase)
+        assert not all(torch.equal(v, actor.state_dict()[k]) for k, v in before.items())
+    finally:
+        env.close()
+    kc = cfg.runner.kickstart.to_dict()
+    w = sample_weights(kc, np.array([2, 2, 2, 3]), np.array([1.3, 1.75, -0.3, 1.8]) * PI)
+    np.testing.assert_allclose(w, [1.0, 0.0, 0.0, 1.0])                # -0.3 pi is 1.7 pi

@@ -345,6 +345,10 @@ runner:                        # rsl-rl-lib 5.5.1 train config (papl/runners/pap
       dismount: 1.0
       pushing: 1.0
       mount: 1.0
+    phase_weights: []          # [[from, to, weight], ...] (units of pi, 0 <= from < to <= 2): a sample whose phase
+                               # lies in [from pi, to pi) takes that weight instead of its window's (the last entry
+                               # that holds it), e.g. [[1.6, 1.8, 0.0]]: the hop's start PPO's alone while the rest
+                               # of PUSHING's window is cloned (session 42).  []: the window weights alone
   obs_groups:                  # observation groups of each model (docs/observations.md)
     actor: [o, x_scan, x_int, x_ext]     # [o, z_per, z_int, x_ext] after the encoders: 91 inputs
     critic: [o, x_scan, x_full]

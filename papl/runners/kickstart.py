@@ -55,6 +55,23 @@ def check_kickstart_cfg(kc) -> None:
     if not (np.all(weights >= 0) and weights.sum() > 0):
         raise ValueError("runner.kickstart.window_weights must be >= 0 and not all 0, got "
                          f"{dict(zip(WINDOW_NAMES, weights.tolist()))}")
+    for entry in kc["phase_weights"]:
+        ok = (isinstance(entry, (list, tuple)) and len(entry) == 3
+              and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in entry))
+        if not ok or not (0.0 <= entry[0] < entry[1] <= 2.0 and entry[2] >= 0):
+            raise ValueError("runner.kickstart.phase_weights entries must be [from, to, weight] with "
+                             f"0 <= from < to <= 2 (units of pi) and weight >= 0, got {entry}")
+
+
+def sample_weights(kc, windows: np.ndarray, phase: np.ndarray) -> np.ndarray:
+    """Each sample's BC weight: its window's ``window_weights`` entry, or, where its phase (rad, any real) lies in
+    [from pi, to pi) of a ``phase_weights`` entry (the last that holds it), that entry's weight (session 42: the
+    hop's start, 1.6-1.8 pi, left to PPO while the rest of PUSHING's window is cloned)."""
+    w = window_weights(kc)[np.asarray(windows, int)]
+    u = np.mod(np.asarray(phase, float), 2 * np.pi) / np.pi
+    for lo, hi, weight in kc["phase_weights"]:
+        w = np.where((u >= lo) & (u < hi), float(weight), w)
+    return w
 
 
 def window_weights(kc) -> np.ndarray:
@@ -103,6 +120,7 @@ class KickstartRunner(PaplRunner):
         self.bc_params = [p for n, p in actor.named_parameters() if not n.startswith("distribution.") and p.requires_grad]
         self.bc_learning_rate = float(kc["learning_rate"])
         self.bc_window_weights = torch.as_tensor(window_weights(kc), dtype=torch.float32)
+        self.bc_kickstart_cfg = {"window_weights": dict(kc["window_weights"]), "phase_weights": list(kc["phase_weights"])}
         self.bc_optimizer = torch.optim.Adam(self.bc_params, lr=self.bc_learning_rate)
         a = self.cfg["actor"]
         self.phase_group, self.phase_index = a["phase_group"], list(a["phase_index"])
@@ -119,11 +137,15 @@ class KickstartRunner(PaplRunner):
         u = min(1.0, k / self.decay_iterations)
         return self.coef0 + u * (self.coef1 - self.coef0)
 
+    def phase_of(self, observations) -> np.ndarray:
+        """The clock's phase (rad) of every sample, from the actor's phase embedding."""
+        emb = observations[self.phase_group][..., self.phase_index].cpu().numpy().astype(float)
+        return np.arctan2(emb[..., 1], emb[..., 0])            # Phi = (cos phi, sin phi), Sec. IV-A
+
     def label(self, observations) -> tuple[torch.Tensor, np.ndarray]:
         """The teacher's mean actions (T, N, A) for a rollout's observations (T, N), step by step in their
         order (the hand-off's take-overs), and the phase window of each sample (T, N)."""
-        emb = observations[self.phase_group][..., self.phase_index].cpu().numpy().astype(float)
-        phase = np.arctan2(emb[..., 1], emb[..., 0])           # Phi = (cos phi, sin phi), Sec. IV-A
+        phase = self.phase_of(observations)
         targets, windows = [], []
         for t in range(phase.shape[0]):
             window, fresh = self.teacher.step_inputs(phase[t])
@@ -138,16 +160,23 @@ class KickstartRunner(PaplRunner):
         storage = self.alg.storage
         targets, windows = self.label(storage.observations)
         loss_dict = self.alg.update()                           # PPO (rsl-rl), on the same rollout
-        loss_dict.update(self.behaviour_cloning(storage.observations, targets, windows, self.coef(it)))
+        loss_dict.update(self.behaviour_cloning(storage.observations, targets, windows, self.coef(it),
+                                                phase=self.phase_of(storage.observations)))
         return loss_dict
 
-    def behaviour_cloning(self, observations, targets: torch.Tensor, windows: np.ndarray, coef: float) -> dict:
+    def behaviour_cloning(self, observations, targets: torch.Tensor, windows: np.ndarray, coef: float,
+                          phase: np.ndarray | None = None) -> dict:
         """The BC passes over one rollout; returns the mean unweighted error (and per window).  With
-        ``coef`` 0 the error is measured without a step."""
+        ``coef`` 0 the error is measured without a step.  ``phase`` (rad, as ``windows``): the samples' phases,
+        for ``phase_weights`` (None: the window weights alone)."""
         actor = self.alg._raw_actor
         obs = observations.flatten(0, 1)
         target = targets.flatten(0, 1).to(self.device)
         window = windows.reshape(-1)
+        if phase is None:
+            weights = self.bc_window_weights[torch.as_tensor(window)]
+        else:
+            weights = torch.as_tensor(sample_weights(self.bc_kickstart_cfg, windows, phase).reshape(-1), dtype=torch.float32)
         n = target.shape[0]
         sums, counts, total, steps = np.zeros(len(WINDOW_NAMES)), np.zeros(len(WINDOW_NAMES)), 0.0, 0
         epochs = self.bc_epochs if coef > 0 else 1
@@ -160,7 +189,7 @@ class KickstartRunner(PaplRunner):
                     err = ((actor(obs[idx.to(obs.device)]) - target[idx.to(target.device)]) ** 2).mean(-1)
                 loss = err.mean()                               # the unweighted error (Loss/bc)
                 if coef > 0:
-                    w = self.bc_window_weights[torch.as_tensor(window[idx.numpy()])].to(err.device)
+                    w = weights[idx].to(err.device)
                     self.bc_optimizer.zero_grad()
                     (err * w).mean().backward()
                     if self.is_distributed:
