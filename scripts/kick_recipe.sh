@@ -230,7 +230,7 @@ PUSHLEAN=(--set 'runner.kickstart.experts=["dismount=resources/policies/papl_dis
           --set runner.kickstart.window_weights.pushing=1.0 --set runner.kickstart.com_correction=true
           --set 'runner.kickstart.com_correction_windows=[pushing]' --set 'runner.kickstart.com_correction_axes=[y]'
           --set 'runner.kickstart.com_correction_sides=[right]' --set rewards.com_references.gain=0.2)
-# LEAN16 (session 42, not yet run): PUSHLEAN with the BC term (and so its lean) off at the hop's start, 1.6-1.8 pi
-# (runner.kickstart.phase_weights), left to PPO as under CALF, so that the labels lean in the push proper only
-# (after PUSHLEAN: ... "${STD15[@]}" "${PUSHLEAN[@]}" "${LEAN16[@]}")
+# LEAN16 (session 42; kick_s42_lean16 stopped after one iteration, not yet measured): PUSHLEAN with the BC term (and
+# so its lean) off at the hop's start, 1.6-1.8 pi (runner.kickstart.phase_weights), left to PPO as under CALF, so
+# that the labels lean in the push proper only (after PUSHLEAN: ... "${STD15[@]}" "${PUSHLEAN[@]}" "${LEAN16[@]}")
 LEAN16=(--set 'runner.kickstart.phase_weights=[[1.6, 1.8, 0.0]]')
