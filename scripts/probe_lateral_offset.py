@@ -59,9 +59,9 @@ def com_y_overrides(c_y: float) -> list:
 def lateral_offset(jac_carving, jac_pushing, action_scale: float, offset_y: float, windows=None):
     """A ``run_trials`` policy wrapper: the mean action plus the joint change (in action units) that moves the
     trunk ``offset_y`` m sideways (+: left) with the feet kept, PUSHING's in PUSHING, CARVING's in CARVING,
-    between them in the transitions (``references.pushing_weight``); in the windows of ``windows`` only."""
+    between them in the transitions (``com_correction.joint_change``); in the windows of ``windows`` only."""
     import torch
-    from papl.envs.references import pushing_weight
+    from papl.runners.com_correction import joint_change
     off = np.array([0.0, offset_y])
 
     def wrap(policy, env):
@@ -69,8 +69,7 @@ def lateral_offset(jac_carving, jac_pushing, action_scale: float, offset_y: floa
             a = policy(obs)
             if offset_y == 0.0:
                 return a
-            w = pushing_weight(env.phase)[:, None]
-            d = ((1.0 - w) * (jac_carving @ off) + w * (jac_pushing @ off)) / action_scale
+            d = joint_change(jac_carving, jac_pushing, np.tile(off, (len(env.phase), 1)), env.phase, action_scale)
             if windows is not None:
                 d = d * np.isin(violation_window(env.phase), list(windows))[:, None]
             return a + torch.as_tensor(d, dtype=a.dtype, device=a.device)

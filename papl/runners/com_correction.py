@@ -44,6 +44,22 @@ AXES = ("x", "y")
 SIDES = ("right", "left")     # a lateral CoM shift c_y < 0 (right) or > 0 (left)
 
 
+def distinct_names(values, allowed, key: str) -> list:
+    """``values`` as a list, or a ValueError naming ``key`` unless they are distinct names among ``allowed``."""
+    values = list(values)
+    if not values or any(v not in allowed for v in values) or len(set(values)) != len(values):
+        raise ValueError(f"{key} must name distinct entries among {list(allowed)}, got {values}")
+    return values
+
+
+def joint_change(jac_carving: np.ndarray, jac_pushing: np.ndarray, offset: np.ndarray, phase,
+                 action_scale: float) -> np.ndarray:
+    """(M, 12) action change that moves the trunk by ``offset`` (M, 2) m in S with the feet kept: CARVING's
+    Jacobian (12, 2) in CARVING, PUSHING's in PUSHING, between them in the transitions (``pushing_weight``)."""
+    w = pushing_weight(phase)[:, None]
+    return ((1.0 - w) * offset @ jac_carving.T + w * offset @ jac_pushing.T) / action_scale
+
+
 class ComCorrection:
     def __init__(self, cfg):
         from papl.runners.merge_runner import WINDOW_NAMES
@@ -51,17 +67,9 @@ class ComCorrection:
         self.cols = self.domain.slices["com_shift"]
         self.gain = float(cfg.rewards.com_references.gain)
         kc = cfg.runner.kickstart
-        windows, axes = list(kc.com_correction_windows), list(kc.com_correction_axes)
-        bad = [w for w in windows if w not in WINDOW_NAMES]
-        if bad or not windows or len(set(windows)) != len(windows):
-            raise ValueError(f"runner.kickstart.com_correction_windows must name distinct windows among "
-                             f"{list(WINDOW_NAMES)}, got {windows}")
-        if not axes or any(x not in AXES for x in axes) or len(set(axes)) != len(axes):
-            raise ValueError(f"runner.kickstart.com_correction_axes must name distinct axes among {list(AXES)}, got {axes}")
-        sides = list(kc.com_correction_sides)
-        if not sides or any(x not in SIDES for x in sides) or len(set(sides)) != len(sides):
-            raise ValueError(f"runner.kickstart.com_correction_sides must name distinct sides among {list(SIDES)}, "
-                             f"got {sides}")
+        windows = distinct_names(kc.com_correction_windows, WINDOW_NAMES, "runner.kickstart.com_correction_windows")
+        axes = distinct_names(kc.com_correction_axes, AXES, "runner.kickstart.com_correction_axes")
+        sides = distinct_names(kc.com_correction_sides, SIDES, "runner.kickstart.com_correction_sides")
         self.window_mask = np.array([w in windows for w in WINDOW_NAMES])    # by merge_runner's window index
         self.axis_mask = np.array([x in axes for x in AXES], float)
         self.right, self.left = "right" in sides, "left" in sides
@@ -87,9 +95,7 @@ class ComCorrection:
         offset = -self.gain * c * self.axis_mask
         if window is not None:
             offset = offset * self.window_mask[np.asarray(window, int)][:, None]
-        w = pushing_weight(phase)[:, None]
-        dq = (1.0 - w) * offset @ self.jac_carving.T + w * offset @ self.jac_pushing.T
-        return dq / self.action_scale
+        return joint_change(self.jac_carving, self.jac_pushing, offset, phase, self.action_scale)
 
     def correct(self, targets: torch.Tensor, x_int_normalised: torch.Tensor, phase: np.ndarray,
                 window=None) -> torch.Tensor:

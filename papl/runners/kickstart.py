@@ -66,8 +66,11 @@ def check_kickstart_cfg(kc) -> None:
 def sample_weights(kc, windows: np.ndarray, phase: np.ndarray) -> np.ndarray:
     """Each sample's BC weight: its window's ``window_weights`` entry, or, where its phase (rad, any real) lies in
     [from pi, to pi) of a ``phase_weights`` entry (the last that holds it), that entry's weight (session 42: the
-    hop's start, 1.6-1.8 pi, left to PPO while the rest of PUSHING's window is cloned)."""
+    hop's start, 1.6-1.8 pi, left to PPO while the rest of PUSHING's window is cloned); ``phase`` None: the window
+    weights alone."""
     w = window_weights(kc)[np.asarray(windows, int)]
+    if phase is None:
+        return w
     u = np.mod(np.asarray(phase, float), 2 * np.pi) / np.pi
     for lo, hi, weight in kc["phase_weights"]:
         w = np.where((u >= lo) & (u < hi), float(weight), w)
@@ -119,8 +122,6 @@ class KickstartRunner(PaplRunner):
         actor = self.alg._raw_actor
         self.bc_params = [p for n, p in actor.named_parameters() if not n.startswith("distribution.") and p.requires_grad]
         self.bc_learning_rate = float(kc["learning_rate"])
-        self.bc_window_weights = torch.as_tensor(window_weights(kc), dtype=torch.float32)
-        self.bc_kickstart_cfg = {"window_weights": dict(kc["window_weights"]), "phase_weights": list(kc["phase_weights"])}
         self.bc_optimizer = torch.optim.Adam(self.bc_params, lr=self.bc_learning_rate)
         a = self.cfg["actor"]
         self.phase_group, self.phase_index = a["phase_group"], list(a["phase_index"])
@@ -142,10 +143,11 @@ class KickstartRunner(PaplRunner):
         emb = observations[self.phase_group][..., self.phase_index].cpu().numpy().astype(float)
         return np.arctan2(emb[..., 1], emb[..., 0])            # Phi = (cos phi, sin phi), Sec. IV-A
 
-    def label(self, observations) -> tuple[torch.Tensor, np.ndarray]:
+    def label(self, observations, phase: np.ndarray | None = None) -> tuple[torch.Tensor, np.ndarray]:
         """The teacher's mean actions (T, N, A) for a rollout's observations (T, N), step by step in their
-        order (the hand-off's take-overs), and the phase window of each sample (T, N)."""
-        phase = self.phase_of(observations)
+        order (the hand-off's take-overs), and the phase window of each sample (T, N); ``phase``: the samples'
+        (``phase_of``), when the caller has them."""
+        phase = self.phase_of(observations) if phase is None else phase
         targets, windows = [], []
         for t in range(phase.shape[0]):
             window, fresh = self.teacher.step_inputs(phase[t])
@@ -158,10 +160,10 @@ class KickstartRunner(PaplRunner):
 
     def update_policy(self, it: int) -> dict:
         storage = self.alg.storage
-        targets, windows = self.label(storage.observations)
+        phase = self.phase_of(storage.observations)
+        targets, windows = self.label(storage.observations, phase)
         loss_dict = self.alg.update()                           # PPO (rsl-rl), on the same rollout
-        loss_dict.update(self.behaviour_cloning(storage.observations, targets, windows, self.coef(it),
-                                                phase=self.phase_of(storage.observations)))
+        loss_dict.update(self.behaviour_cloning(storage.observations, targets, windows, self.coef(it), phase=phase))
         return loss_dict
 
     def behaviour_cloning(self, observations, targets: torch.Tensor, windows: np.ndarray, coef: float,
@@ -173,10 +175,7 @@ class KickstartRunner(PaplRunner):
         obs = observations.flatten(0, 1)
         target = targets.flatten(0, 1).to(self.device)
         window = windows.reshape(-1)
-        if phase is None:
-            weights = self.bc_window_weights[torch.as_tensor(window)]
-        else:
-            weights = torch.as_tensor(sample_weights(self.bc_kickstart_cfg, windows, phase).reshape(-1), dtype=torch.float32)
+        weights = torch.as_tensor(sample_weights(self.cfg["kickstart"], windows, phase).reshape(-1), dtype=torch.float32)
         n = target.shape[0]
         sums, counts, total, steps = np.zeros(len(WINDOW_NAMES)), np.zeros(len(WINDOW_NAMES)), 0.0, 0
         epochs = self.bc_epochs if coef > 0 else 1
