@@ -234,3 +234,12 @@ PUSHLEAN=(--set 'runner.kickstart.experts=["dismount=resources/policies/papl_dis
 # so its lean) off at the hop's start, 1.6-1.8 pi (runner.kickstart.phase_weights), left to PPO as under CALF, so
 # that the labels lean in the push proper only (after PUSHLEAN: ... "${STD15[@]}" "${PUSHLEAN[@]}" "${LEAN16[@]}")
 LEAN16=(--set 'runner.kickstart.phase_weights=[[1.6, 1.8, 0.0]]')
+# GAMMA995 (session 43): the discount 0.995 instead of 0.99 (a 4 s horizon at the 50 Hz policy instead of 2 s; the paper
+# gives no value) with every step's reward halved (rewards.total_scale 0.5), so that r / (1 - gamma), the value's scale,
+# stays where papl_calf_wip's critic has it (PPO's value clip moves a value 0.2 an update) while a fall costs the
+# rider twice the shaping terms it did: the falls left are at the hop (1.6-1.9 pi), where r1-r4's references pay a
+# fast step onto the deck against a fall that cost ~0.19 / (1 - 0.99) = 19 units of return.  After the recipe and STD15:
+#   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
+#       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
+#       "${HARD[@]}" "${COMW[@]}" "${STD15[@]}" "${GAMMA995[@]}" > logs/X.out 2>&1 &
+GAMMA995=(--set runner.algorithm.gamma=0.995 --set rewards.total_scale=0.5)

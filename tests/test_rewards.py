@@ -256,6 +256,27 @@ def test_exp_negative_and_clipping_cannot_both_be_on():
         SkateEnv(cfg, num_envs=1)
 
 
+def test_total_scale_scales_the_per_step_total_and_not_the_terms():
+    """rewards.total_scale (session 43): the same steps give total_scale times the reward, termination
+    included, while Episode_Reward's sums (the terms) stay what they were; a scale <= 0 is refused."""
+    scales = {"alignment_body_tilt": 2.0, "smoothness_action_rate": -1.0, "termination": -6.0}
+    runs = []
+    for total in (1.0, 0.5):
+        e = SkateEnv(load_config("base", {"rewards": {"scales": scales, "only_positive_rewards": False,
+                                                      "total_scale": total}}), num_envs=3)
+        gen = torch.Generator().manual_seed(0)
+        rews = [e.step(0.8 * torch.randn(3, 12, generator=gen))[1].numpy().copy() for _ in range(30)]
+        runs.append((np.array(rews), {k: v.copy() for k, v in e.episode_sums.items()}))
+        e.close()
+    (r1, sums1), (r05, sums05) = runs
+    assert np.abs(r1).max() > 1e-3
+    np.testing.assert_allclose(r05, 0.5 * r1, rtol=1e-6, atol=1e-9)
+    for k in scales:
+        np.testing.assert_allclose(sums05[k], sums1[k], rtol=1e-6, atol=1e-9)
+    with pytest.raises(ValueError, match="total_scale must be > 0"):
+        SkateEnv(load_config("base", {"rewards": {"total_scale": 0.0}}), num_envs=1)
+
+
 def test_stroke_targets_sweep_back_in_stance_and_lift_in_swing():
     from papl.envs.references import stroke_phase, stroke_targets
     s = np.array([0.0, 0.499999, 0.75, 0.999999, 1.25])

@@ -219,6 +219,10 @@ rewards:
                                # Penalties shrink the reward instead of zeroing it. Needs only_positive_rewards: false
     enabled: false
     sigma: 0.02                # walk-these-ways' sigma_rew_neg, in the units of the (dt-scaled) per-step reward
+  total_scale: 1.0             # training aid (issue 11, session 43): the per-step total (termination included) times
+                               # this, after the terms are combined; with a longer discount (runner.algorithm.gamma
+                               # 0.995: 0.5) it keeps the value's scale, r / (1 - gamma), where the resumed critic has it.
+                               # Episode_Reward/* stay the unscaled terms. 1: the paper's reward
   temperatures:                # Table III: exp(-eps / temperature)
     command: 0.3               # r1
     body_position: 0.2         # r2

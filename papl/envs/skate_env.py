@@ -747,6 +747,9 @@ class SkateEnv(RewardTerms, VecEnv):
             raise ValueError(f"rewards.exp_negative.sigma must be > 0, got {rc.exp_negative.sigma}")
         if not float(rc.coast_speed_overspeed) >= 0.0:            # a type other than a number: load_config's error
             raise ValueError(f"rewards.coast_speed_overspeed must be >= 0, got {rc.coast_speed_overspeed}")
+        if not float(rc.total_scale) > 0.0:
+            raise ValueError(f"rewards.total_scale must be > 0, got {rc.total_scale}")
+        self.reward_total_scale = float(rc.total_scale)
         factor = self.dt if self.cfg.rewards.scale_by_dt else 1.0
         self.reward_scales = {k: float(v) * factor for k, v in scales.items() if v != 0}
         self.reward_functions = {k: getattr(self, f"_reward_{k}") for k in self.reward_scales}
@@ -777,7 +780,7 @@ class SkateEnv(RewardTerms, VecEnv):
             if rc.only_positive_rewards:               # legged_gym: clipped at 0
                 rew = np.maximum(rew, 0.0)
         self._safety_cache = None
-        return rew + term
+        return (rew + term) * self.reward_total_scale
 
     def _episode_log(self, env_ids: np.ndarray) -> dict:
         log = {}
