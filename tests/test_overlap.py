@@ -126,3 +126,29 @@ def test_learner_threads_rule():
     assert learner_threads(cores - 1, 1) == 1                  # overlapped: the cores left, at least one
     assert learner_threads(cores + 3, 1) == 1
     assert learner_threads(1, 2 * cores) == 1
+
+
+def test_critic_warmup_keeps_the_actor_and_trains_the_critic():
+    """runner.critic_warmup_iterations (session 43): in the run's first N iterations the actor (its std
+    too) is what it was and the critic moves; after them the actor moves as well."""
+    env, runner = setup(0, overlap=False)
+    runner.cfg["critic_warmup_iterations"] = 2
+    seen = record_updates(runner)
+    critics, update = [], runner.alg.update
+
+    def update_and_keep_the_critic():
+        critics.append(copy.deepcopy(runner.alg._raw_critic.state_dict()))
+        return update()
+    runner.alg.update = update_and_keep_the_critic
+    actor0 = copy.deepcopy(runner.alg._raw_actor.state_dict())
+    critic0 = copy.deepcopy(runner.alg._raw_critic.state_dict())
+    try:
+        runner.learn(3)
+    finally:
+        env.close()
+    assert len(seen) == 3
+    assert any(not torch.equal(v, critic0[k]) for k, v in critics[2].items())   # learnt in the warm-up
+    for k, v in actor0.items():                 # the actor the 2nd and 3rd updates were given: unchanged
+        assert torch.equal(seen[1]["actor"][k], v) and torch.equal(seen[2]["actor"][k], v), k
+    moved = [k for k, v in runner.alg._raw_actor.state_dict().items() if not torch.equal(v, actor0[k])]
+    assert moved                                # the third update (after the warm-up) moved it

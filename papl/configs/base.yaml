@@ -322,6 +322,10 @@ runner:                        # rsl-rl-lib 5.5.1 train config (papl/runners/pap
   overlap_collection: true     # with simulator workers (num_workers >= 1): collect rollout i+1 while PPO updates
                                # on rollout i, with the policy from before that update (policy lag of one
                                # iteration); false: rsl-rl's collect-then-update. In-process (K = 0): always false
+  critic_warmup_iterations: 0  # training aid (issue 11, session 43): the first N iterations of a run (resumed or not)
+                               # train the critic alone: the actor's parameters, its std's too, are put back after
+                               # each update (PPO's and the kickstart's BC step), so that a critic resumed under a
+                               # changed discount or reward fits its new values before the actor follows them.  0: off
   kickstart:                   # PPO with a behaviour-cloning term toward a composed teacher (papl/runners/kickstart.py;
                                # issue 11, not in the paper): fine-tune a merged network by PPO on the main line and
                                # keep the experts' skills in the objective (Schmitt et al. 2018, kickstarting)

@@ -93,7 +93,7 @@ class PaplRunner(OnPolicyRunner):
                     collector.generator.manual_seed(_stream_seed(seed, it + 1))
                     collector.start(obs)
                 t1 = time.monotonic()
-                loss_dict = self.update_policy(it)
+                loss_dict = self.update_with_warmup(it, start_it)
                 t2 = time.monotonic()
                 if overlap_now:
                     obs = collector.wait()
@@ -120,6 +120,20 @@ class PaplRunner(OnPolicyRunner):
         if self.logger.writer is not None:
             self.save(os.path.join(self.logger.log_dir, f"model_{self.current_learning_iteration}.pt"))
             self.logger.stop_logging_writer()
+
+    def update_with_warmup(self, it: int, start_it: int) -> dict:
+        """``update_policy``, except in the run's first ``critic_warmup_iterations`` iterations, where the
+        actor's parameters are put back after it: the critic alone learns (Adam's moments of the actor still
+        follow its gradients, so its first free steps start from this run's data)."""
+        warmup = int(self.cfg.get("critic_warmup_iterations", 0))
+        if it - start_it >= warmup:
+            return self.update_policy(it)
+        actor = self.alg._raw_actor
+        kept = {k: v.detach().clone() for k, v in actor.state_dict().items()}
+        loss_dict = self.update_policy(it)
+        actor.load_state_dict(kept)
+        loss_dict["critic_warmup"] = 1.0
+        return loss_dict
 
     def update_policy(self, it: int) -> dict:
         """The learning step of iteration ``it`` on the rollout in ``self.alg.storage``: PPO's update
