@@ -230,9 +230,11 @@ PUSHLEAN=(--set 'runner.kickstart.experts=["dismount=resources/policies/papl_dis
           --set runner.kickstart.window_weights.pushing=1.0 --set runner.kickstart.com_correction=true
           --set 'runner.kickstart.com_correction_windows=[pushing]' --set 'runner.kickstart.com_correction_axes=[y]'
           --set 'runner.kickstart.com_correction_sides=[right]' --set rewards.com_references.gain=0.2)
-# LEAN16 (session 42; kick_s42_lean16 stopped after one iteration, not yet measured): PUSHLEAN with the BC term (and
-# so its lean) off at the hop's start, 1.6-1.8 pi (runner.kickstart.phase_weights), left to PPO as under CALF, so
-# that the labels lean in the push proper only (after PUSHLEAN: ... "${STD15[@]}" "${PUSHLEAN[@]}" "${LEAN16[@]}")
+# LEAN16 (session 42): PUSHLEAN with the BC term (and so its lean) off at the hop's start, 1.6-1.8 pi
+# (runner.kickstart.phase_weights), left to PPO as under CALF, so that the labels lean in the push proper only (after
+# PUSHLEAN: ... "${STD15[@]}" "${PUSHLEAN[@]}" "${LEAN16[@]}").  kick_s43_lean16: 93, 88, 96 of 120 at 5900, 5950, 6000
+# (papl_calf_wip 101; 90 on fresh seeds 3+4), the hop's start falling more (9-18 in 1.6-1.8 pi against 5), the right
+# end as often (8, 8, 4 against 7).  Stopped; the lean line is closed
 LEAN16=(--set 'runner.kickstart.phase_weights=[[1.6, 1.8, 0.0]]')
 # GAMMA995 (session 43): the discount 0.995 instead of 0.99 (a 4 s horizon at the 50 Hz policy instead of 2 s; the paper
 # gives no value) with every step's reward halved (rewards.total_scale 0.5), so that r / (1 - gamma), the value's scale,
@@ -243,3 +245,6 @@ LEAN16=(--set 'runner.kickstart.phase_weights=[[1.6, 1.8, 0.0]]')
 #       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
 #       "${HARD[@]}" "${COMW[@]}" "${STD15[@]}" "${GAMMA995[@]}" > logs/X.out 2>&1 &
 GAMMA995=(--set runner.algorithm.gamma=0.995 --set rewards.total_scale=0.5)
+# WARM20 (session 43): the run's first 20 updates train the critic alone (runner.critic_warmup_iterations; the actor put
+# back after each), for a critic resumed under a changed discount or reward (after GAMMA995: ... "${GAMMA995[@]}" "${WARM20[@]}")
+WARM20=(--set runner.critic_warmup_iterations=20)
