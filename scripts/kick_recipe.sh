@@ -244,6 +244,8 @@ LEAN16=(--set 'runner.kickstart.phase_weights=[[1.6, 1.8, 0.0]]')
 #   DENSE=1 RESUME=resources/policies/papl_calf_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
 #       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
 #       "${HARD[@]}" "${COMW[@]}" "${STD15[@]}" "${GAMMA995[@]}" > logs/X.out 2>&1 &
+# (kick_s43_gamma: 80, 86, 92, 87 of 120 at 5900-6050, papl_calf_wip 101; with WARM20 below, kick_s43_gwarm: 92, 90 at
+# 5900, 5950: the drop was the critic's, the hop's falls did not go (11-20 in 1.6-1.8 pi against 5).  Stopped)
 GAMMA995=(--set runner.algorithm.gamma=0.995 --set rewards.total_scale=0.5)
 # WARM20 (session 43): the run's first 20 updates train the critic alone (runner.critic_warmup_iterations; the actor put
 # back after each), for a critic resumed under a changed discount or reward (after GAMMA995: ... "${GAMMA995[@]}" "${WARM20[@]}")
