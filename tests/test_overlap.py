@@ -152,3 +152,13 @@ def test_critic_warmup_keeps_the_actor_and_trains_the_critic():
         assert torch.equal(seen[1]["actor"][k], v) and torch.equal(seen[2]["actor"][k], v), k
     moved = [k for k, v in runner.alg._raw_actor.state_dict().items() if not torch.equal(v, actor0[k])]
     assert moved                                # the third update (after the warm-up) moved it
+
+
+def test_a_negative_critic_warmup_is_a_named_error():
+    env, runner = setup(0, overlap=False)
+    runner.cfg["critic_warmup_iterations"] = -1
+    try:
+        with pytest.raises(ValueError, match="critic_warmup_iterations must be >= 0"):
+            runner.learn(1)
+    finally:
+        env.close()

@@ -76,6 +76,9 @@ class PaplRunner(OnPolicyRunner):
         seed = torch.initial_seed()                # the action-noise streams derive from torch's seed
         start_it = self.current_learning_iteration
         total_it = start_it + num_learning_iterations
+        warmup = int(self.cfg.get("critic_warmup_iterations", 0))
+        if warmup < 0:
+            raise ValueError(f"runner.critic_warmup_iterations must be >= 0, got {warmup}")
         self.iteration_timings = []
         ready = False                              # a rollout for this iteration is already collected
         try:
@@ -93,7 +96,7 @@ class PaplRunner(OnPolicyRunner):
                     collector.generator.manual_seed(_stream_seed(seed, it + 1))
                     collector.start(obs)
                 t1 = time.monotonic()
-                loss_dict = self.update_with_warmup(it, start_it)
+                loss_dict = self.update_with_warmup(it, critic_only=it - start_it < warmup)
                 t2 = time.monotonic()
                 if overlap_now:
                     obs = collector.wait()
@@ -121,12 +124,11 @@ class PaplRunner(OnPolicyRunner):
             self.save(os.path.join(self.logger.log_dir, f"model_{self.current_learning_iteration}.pt"))
             self.logger.stop_logging_writer()
 
-    def update_with_warmup(self, it: int, start_it: int) -> dict:
-        """``update_policy``, except in the run's first ``critic_warmup_iterations`` iterations, where the
+    def update_with_warmup(self, it: int, critic_only: bool) -> dict:
+        """``update_policy``; with ``critic_only`` (the run's first ``critic_warmup_iterations`` iterations) the
         actor's parameters are put back after it: the critic alone learns (Adam's moments of the actor still
         follow its gradients, so its first free steps start from this run's data)."""
-        warmup = int(self.cfg.get("critic_warmup_iterations", 0))
-        if it - start_it >= warmup:
+        if not critic_only:
             return self.update_policy(it)
         actor = self.alg._raw_actor
         kept = {k: v.detach().clone() for k, v in actor.state_dict().items()}
