@@ -8,6 +8,8 @@
 # reference's evaluation of that seed).  Then: python scripts/eval_table.py --prefix <PREFIX> --ref <REF>.
 # PAUSE: a pkill -f pattern of training runs to stop (SIGSTOP) while the evaluation runs and to continue (SIGCONT)
 # after it, so that the two do not share the CPU; evaluations of one machine queue on a lock file.
+# JOBS: how many seeds run at once (default 1; each seed is its own --num_workers 1 process, so the trials are the
+# same whatever JOBS is: JOBS=2 halves the wall time on the 2-core machine).
 # A checkpoint from a run folder must be given as logs/papl/<run>/model_N.pt (evaluate.py reads its config.yaml).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,8 +18,10 @@ CKPT=$1; NAME=$2; SEEDS=${3:-"0 1"}
 PREFIX=${PREFIX:-eval}
 REFS=${REFS:-"hop50_5400=docs/results/session27_hop50_5400_test std15_5850=docs/results/session32_std15_5850_test"}
 PY=.venv/bin/python
+JOBS=${JOBS:-1}                   # seeds evaluated at once (one process each; 2 on this 2-core machine)
 C="0.5,-0.3;0.5,0.0;0.5,0.3;1.0,-0.3;1.0,0.0;1.0,0.3"       # the protocol's six commands (issue 11)
 [ -e "$CKPT" ] || { echo "eval_paired.sh: no checkpoint at $CKPT" >&2; exit 2; }
+case "$JOBS" in ''|*[!0-9]*|0) echo "eval_paired.sh: JOBS must be a positive integer, not '$JOBS'" >&2; exit 2;; esac
 for R in $REFS; do
   case "$R" in *=*) ;; *) echo "eval_paired.sh: REFS entry '$R' is not NAME=DIR" >&2; exit 2;; esac
 done
@@ -26,13 +30,23 @@ flock 9
 resume() { if [ -n "${PAUSE:-}" ]; then pkill -CONT -f "$PAUSE" || true; fi; }
 trap resume EXIT
 if [ -n "${PAUSE:-}" ]; then pkill -STOP -f "$PAUSE" || true; fi
+evaluate_seed() {   # one seed's evaluation (a process of its own, --num_workers 1: the trials do not depend on JOBS)
+  local S=$1 D=docs/results/${PREFIX}_${NAME}_test_seed$1
+  [ -f "$D/summary.json" ] && return 0
+  $PY scripts/evaluate.py --checkpoint "$CKPT" --num_workers 1 --commands "$C" --save_trials --seed "$S" --out "$D" \
+      > "$D.log" 2>&1 || { echo "eval_paired.sh: evaluate.py failed, see $D.log" >&2; return 1; }
+  rm -f "$D.log"
+}
+PIDS=()
+for S in $SEEDS; do
+  while [ "$(jobs -rp | wc -l)" -ge "$JOBS" ]; do sleep 2; done
+  evaluate_seed "$S" & PIDS+=($!)
+done
+FAILED=0
+for P in "${PIDS[@]}"; do wait "$P" || FAILED=1; done
+[ "$FAILED" = 0 ] || exit 1
 for S in $SEEDS; do
   D=docs/results/${PREFIX}_${NAME}_test_seed$S
-  if [ ! -f "$D/summary.json" ]; then
-    $PY scripts/evaluate.py --checkpoint "$CKPT" --num_workers 1 --commands "$C" --save_trials --seed "$S" --out "$D" \
-        > "$D.log" 2>&1 || { echo "eval_paired.sh: evaluate.py failed, see $D.log" >&2; exit 1; }
-    rm -f "$D.log"
-  fi
   for R in $REFS; do
     REF=${R%%=*}; DIR=${R#*=}_seed$S
     if [ -f "$DIR/trials.npz" ]; then

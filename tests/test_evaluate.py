@@ -542,6 +542,9 @@ def test_eval_paired_names_its_bad_input(tmp_path):
     (tmp_path / "model_1.pt").write_bytes(b"")
     r = sh(str(tmp_path / "model_1.pt"), "x", "0", REFS="docs/results/session27_hop50_5400_test")
     assert r.returncode == 2 and "is not NAME=DIR" in r.stderr
+    for jobs in ("0", "two", "-1"):
+        r = sh(str(tmp_path / "model_1.pt"), "x", "0", JOBS=jobs)
+        assert r.returncode == 2 and "JOBS must be a positive integer" in r.stderr
 
 
 def test_in_blocks_makes_each_row_independent_of_its_batch():
