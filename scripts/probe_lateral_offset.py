@@ -56,10 +56,18 @@ def com_y_overrides(c_y: float) -> list:
             f"domain_rand.draw_ranges={{com_shift: [[-0.1, 0.1], [{c_y}, {c_y}], [-0.1, 0.1]]}}"]
 
 
-def lateral_offset(jac_carving, jac_pushing, action_scale: float, offset_y: float, windows=None):
+def in_phase_range(phase, lo_pi: float, hi_pi: float):
+    """Whether each clock phase (rad) lies in [lo_pi, hi_pi) pi, taken modulo 2 pi; lo_pi > hi_pi wraps through 0
+    ([1.8, 0.2]: the mount's window)."""
+    x = np.mod(np.asarray(phase, float) / np.pi, 2.0)
+    return (x >= lo_pi) & (x < hi_pi) if lo_pi <= hi_pi else (x >= lo_pi) | (x < hi_pi)
+
+
+def lateral_offset(jac_carving, jac_pushing, action_scale: float, offset_y: float, windows=None, phases=None):
     """A ``run_trials`` policy wrapper: the mean action plus the joint change (in action units) that moves the
     trunk ``offset_y`` m sideways (+: left) with the feet kept, PUSHING's in PUSHING, CARVING's in CARVING,
-    between them in the transitions (``com_correction.joint_change``); in the windows of ``windows`` only."""
+    between them in the transitions (``com_correction.joint_change``); in the windows of ``windows`` only, or,
+    with ``phases`` = (lo, hi) in units of pi, in that stretch of the clock only (in_phase_range)."""
     import torch
     from papl.runners.com_correction import joint_change
     off = np.array([0.0, offset_y])
@@ -70,7 +78,9 @@ def lateral_offset(jac_carving, jac_pushing, action_scale: float, offset_y: floa
             if offset_y == 0.0:
                 return a
             d = joint_change(jac_carving, jac_pushing, np.tile(off, (len(env.phase), 1)), env.phase, action_scale)
-            if windows is not None:
+            if phases is not None:
+                d = d * in_phase_range(env.phase, *phases)[:, None]
+            elif windows is not None:
                 d = d * np.isin(violation_window(env.phase), list(windows))[:, None]
             return a + torch.as_tensor(d, dtype=a.dtype, device=a.device)
         return act
@@ -106,6 +116,9 @@ def main(argv=None) -> int:
     p.add_argument("--windows", default="pushing,mount",
                    help="comma-separated phase windows the offset acts in (carving, dismount, pushing, mount; "
                         "'all': every window)")
+    p.add_argument("--phases", default=None,
+                   help="LO,HI in units of pi: the offset acts where the clock is in [LO, HI) pi instead of --windows "
+                        "(session 44: 1.6,1.9, the hop; LO > HI wraps through 0)")
     a = p.parse_args(argv)
     try:
         com_ys, offsets = numbers(a.com_y, "--com_y"), numbers(a.offsets, "--offsets")
@@ -117,6 +130,12 @@ def main(argv=None) -> int:
             windows = [w.strip() for w in a.windows.split(",")]
             if not windows or any(w not in WINDOW_NAMES for w in windows):
                 raise ValueError(f"--windows takes 'all' or names among {list(WINDOW_NAMES)}, got {a.windows!r}")
+        phases = None
+        if a.phases is not None:
+            phases = numbers(a.phases, "--phases")
+            if len(phases) != 2 or not all(0.0 <= v <= 2.0 for v in phases) or phases[0] == phases[1]:
+                raise ValueError(f"--phases takes LO,HI, two different numbers in [0, 2] (units of pi), got {a.phases!r}")
+            windows = None
         ckpt, saved = resolve_policy(a.checkpoint)
         evs = {}
         for c_y in com_ys:
@@ -135,7 +154,7 @@ def main(argv=None) -> int:
         n = len(ev.commands) * a.trials
         for b in offsets:
             rec = run_trials(ev.cfg.to_dict(), ckpt, ev.commands, 0, a.trials, a.hold_phase, n, a.duration_s,
-                             wrap_policy=lateral_offset(jac_c, jac_p, correction.action_scale, b, windows))
+                             wrap_policy=lateral_offset(jac_c, jac_p, correction.action_scale, b, windows, phases))
             drawn = rec["x_int"][:, correction.cols.start + 1]
             if not np.allclose(drawn, c_y):
                 raise RuntimeError(f"the trials' c_y is not {c_y}: {drawn[:3]}")
@@ -147,7 +166,7 @@ def main(argv=None) -> int:
                   + f"  mean time to violation {t} s  left feet on the ground {lfg}  push speed {spd} m/s", flush=True)
     print(json.dumps({"checkpoint": os.path.abspath(ckpt), "commands": ev0.commands.tolist(),
                       "trials_per_command": a.trials, "duration_s": a.duration_s, "hold_phase": a.hold_phase,
-                      "windows": windows, "seed": a.seed, "results": out}))
+                      "windows": windows, "phases": phases, "seed": a.seed, "results": out}))
     return 0
 
 

@@ -146,6 +146,9 @@ def test_probe_lateral_offset_sets_every_trials_c_y_and_names_a_bad_flag(policy_
         assert s["trials"] == 2 and sum(s["windows"].values()) == s["violated"]
     bad = run_script("probe_lateral_offset.py", "--checkpoint", str(a), "--com_y", "left")
     assert bad.returncode == 2 and "--com_y" in bad.stderr and "Traceback" not in bad.stderr
+    for phases in ("1.6", "1.6,2.5", "1.7,1.7", "hop"):
+        bad = run_script("probe_lateral_offset.py", "--checkpoint", str(a), "--phases", phases)
+        assert bad.returncode == 2 and "--phases" in bad.stderr and "Traceback" not in bad.stderr
 
 
 def test_the_lateral_offset_is_the_references_trunk_move_in_its_windows():
@@ -168,3 +171,9 @@ def test_the_lateral_offset_is_the_references_trunk_move_in_its_windows():
     np.testing.assert_allclose(every[1].numpy(), np.full(12, 0.08), rtol=1e-6)
     same = plo.lateral_offset(jac_c, jac_p, 0.25, 0.0, None)(lambda obs: torch.ones(2, 12), env)({})
     assert torch.all(same == 1)
+    # --phases (session 44): a stretch of the clock in units of pi instead of the named windows, wrapping through 0
+    hop = type("Env", (), {"phase": np.array([1.65, 1.95, 0.1, 1.5]) * math.pi})()
+    d = plo.lateral_offset(jac_c, jac_p, 0.25, 0.02, ["carving"], (1.6, 1.9))(lambda obs: torch.zeros(4, 12), hop)({})
+    assert torch.any(d[0] != 0) and torch.all(d[1:] == 0)              # 1.65 pi only; the windows ignored
+    np.testing.assert_array_equal(plo.in_phase_range(hop.phase, 1.8, 0.2), [False, True, True, False])
+    np.testing.assert_array_equal(plo.in_phase_range(hop.phase + 2 * math.pi, 1.6, 1.9), [True, False, False, False])
