@@ -234,7 +234,12 @@ PUSHLEAN=(--set 'runner.kickstart.experts=["dismount=resources/policies/papl_dis
 # (runner.kickstart.phase_weights), left to PPO as under CALF, so that the labels lean in the push proper only (after
 # PUSHLEAN: ... "${STD15[@]}" "${PUSHLEAN[@]}" "${LEAN16[@]}").  kick_s43_lean16: 93, 88, 96 of 120 at 5900, 5950, 6000
 # (papl_calf_wip 101; 90 on fresh seeds 3+4), the hop's start falling more (9-18 in 1.6-1.8 pi against 5), the right
-# end as often (8, 8, 4 against 7).  Stopped; the lean line is closed
+# end as often (8, 8, 4 against 7).  Stopped.  Session 44: on fresh seeds its 6000 kept more than papl_calf_wip (484 of
+# 600 on seeds 0-9 against 458), and carried on (kick_s44_long, 6000 -> 6405) 91, 100, 104, 102 of 120 at 6100-6400 on
+# seeds 0+1, 480 of 600 on seeds 0-9 at 6400, which is resources/policies/papl_lean_wip (with its optimizer state); resume:
+#   DENSE=1 RESUME=resources/policies/papl_lean_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
+#       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
+#       "${HARD[@]}" "${COMW[@]}" "${STD15[@]}" "${PUSHLEAN[@]}" "${LEAN16[@]}" > logs/X.out 2>&1 &
 LEAN16=(--set 'runner.kickstart.phase_weights=[[1.6, 1.8, 0.0]]')
 # GAMMA995 (session 43): the discount 0.995 instead of 0.99 (a 4 s horizon at the 50 Hz policy instead of 2 s; the paper
 # gives no value) with every step's reward halved (rewards.total_scale 0.5), so that r / (1 - gamma), the value's scale,

@@ -304,6 +304,7 @@ rewards:
   exp_negative:
     enabled: false
     sigma: 0.02
+  total_scale: 1.0
   temperatures:
     command: 0.3
     body_position: 0.2
@@ -364,6 +365,7 @@ runner:
   logger: tensorboard
   check_for_nan: true
   overlap_collection: true
+  critic_warmup_iterations: 0
   kickstart:
     experts:
     - dismount=resources/policies/papl_dismount_wip
