@@ -133,8 +133,9 @@ def main(argv=None) -> int:
         phases = None
         if a.phases is not None:
             phases = numbers(a.phases, "--phases")
-            if len(phases) != 2 or not all(0.0 <= v <= 2.0 for v in phases) or phases[0] == phases[1]:
-                raise ValueError(f"--phases takes LO,HI, two different numbers in [0, 2] (units of pi), got {a.phases!r}")
+            if len(phases) != 2 or not (0.0 <= phases[0] < 2.0 and 0.0 <= phases[1] <= 2.0) or phases[0] == phases[1]:
+                raise ValueError(f"--phases takes LO,HI, two different numbers, LO in [0, 2), HI in [0, 2] (units of "
+                                 f"pi), got {a.phases!r}")
             windows = None
         ckpt, saved = resolve_policy(a.checkpoint)
         evs = {}

@@ -146,7 +146,7 @@ def test_probe_lateral_offset_sets_every_trials_c_y_and_names_a_bad_flag(policy_
         assert s["trials"] == 2 and sum(s["windows"].values()) == s["violated"]
     bad = run_script("probe_lateral_offset.py", "--checkpoint", str(a), "--com_y", "left")
     assert bad.returncode == 2 and "--com_y" in bad.stderr and "Traceback" not in bad.stderr
-    for phases in ("1.6", "1.6,2.5", "1.7,1.7", "hop"):
+    for phases in ("1.6", "1.6,2.5", "1.7,1.7", "2,0.5", "hop"):
         bad = run_script("probe_lateral_offset.py", "--checkpoint", str(a), "--phases", phases)
         assert bad.returncode == 2 and "--phases" in bad.stderr and "Traceback" not in bad.stderr
 
