@@ -32,6 +32,7 @@ sys.path.insert(0, ROOT)
 
 from papl.config import ConfigError  # noqa: E402
 from papl.eval.report import Evaluation  # noqa: E402
+from papl.envs.phase_windows import in_phase_range  # noqa: E402
 from papl.eval.tracking import VIOLATION_WINDOWS, Protocol, run_trials, violation_window  # noqa: E402
 from papl.runners.papl_runner import CheckpointError, resolve_policy  # noqa: E402
 
@@ -54,13 +55,6 @@ def com_y_overrides(c_y: float) -> list:
     drawn from [c_y, c_y] (x, z: the testing column's +-0.1)."""
     return ["domain_rand.mode=train", "domain_rand.test_share=1.0",
             f"domain_rand.draw_ranges={{com_shift: [[-0.1, 0.1], [{c_y}, {c_y}], [-0.1, 0.1]]}}"]
-
-
-def in_phase_range(phase, lo_pi: float, hi_pi: float):
-    """Whether each clock phase (rad) lies in [lo_pi, hi_pi) pi, taken modulo 2 pi; lo_pi > hi_pi wraps through 0
-    ([1.8, 0.2]: the mount's window)."""
-    x = np.mod(np.asarray(phase, float) / np.pi, 2.0)
-    return (x >= lo_pi) & (x < hi_pi) if lo_pi <= hi_pi else (x >= lo_pi) | (x < hi_pi)
 
 
 def lateral_offset(jac_carving, jac_pushing, action_scale: float, offset_y: float, windows=None, phases=None):

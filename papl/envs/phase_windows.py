@@ -21,3 +21,11 @@ def violation_window(phase) -> np.ndarray:
     for name, a, b in VIOLATION_WINDOWS:                  # NaN is in none of them
         out[(u >= a) & (u < b)] = name
     return out
+
+
+def in_phase_range(phase, lo_pi: float, hi_pi: float) -> np.ndarray:
+    """Whether each clock phase (rad, any real) lies in [lo_pi pi, hi_pi pi), taken modulo 2 pi; lo_pi > hi_pi
+    wraps through 0 ([1.8, 0.2]: the mount's window).  The BC term's ``runner.kickstart.phase_weights``
+    (papl/runners/kickstart.py) and probe_lateral_offset.py's ``--phases`` select stretches of the clock by it."""
+    u = np.mod(np.asarray(phase, float), 2 * math.pi) / math.pi
+    return (u >= lo_pi) & (u < hi_pi) if lo_pi <= hi_pi else (u >= lo_pi) | (u < hi_pi)

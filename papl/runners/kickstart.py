@@ -31,6 +31,7 @@ import torch
 from rsl_rl.utils.utils import reduce_gradients_in_buckets
 
 from papl.envs.curriculum import SURVIVAL_SCHEDULES
+from papl.envs.phase_windows import in_phase_range
 from papl.runners.com_correction import ComCorrection
 from papl.runners.merge_runner import (HANDOFFS, WINDOW_NAMES, PhaseExperts, check_expert_scales, parse_assignment,
                                        parse_edges)
@@ -71,9 +72,8 @@ def sample_weights(kc, windows: np.ndarray, phase: np.ndarray) -> np.ndarray:
     w = window_weights(kc)[np.asarray(windows, int)]
     if phase is None:
         return w
-    u = np.mod(np.asarray(phase, float), 2 * np.pi) / np.pi
     for lo, hi, weight in kc["phase_weights"]:
-        w = np.where((u >= lo) & (u < hi), float(weight), w)
+        w = np.where(in_phase_range(phase, lo, hi), float(weight), w)
     return w
 
 
