@@ -30,8 +30,9 @@ flock 9
 resume() { if [ -n "${PAUSE:-}" ]; then pkill -CONT -f "$PAUSE" || true; fi; }
 trap resume EXIT
 if [ -n "${PAUSE:-}" ]; then pkill -STOP -f "$PAUSE" || true; fi
+seed_dir() { echo "docs/results/${PREFIX}_${NAME}_test_seed$1"; }
 evaluate_seed() {   # one seed's evaluation (a process of its own, --num_workers 1: the trials do not depend on JOBS)
-  local S=$1 D=docs/results/${PREFIX}_${NAME}_test_seed$1
+  local S=$1 D; D=$(seed_dir "$1")
   [ -f "$D/summary.json" ] && return 0
   $PY scripts/evaluate.py --checkpoint "$CKPT" --num_workers 1 --commands "$C" --save_trials --seed "$S" --out "$D" \
       > "$D.log" 2>&1 || { echo "eval_paired.sh: evaluate.py failed, see $D.log" >&2; return 1; }
@@ -46,7 +47,7 @@ FAILED=0
 for P in "${PIDS[@]}"; do wait "$P" || FAILED=1; done
 [ "$FAILED" = 0 ] || exit 1
 for S in $SEEDS; do
-  D=docs/results/${PREFIX}_${NAME}_test_seed$S
+  D=$(seed_dir "$S")
   for R in $REFS; do
     REF=${R%%=*}; DIR=${R#*=}_seed$S
     if [ -f "$DIR/trials.npz" ]; then
