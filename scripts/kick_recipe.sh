@@ -255,3 +255,13 @@ GAMMA995=(--set runner.algorithm.gamma=0.995 --set rewards.total_scale=0.5)
 # WARM20 (session 43): the run's first 20 updates train the critic alone (runner.critic_warmup_iterations; the actor put
 # back after each), for a critic resumed under a changed discount or reward (after GAMMA995: ... "${GAMMA995[@]}" "${WARM20[@]}")
 WARM20=(--set runner.critic_warmup_iterations=20)
+# XHOP (session 45): HOP50's snapshot starts (half of the episodes) from papl_lean_wip's own pre-hop states (1.45 pi
+# under the protocol, seed 7), half of them recorded with the trunk's CoM shifted left (c_y in [0.05, 0.1]: where
+# the line falls at the hop, 52 of 116 draws), and each start under the domain parameters x_int its state was reached
+# under (env.snapshot_start.restore_x_int; before, a start took the episode's own draw, so a state reached with the
+# CoM shifted left went on with another shift).  After the recipe, STD15, PUSHLEAN and LEAN16 (kick_s45_xhop):
+#   DENSE=1 RESUME=resources/policies/papl_lean_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
+#       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
+#       "${HARD[@]}" "${COMW[@]}" "${STD15[@]}" "${PUSHLEAN[@]}" "${LEAN16[@]}" "${XHOP[@]}" > logs/X.out 2>&1 &
+XHOP=(--set env.snapshot_start.file=resources/starts/prehop_protocol_xint_lean_wip.npz
+      --set env.snapshot_start.restore_x_int=true)

@@ -6,8 +6,9 @@ The policy rides its own training config (its config.yaml) with --set applied; e
 environment's clock crosses --at (rad) in an episode that has not ended, its state is recorded: the
 trunk relative to the board (position, roll-pitch-yaw, velocity in S), the joints, the board's speed,
 the phase, and the dynamic state (the joint velocities, a_{t-1}, the deck's roll and the axles' yaw with
-their rates; snapshots.DYNAMIC_SHAPES).  Stops at --count states or --max_steps policy steps.  The last
-line of stdout is a JSON summary (the states' board speed, feet on the deck and on the ground at the crossing).
+their rates; snapshots.DYNAMIC_SHAPES) and the domain parameters x_int the episode runs under
+(snapshots.CONDITION_SHAPES; env.snapshot_start.restore_x_int starts from them).  Stops at --count
+states or --max_steps policy steps.  The last line of stdout is a JSON summary (the states' board speed, feet on the deck and on the ground at the crossing).
 
   python scripts/record_starts.py --checkpoint resources/policies/papl_wip --at 5.655 --count 256 \\
       --out resources/starts/push_end.npz --set 'env.init_phase=[4.0, 5.4]' --set env.pushing_start.probability=1.0
@@ -64,7 +65,7 @@ def main(argv=None):
     import torch
     from papl.envs.robot import LEFT_FEET
     from papl.envs.skate_env import SkateEnv
-    from papl.envs.snapshots import DYNAMIC_SHAPES, SNAPSHOT_SHAPES, save_snapshots
+    from papl.envs.snapshots import OPTIONAL_SHAPES, SNAPSHOT_SHAPES, save_snapshots
     from papl.runners.papl_runner import CheckpointError, loaded_runner, policy_config, resolve_policy
     torch.set_num_threads(1)
     try:
@@ -89,7 +90,7 @@ def main(argv=None):
         env.close()
         sys.exit(f"error: {e}")
     torch.manual_seed(a.seed)
-    rows = {k: [] for k in (*SNAPSHOT_SHAPES, *DYNAMIC_SHAPES)}
+    rows = {k: [] for k in (*SNAPSHOT_SHAPES, *OPTIONAL_SHAPES)}
     extra = {"feet_on_deck": [], "left_feet_ground": []}
     obs, steps, ends, crossings = env.get_observations(), 0, 0, 0
     two_pi = 2 * math.pi
@@ -109,7 +110,8 @@ def main(argv=None):
             for k, v in (("body_pos_S", f["body_pos_S"]), ("body_rpy_S", f["body_rpy_S"]),
                          ("body_vel_S", f["body_vel_S"]), ("q", env.world.q), ("board_speed", f["board_vel_S"][:, 0]),
                          ("phase", after), ("qd", env.world.qd), ("last_action", env.actions),
-                         ("board_q", env.world.board_q[:, 0:3]), ("board_qd", env.world.board_qd[:, 0:3])):
+                         ("board_q", env.world.board_q[:, 0:3]), ("board_qd", env.world.board_qd[:, 0:3]),
+                         ("x_int", env.x_int)):
                 rows[k].extend(np.array(v, float)[crossed])
             extra["feet_on_deck"].extend(f["foot_on_deck"][crossed].sum(1))
             extra["left_feet_ground"].extend(f["foot_on_ground"][crossed][:, LEFT_FEET].sum(1))

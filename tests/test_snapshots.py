@@ -9,6 +9,7 @@ import torch
 
 from conftest import run_script, untrained_policy
 from papl.config import load_config
+from papl.envs.domain_rand import DomainRandomizer
 from papl.envs.skate_env import O_LAST_ACTION, SkateEnv
 from papl.envs.snapshots import SNAPSHOT_SHAPES, load_snapshots, save_snapshots
 
@@ -95,6 +96,10 @@ def test_record_starts_writes_states_at_the_phase(tmp_path):
     s = load_snapshots(str(out))
     assert summary["states"] == len(s["phase"]) >= 1
     assert np.all(np.abs(s["phase"] - 4.8) < 2 * math.pi * 0.02 / 10.0 + 1e-9)   # within one step of --at
+    assert s["x_int"].shape == (len(s["phase"]), 35)         # the domain parameters the states were reached under
+    c = load_config("papl").domain_rand
+    d = DomainRandomizer(c.params, c.mode)
+    assert np.all((s["x_int"] >= d.test_low) & (s["x_int"] <= d.test_high)) and np.ptp(s["x_int"], 0).max() > 0
     r = run_script("record_starts.py", "--checkpoint", str(tmp_path / "none"), "--at", "1", "--out", str(out))
     assert r.returncode != 0 and "not found" in r.stderr and "Traceback" not in r.stderr
 
@@ -228,3 +233,42 @@ def test_a_snapshot_start_restores_the_recorded_dynamics(tmp_path):
         SkateEnv(cfg, num_envs=1)
     with pytest.raises(ValueError, match="unknown arrays"):
         save_snapshots(str(tmp_path / "bad.npz"), dict(states, qdd=np.zeros((2, 12))))
+
+
+def test_restore_x_int_starts_under_the_recorded_domain_parameters(tmp_path):
+    """env.snapshot_start.restore_x_int: a snapshot start takes the file's x_int (the conditions its state was
+    reached under) into the simulator, the CoM shift and the bushings included; off, the episode's own draw."""
+    path, states = _recorded(tmp_path, n=2)
+    base = SkateEnv(load_config("papl", {"env": {"seed": 5}}), num_envs=2)
+    x = base.x_int[:2].copy()
+    d = base.domain
+    base.close()
+    x[:, d.slices["com_shift"]] = [[0.01, 0.08, -0.02], [-0.03, 0.06, 0.04]]       # a left shift, outside training
+    x[:, d.slices["bushing_kp"]] = [[26.0], [27.5]]
+    save_snapshots(str(tmp_path / "x.npz"), dict(states, x_int=x))
+    for restore in (True, False):
+        cfg = load_config("papl", {"env": {"seed": 11, "snapshot_start": {"enabled": True, "file": str(tmp_path / "x.npz"),
+                                                                          "restore_x_int": restore}}})
+        env = SkateEnv(cfg, num_envs=4)
+        try:
+            rows = [int(np.argmin(np.abs(states["phase"] - p))) for p in env.phase]      # which state each drew
+            if restore:
+                np.testing.assert_array_equal(env.x_int, x[rows])
+                np.testing.assert_allclose(env.world.com_shift, x[rows][:, d.slices["com_shift"]])
+                np.testing.assert_allclose(env.world.board_params.bushing_kp, x[rows][:, d.slices["bushing_kp"]][:, 0]
+                                           * env.bushing_scale)
+                for _ in range(5):                                                          # a reset keeps doing it
+                    env.step(torch.zeros(4, 12))
+                env.reset_idx(np.array([1, 2]))
+                rows = [int(np.argmin(np.abs(states["phase"] - p))) for p in env.phase]
+                np.testing.assert_array_equal(env.x_int[[1, 2]], x[rows][[1, 2]])
+            else:                                   # the training column's draw: the CoM shift within +-0.05 m
+                assert not any(np.allclose(env.x_int[i], x[j]) for i, j in enumerate(rows))
+                assert np.abs(env.world.com_shift[:, 1]).max() <= 0.05 + 1e-12
+        finally:
+            env.close()
+    cfg = load_config("papl", {"env": {"snapshot_start": {"enabled": True, "file": path, "restore_x_int": True}}})
+    with pytest.raises(ValueError, match="restore_x_int: .* holds no x_int"):
+        SkateEnv(cfg, num_envs=1)
+    with pytest.raises(ValueError, match=r"x_int has shape \(2, 3\)"):
+        save_snapshots(str(tmp_path / "bad.npz"), dict(states, x_int=np.zeros((2, 3))))

@@ -60,6 +60,11 @@ env:
     without: []                # parts of the recorded dynamic state (snapshots.DYNAMIC_SHAPES: qd, last_action,
                                # board_q, board_qd) not restored: they start at 0, as before session 12.
                                # [last_action]: the state a "fresh" hand-off leaves (merge_runner.PhaseExperts)
+    restore_x_int: false       # a snapshot start takes the domain parameters x_int (Table I) its state was recorded
+                               # under (the file's x_int, written by record_starts.py since session 45; an error
+                               # if the file lacks it) instead of the episode's draw: a state reached with the CoM
+                               # shifted left goes on with that shift.  false: the episode's own draw (before
+                               # session 45 the only behaviour)
   seed: 0                      # seed of every random draw of the environment (numpy Generator)
   device: cpu                  # torch device of the tensors handed to the learner
   num_workers: 0               # simulator worker processes (papl/envs/workers.py); 0: in-process

@@ -214,6 +214,9 @@ class SkateEnv(RewardTerms, VecEnv):
         self.snapshots = load_snapshots(resolve_snapshot_file(ss.file)) if ss.enabled else None
         if self.snapshots is not None:                 # parts of the dynamic state not restored: they start at 0
             self.snapshots = {k: v for k, v in self.snapshots.items() if k not in ss.without}
+            if ss.restore_x_int and "x_int" not in self.snapshots:
+                raise ValueError(f"env.snapshot_start.restore_x_int: {ss.file!r} holds no x_int (record it again "
+                                 f"with scripts/record_starts.py, which stores it since session 45)")
         self.started_snapshot = np.zeros(n, bool)    # which environments' current episode began in a recorded state
         self.blowups_total = 0
         self.terminated = np.zeros(n, bool); self.time_outs = np.zeros(n, bool)
@@ -406,6 +409,9 @@ class SkateEnv(RewardTerms, VecEnv):
             pushing &= ~snap; transition &= ~snap
             self.started_pushing[env_ids] = pushing
             phi0 = np.where(snap, np.mod(self.snapshots["phase"][row], TWO_PI), phi0)
+            if cfg.env.snapshot_start.restore_x_int and snap.any():   # the conditions the state was reached under
+                self.x_int[env_ids[snap]] = self.snapshots["x_int"][row[snap]]
+                self._apply_domain(env_ids[snap])
         self.started_snapshot[env_ids] = snap
         self.started_transition[env_ids] = transition
         v_lo, v_hi = cfg.env.board_start_speed

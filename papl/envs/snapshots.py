@@ -11,6 +11,9 @@ too (at 0 where a file lacks them: then a start is the recorded pose, not its dy
 matter: where papl_wip's push ends, the deck is rolled under the right feet and a_{t-1} holds the
 pushing pose; started at a_{t-1} = 0, the mount's expert mounts from states where, with papl_wip's
 a_{t-1}, it holds the stance (docs/RESULTS.md, session 12).
+Optional too (``CONDITION_SHAPES``, written by record_starts.py since session 45): ``x_int``, the domain
+parameters (Table I, raw) the state was reached under; ``env.snapshot_start.restore_x_int`` starts the episode
+under them, so that a state reached with, say, the trunk's CoM shifted left is not resumed under another draw.
 Written by ``scripts/record_starts.py`` (numpy ``.npz``).
 """
 from __future__ import annotations
@@ -20,8 +23,12 @@ import os
 
 import numpy as np
 
+from papl.envs.domain_rand import X_INT_DIM
+
 SNAPSHOT_SHAPES = {"body_pos_S": 3, "body_rpy_S": 3, "body_vel_S": 3, "q": 12, "board_speed": 0, "phase": 0}
 DYNAMIC_SHAPES = {"qd": 12, "last_action": 12, "board_q": 3, "board_qd": 3}     # optional: psi_D, delta_F, delta_R
+CONDITION_SHAPES = {"x_int": X_INT_DIM}          # optional: the domain parameters the state was recorded under
+OPTIONAL_SHAPES = DYNAMIC_SHAPES | CONDITION_SHAPES
 
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -38,7 +45,7 @@ def save_snapshots(path: str, states: dict, meta: dict | None = None) -> None:
     """Write ``states`` (SNAPSHOT_SHAPES' arrays, one row per state) and ``meta`` (JSON) atomically."""
     check_snapshots(states, path)
     tmp = f"{path}.tmp.npz"
-    keys = [k for k in (*SNAPSHOT_SHAPES, *DYNAMIC_SHAPES) if k in states]
+    keys = [k for k in (*SNAPSHOT_SHAPES, *OPTIONAL_SHAPES) if k in states]
     np.savez(tmp, meta=np.array(json.dumps(meta or {})), **{k: np.asarray(states[k], np.float64) for k in keys})
     os.replace(tmp, path)
 
@@ -65,11 +72,11 @@ def check_snapshots(states: dict, where: str) -> None:
     n = len(np.asarray(states["phase"]))
     if n == 0:
         raise ValueError(f"snapshot states {where!r} hold no state")
-    unknown = [k for k in states if k not in SNAPSHOT_SHAPES and k not in DYNAMIC_SHAPES]
+    unknown = [k for k in states if k not in SNAPSHOT_SHAPES and k not in OPTIONAL_SHAPES]
     if unknown:
         raise ValueError(f"snapshot states {where!r} hold unknown arrays {unknown} "
-                         f"(known: {list(SNAPSHOT_SHAPES) + list(DYNAMIC_SHAPES)})")
-    for k, d in (SNAPSHOT_SHAPES | DYNAMIC_SHAPES).items():
+                         f"(known: {list(SNAPSHOT_SHAPES) + list(OPTIONAL_SHAPES)})")
+    for k, d in (SNAPSHOT_SHAPES | OPTIONAL_SHAPES).items():
         if k not in states:
             continue
         a = np.asarray(states[k])
