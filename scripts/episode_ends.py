@@ -10,7 +10,9 @@ HOPSTAGE: 5 s from 1.45 pi), that is the stage's failure rate under the training
 noise.  The sums are in units of "ended per step, averaged over a rollout"; only their ratios mean anything
 across runs with other rollout lengths.  Blocks start at the run's first logged iteration; episodes that
 start together end together (a resumed run's first wave of time-outs), so a block shorter than an episode
-(--block below episode_length_s / (0.02 s x num_steps_per_env)) swings with the waves.
+(--block below episode_length_s / (0.02 s x num_steps_per_env)) swings with the waves.  Runs with
+env.snapshot_start (logged since session 45: ``Episode_Falls/snapshot_fell``, ``snapshot_time_out``) add
+the same share over the episodes begun in a recorded state alone (``snapshot_fall_share``).
 
   python scripts/episode_ends.py logs/papl/<run> [more runs] --block 10
 
@@ -28,6 +30,7 @@ sys.path.insert(0, ROOT)
 from papl.utils.tb_events import NoEventsError, load_scalars  # noqa: E402
 
 PREFIX = "Episode_Termination/"
+SNAP_PREFIX = "Episode_Falls/snapshot_"
 
 
 def summarise(counts: dict) -> dict:
@@ -40,9 +43,17 @@ def summarise(counts: dict) -> dict:
     return out
 
 
+def snapshot_summary(fell: float, time_out: float) -> dict:
+    """The episodes begun in a recorded state (env.snapshot_start; logged since session 45): their fall share."""
+    ended = fell + time_out
+    return {"snapshot_fell": round(fell, 4), "snapshot_time_out": round(time_out, 4),
+            "snapshot_fall_share": round(fell / ended, 4) if ended > 0 else None}
+
+
 def episode_ends(run_dir: str, block: int) -> dict:
     scalars = load_scalars(run_dir)
     causes = {t[len(PREFIX):]: dict(v) for t, v in scalars.items() if t.startswith(PREFIX)}
+    snap = {k: dict(scalars[f"{SNAP_PREFIX}{k}"]) for k in ("fell", "time_out") if f"{SNAP_PREFIX}{k}" in scalars}
     if "time_out" not in causes:
         raise ValueError(f"{run_dir}: no {PREFIX}time_out scalar (not a run of papl/envs/skate_env.py?)")
     iters = sorted(causes["time_out"])
@@ -53,9 +64,22 @@ def episode_ends(run_dir: str, block: int) -> dict:
         b["iterations"] += 1
         for c, series in causes.items():
             b["counts"][c] = b["counts"].get(c, 0.0) + series.get(it, 0.0)
-    rows = [{"from": k, "iterations": b["iterations"], **summarise(b["counts"])} for k, b in sorted(blocks.items())]
+        for c, series in snap.items():
+            b.setdefault("snap", {}).setdefault(c, 0.0)
+            b["snap"][c] += series.get(it, 0.0)
+    rows, snap_total = [], {"fell": 0.0, "time_out": 0.0}
+    for k, b in sorted(blocks.items()):
+        row = {"from": k, "iterations": b["iterations"], **summarise(b["counts"])}
+        if len(snap) == 2:
+            row.update(snapshot_summary(b["snap"]["fell"], b["snap"]["time_out"]))
+            for c in snap_total:
+                snap_total[c] += b["snap"][c]
+        rows.append(row)
     total = {c: sum(b["counts"][c] for b in blocks.values()) for c in causes}      # the blocks' sums, not a second pass
-    return {"run": run_dir, "iterations": [first, iters[-1]], "blocks": rows, "all": summarise(total)}
+    whole = summarise(total)
+    if len(snap) == 2:
+        whole.update(snapshot_summary(snap_total["fell"], snap_total["time_out"]))
+    return {"run": run_dir, "iterations": [first, iters[-1]], "blocks": rows, "all": whole}
 
 
 def main(argv=None):

@@ -49,3 +49,22 @@ def test_several_runs_give_a_list_and_bad_input_a_one_line_error(tmp_path):
     assert r.returncode == 2 and "no Episode_Termination/time_out" in r.stderr
     r = run_script("episode_ends.py", str(tmp_path / "a"), "--block", "0")
     assert r.returncode == 2 and "--block must be >= 1" in r.stderr
+
+
+def test_the_episodes_begun_in_a_recorded_state_get_their_own_share(tmp_path):
+    from torch.utils.tensorboard import SummaryWriter
+    w = SummaryWriter(log_dir=str(tmp_path / "run"))
+    for i, (fell, out) in enumerate([(1.0, 1.0), (0.0, 2.0), (3.0, 1.0)]):       # blocks of 2: 1 of 4, 3 of 4
+        w.add_scalar("Episode_Termination/overturn", 2.0 * fell, 10 + i)
+        w.add_scalar("Episode_Termination/time_out", 2.0 * out, 10 + i)
+        w.add_scalar("Episode_Falls/snapshot_fell", fell, 10 + i)
+        w.add_scalar("Episode_Falls/snapshot_time_out", out, 10 + i)
+    w.close()
+    r = run_script("episode_ends.py", str(tmp_path / "run"), "--block", "2")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert [b["snapshot_fall_share"] for b in out["blocks"]] == [0.25, 0.75]
+    assert out["all"]["snapshot_fall_share"] == 0.5 and out["all"]["snapshot_fell"] == 4.0
+    assert out["all"]["fall_share"] == 0.5                  # every episode's share beside it, as before
+    _write_run(tmp_path / "plain", [{"overturn": 1.0, "time_out": 1.0}])        # a run without them: no such field
+    assert "snapshot_fall_share" not in run_script("episode_ends.py", str(tmp_path / "plain")).stdout

@@ -272,3 +272,28 @@ def test_restore_x_int_starts_under_the_recorded_domain_parameters(tmp_path):
         SkateEnv(cfg, num_envs=1)
     with pytest.raises(ValueError, match=r"x_int has shape \(2, 3\)"):
         save_snapshots(str(tmp_path / "bad.npz"), dict(states, x_int=np.zeros((2, 3))))
+
+
+def test_the_log_counts_how_the_episodes_begun_in_a_recorded_state_end(tmp_path):
+    """Episode_Falls/snapshot_fell and snapshot_time_out (scripts/episode_ends.py's snapshot_fall_share)."""
+    path, _ = _recorded(tmp_path)
+    cfg = load_config("papl", {"env": {"seed": 11, "snapshot_start": {"enabled": True, "file": path, "probability": 0.5}}})
+    env = SkateEnv(cfg, num_envs=6)
+    try:
+        env.started_snapshot[:] = [True, True, True, False, False, True]
+        env.terminated[:] = [True, False, False, True, False, False]
+        env.time_outs[:] = [False, True, True, False, True, False]
+        for k in env.term_causes:
+            env.term_causes[k][:] = False
+        env.term_causes["overturn"][:] = env.terminated
+        log = env._episode_log(np.arange(6))
+        assert log["Episode_Falls/snapshot_fell"] == 1.0 and log["Episode_Falls/snapshot_time_out"] == 2.0
+        env.term_causes["overturn"][0] = False; env.term_causes["blowup"][0] = True     # a blow-up is not a fall
+        assert env._episode_log(np.arange(6))["Episode_Falls/snapshot_fell"] == 0.0
+    finally:
+        env.close()
+    env = SkateEnv(load_config("papl", {"env": {"seed": 11}}), num_envs=2)
+    try:
+        assert not any(k.startswith("Episode_Falls/snapshot") for k in env._episode_log(np.arange(2)))
+    finally:
+        env.close()

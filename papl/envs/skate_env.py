@@ -802,6 +802,10 @@ class SkateEnv(RewardTerms, VecEnv):
             names = violation_window(self.phase[fell]) if fell.any() else np.array([], dtype=object)
             for name, _, _ in VIOLATION_WINDOWS:
                 log[f"Episode_Falls/{name}"] = float(np.sum(names == name))
+            if self.snapshots is not None:             # the episodes begun in a recorded state: how they ended
+                log["Episode_Falls/snapshot_fell"] = float(np.sum(fell & self.started_snapshot))
+                log["Episode_Falls/snapshot_time_out"] = float(np.sum(self.time_outs & ~self.terminated
+                                                                      & self.started_snapshot))
         log["Sim/blowups_total"] = float(self.blowups_total)
         if self.curriculum is not None:
             log["Curriculum/coverage"] = self.curriculum.coverage
