@@ -885,6 +885,35 @@ def test_fall_phases_bins_the_violations_of_saved_trials(tmp_path):
     assert missing.returncode == 1 and "trials.npz" in missing.stderr
 
 
+# ------------------------------------------------------------------ scripts/falls_by_x_int.py
+def test_falls_by_x_int_bins_the_trials_by_a_domain_parameter_and_phase(tmp_path):
+    from papl.envs.domain_rand import X_INT_NAMES
+    col = X_INT_NAMES.index("com_shift[1]")
+    for k, (cy, v, ph) in enumerate((([-0.09, -0.02, 0.07], [True, False, True], [1.7, np.nan, 1.9]),
+                                     ([0.08, 0.2, 0.01], [True, True, False], [0.1, 1.65, np.nan]))):
+        d = tmp_path / f"ev{k}"
+        d.mkdir()
+        x = np.zeros((3, len(X_INT_NAMES)))
+        x[:, col] = cy
+        np.savez(d / "trials.npz", x_int=x, x_int_names=np.array(X_INT_NAMES), violated=np.array(v),
+                 violation_phase=np.array(ph) * np.pi)
+    r = run_script("falls_by_x_int.py", tmp_path / "ev0", tmp_path / "ev1", "--edges=-0.1,0,0.05,0.1",
+                   "--phases", "1.6,1.8;1.8,0.2")
+    assert r.returncode == 0, r.stderr
+    s = json.loads(r.stdout.strip().splitlines()[-1])
+    assert s["trials"] == 6 and s["violations"] == 4
+    b = s["bins"]
+    assert [x["trials"] for x in b] == [2, 1, 3]                       # 0.2 beyond the last edge: the end bin
+    assert [x["violations"] for x in b] == [1, 0, 3] and b[2]["rate"] == 1.0 and b[1]["rate"] == 0.0
+    assert b[0]["by_phase"] == [1, 0] and b[2]["by_phase"] == [1, 2]  # 1.9 pi and 0.1 pi in the wrapped [1.8, 0.2]
+    for bad, msg in ((["--column", "nope"], "no x_int column 'nope'"), (["--edges", "0.1,0"], "increasing"),
+                     (["--phases", "1,1"], "LO != HI"), (["--edges", "a,b"], "numbers")):
+        r = run_script("falls_by_x_int.py", tmp_path / "ev0", *bad)
+        assert r.returncode == 1 and msg in r.stderr and "Traceback" not in r.stderr, (bad, r.stderr)
+    r = run_script("falls_by_x_int.py", tmp_path / "none")
+    assert r.returncode == 1 and "trials.npz" in r.stderr
+
+
 # ------------------------------------------------------------------ scripts/trial_fields.py
 def test_trial_fields_relates_two_per_trial_fields_and_names_a_missing_one(tmp_path):
     """y's means by thirds of x over the pooled trials (NaN trials left out), the correlation's sign and a
