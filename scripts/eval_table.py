@@ -6,8 +6,10 @@
 For every name N with ``docs/results/<prefix>_compare_<ref>_vs_N_seed<S>.txt`` for all --seeds (the protocol,
 paired with the reference) the row holds: the kept trials per seed and in all, the sign test's p per seed, the
 same under the hard protocol (``<prefix>_compare_<hard_ref>_vs_hardp_N_seed<S>.txt``, blank where it is missing),
-the falls in PUSHING, the mean push speed and the mean error (the protocol's, B's paired means).  The last line
-of each compare file is its JSON summary (compare_evals.py).
+the falls in PUSHING, the mean push speed and the mean error (the protocol's, B's paired means), and the seeds
+pooled (session 45): the reference's kept trials and the checkpoint's over all --seeds, the trials kept by one
+alone (reference only / checkpoint only) and the sign test on those sums.  The last line of each compare file
+is its JSON summary (compare_evals.py).
 """
 import argparse
 import glob
@@ -17,6 +19,9 @@ import re
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+
+from compare_evals import sign_test  # noqa: E402
 
 
 def load_summary(path: str) -> dict:
@@ -52,6 +57,15 @@ def counts_cell(summaries: list[dict]) -> tuple[str, str]:
             " / ".join(fmt_p(s["total"]["p_sign"]) for s in summaries))
 
 
+def pooled_cell(summaries: list[dict]) -> str:
+    """The seeds pooled: kept by the reference / by the checkpoint (reference only / checkpoint only, sign test p)."""
+    keys = ("kept_a", "kept_b", "a_only", "b_only")
+    if not all(k in s["total"] for s in summaries for k in keys):
+        return ""
+    ka, kb, ao, bo = (sum(s["total"][k] for s in summaries) for k in keys)
+    return f"{ka} / {kb} ({ao} / {bo}, p {fmt_p(sign_test(ao, bo))})"
+
+
 def per_seed(summaries: list[dict], get, fmt: str) -> str:
     vals = [get(s) for s in summaries]
     return " / ".join("" if v is None else format(v, fmt) for v in vals)
@@ -75,7 +89,7 @@ def rows(results: str, prefix: str, ref: str, hard_ref: str, seeds: list[int]) -
         out.append(f"| {name} | {kept} | {p} | {hard[0]} | {hard[1]} "
                    f"| {per_seed(prot, lambda s: window_falls(s, 'pushing'), 'd')} "
                    f"| {per_seed(prot, lambda s: field_mean(s, 'mean_speed_pushing'), '.2f')} "
-                   f"| {per_seed(prot, lambda s: field_mean(s, 'error'), '.2f')} |")
+                   f"| {per_seed(prot, lambda s: field_mean(s, 'error'), '.2f')} | {pooled_cell(prot)} |")
     return out
 
 
@@ -90,8 +104,9 @@ def main(argv=None) -> int:
     table = rows(a.results, a.prefix, a.ref, a.hard_ref, a.seeds)
     if not table:
         sys.exit(f"no {a.prefix}_compare_{a.ref}_vs_<name>_seed<S>.txt for seeds {a.seeds} in {a.results}")
-    print("| checkpoint | protocol | p | hard protocol | p | falls in PUSHING (protocol) | push speed (m/s) | error |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("| checkpoint | protocol | p | hard protocol | p | falls in PUSHING (protocol) | push speed (m/s) | error "
+          f"| seeds pooled: {a.ref} / it (discordant, p) |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     print("\n".join(table))
     return 0
 

@@ -1056,8 +1056,11 @@ def test_first_mount_cli_runs_a_short_protocol_and_names_a_bad_checkpoint(policy
 def test_eval_table_rows_come_from_the_compare_files(tmp_path):
     """scripts/eval_table.py: RESULTS' rows read from compare_evals.py's JSON summaries, the hard protocol's
     cells blank where its files are missing, and a file that is not a summary named in the error."""
-    def summary(kept, p, pushing_falls, speed, error):
-        return {"total": {"kept_b": kept, "p_sign": p},
+    def summary(kept, p, pushing_falls, speed, error, pooled=None):
+        total = {"kept_b": kept, "p_sign": p}
+        if pooled:                                   # kept_a, a_only, b_only (compare_evals.py writes them)
+            total.update(zip(("kept_a", "a_only", "b_only"), pooled))
+        return {"total": total,
                 "fields": [{"field": "mean_speed_pushing", "mean_b": speed}, {"field": "error", "mean_b": error}],
                 "windows": [{"window": "pushing", "fell_b": pushing_falls}, {"window": "mount", "fell_b": 9}]}
 
@@ -1068,13 +1071,14 @@ def test_eval_table_rows_come_from_the_compare_files(tmp_path):
     write("s9_compare_ref_vs_a_100_seed1.txt", summary(45, 0.00001, 5, 0.7, 0.25))
     write("s9_compare_hr_vs_hardp_a_100_seed0.txt", summary(20, 0.01, 1, 0.5, 0.3))
     write("s9_compare_hr_vs_hardp_a_100_seed1.txt", summary(25, 1.0, 1, 0.5, 0.3))
-    write("s9_compare_ref_vs_b_seed0.txt", summary(30, 0.2, 7, 0.8, 0.3))
-    write("s9_compare_ref_vs_b_seed1.txt", summary(31, 0.3, 8, 0.9, 0.31))
+    write("s9_compare_ref_vs_b_seed0.txt", summary(30, 0.2, 7, 0.8, 0.3, pooled=(33, 4, 1)))
+    write("s9_compare_ref_vs_b_seed1.txt", summary(31, 0.3, 8, 0.9, 0.31, pooled=(35, 5, 1)))
     write("s9_compare_ref_vs_c_seed0.txt", summary(1, 1.0, 0, 0.0, 0.0))      # no seed 1: left out
     mod = script_module("eval_table")
     got = mod.rows(str(tmp_path), "s9", "ref", "hr", [0, 1])
-    assert got == ["| a_100 | 40 / 45 (85) | 0.5 / < 0.0001 | 20 / 25 (45) | 0.01 / 1 | 3 / 5 | 0.61 / 0.70 | 0.20 / 0.25 |",
-                   "| b | 30 / 31 (61) | 0.2 / 0.3 |  |  | 7 / 8 | 0.80 / 0.90 | 0.30 / 0.31 |"]
+    assert got == ["| a_100 | 40 / 45 (85) | 0.5 / < 0.0001 | 20 / 25 (45) | 0.01 / 1 | 3 / 5 | 0.61 / 0.70 | 0.20 / 0.25 |  |",
+                   "| b | 30 / 31 (61) | 0.2 / 0.3 |  |  | 7 / 8 | 0.80 / 0.90 | 0.30 / 0.31 "
+                   "| 68 / 61 (9 / 2, p 0.065) |"]                     # the sign test on 9 / 2 pooled
     (tmp_path / "s9_compare_ref_vs_b_seed1.txt").write_text("not json\n")
     with pytest.raises(ValueError, match="s9_compare_ref_vs_b_seed1.txt"):
         mod.rows(str(tmp_path), "s9", "ref", "hr", [0, 1])
