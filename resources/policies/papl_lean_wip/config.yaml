@@ -35,12 +35,13 @@ env:
     - 0.0
   snapshot_start:
     enabled: true
-    file: resources/starts/prehop_protocol_calf_wip.npz
+    file: resources/starts/prehop_protocol_xint_lean_wip.npz
     probability: 0.5
     blend:
     - 1.0
     - 1.0
     without: []
+    restore_x_int: true
   seed: 1
   device: cpu
   num_workers: 0
