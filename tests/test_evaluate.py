@@ -523,6 +523,13 @@ def test_criteria_summary_reads_the_three_folders(tmp_path):
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     assert out["ok_total"] == 7 and out["criteria"][0]["yaw_rate_carving"] == -0.13 and "carving" not in out
+    # --issue: issue 11's criteria counted over the command-seeds of every folder (x_criteria's two, ev's one)
+    r = run_script("criteria_summary.py", str(tmp_path / "x"), str(tmp_path / "ev"), "--issue")
+    assert r.returncode == 0, r.stderr
+    issue = json.loads(r.stdout.strip().splitlines()[-1])["issue11"]
+    assert issue["command_seeds"] == 3 and issue["kept_8_of_10"] == 1 and issue["kept_range"] == [0.0, 8.0]
+    assert issue["error_below_0.3"] == 2 and issue["cycles_3"] == 2 and issue["feet_on_deck_carving_3.5"] == 2
+    assert issue["left_feet_ground_pushing_0.3"] == 2 and issue["yaw_sign"] == [2, 2]     # +0.3 turns +, -0.3 turns -
     r = run_script("criteria_summary.py", str(tmp_path / "typo"))
     assert r.returncode == 2 and "no evaluation under" in r.stderr
     r = subprocess.run(["bash", "scripts/eval_criteria.sh"], capture_output=True, text=True, cwd=ROOT, timeout=60)
