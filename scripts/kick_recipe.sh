@@ -236,8 +236,9 @@ PUSHLEAN=(--set 'runner.kickstart.experts=["dismount=resources/policies/papl_dis
 # (papl_calf_wip 101; 90 on fresh seeds 3+4), the hop's start falling more (9-18 in 1.6-1.8 pi against 5), the right
 # end as often (8, 8, 4 against 7).  Stopped.  Session 44: on fresh seeds its 6000 kept more than papl_calf_wip (484 of
 # 600 on seeds 0-9 against 458), and carried on (kick_s44_long, 6000 -> 6405) 91, 100, 104, 102 of 120 at 6100-6400 on
-# seeds 0+1, 480 of 600 on seeds 0-9 at 6400, which is resources/policies/papl_lean_wip (with its optimizer state); resume:
-#   DENSE=1 RESUME=resources/policies/papl_lean_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
+# seeds 0+1, 480 of 600 on seeds 0-9 at 6400, which was resources/policies/papl_lean_wip until session 45 (commit
+# a0d3cbe; now kick_s45_xhop 6600, resumed with XHOP below); from there:
+#   DENSE=1 RESUME=<that model.pt> nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
 #       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
 #       "${HARD[@]}" "${COMW[@]}" "${STD15[@]}" "${PUSHLEAN[@]}" "${LEAN16[@]}" > logs/X.out 2>&1 &
 LEAN16=(--set 'runner.kickstart.phase_weights=[[1.6, 1.8, 0.0]]')
@@ -259,7 +260,11 @@ WARM20=(--set runner.critic_warmup_iterations=20)
 # under the protocol, seed 7), half of them recorded with the trunk's CoM shifted left (c_y in [0.05, 0.1]: where
 # the line falls at the hop, 52 of 116 draws), and each start under the domain parameters x_int its state was reached
 # under (env.snapshot_start.restore_x_int; before, a start took the episode's own draw, so a state reached with the
-# CoM shifted left went on with another shift).  After the recipe, STD15, PUSHLEAN and LEAN16 (kick_s45_xhop):
+# CoM shifted left went on with another shift).  After the recipe, STD15, PUSHLEAN and LEAN16 (kick_s45_xhop, from
+# kick_s44_long 6400): 101 of 120 at 6600 on seeds 0+1 (6400: 102), 490 of 600 on seeds 0-9 (6400: 480, p 0.44), 8 of
+# 10 kept in 44 of 60 command-seeds (39); its left shift's falls 46 against 49 and its training episodes begun before
+# the hop falling as often throughout (with LR4 after it, kick_s45_xhoplr: 100 at 6700, no better).  Its 6600 is
+# resources/policies/papl_lean_wip (with its optimizer state); resume:
 #   DENSE=1 RESUME=resources/policies/papl_lean_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
 #       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
 #       "${HARD[@]}" "${COMW[@]}" "${STD15[@]}" "${PUSHLEAN[@]}" "${LEAN16[@]}" "${XHOP[@]}" > logs/X.out 2>&1 &
