@@ -52,8 +52,9 @@ def issue_counts(crit_rows: list[dict]) -> dict:
         present = [v for v in vals if v is not None]
         out[f"{key}_range"] = [min(present), max(present)] if present else None
     turning = [r for r in crit_rows if float(r["c_omega"]) != 0.0]
-    out["yaw_sign"] = [sum(r["mean_yaw_rate_carving"] not in ("", None)
-                           and float(r["mean_yaw_rate_carving"]) * float(r["c_omega"]) > 0 for r in turning), len(turning)]
+    with_sign = sum(r["mean_yaw_rate_carving"] not in ("", None)
+                    and float(r["mean_yaw_rate_carving"]) * float(r["c_omega"]) > 0 for r in turning)
+    out["yaw_sign"] = [with_sign, len(turning)]
     return out
 
 
