@@ -263,7 +263,9 @@ WARM20=(--set runner.critic_warmup_iterations=20)
 # CoM shifted left went on with another shift).  After the recipe, STD15, PUSHLEAN and LEAN16 (kick_s45_xhop, from
 # kick_s44_long 6400): 101 of 120 at 6600 on seeds 0+1 (6400: 102), 490 of 600 on seeds 0-9 (6400: 480, p 0.44), 8 of
 # 10 kept in 44 of 60 command-seeds (39); its left shift's falls 46 against 49 and its training episodes begun before
-# the hop falling as often throughout (with LR4 after it, kick_s45_xhoplr: 100 at 6700, no better).  Its 6600 is
+# the hop falling as often throughout (with LR4 after it, kick_s45_xhoplr: 100 at 6700, no better; with NOMOUNT after
+# it from that 6600, kick_s45_xnomount: 101 at 6675, 8 of 10 in all 12 command-seeds of seeds 0+1, 75 iterations
+# only, not judged on other seeds).  Its 6600 is
 # resources/policies/papl_lean_wip (with its optimizer state); resume:
 #   DENSE=1 RESUME=resources/policies/papl_lean_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
 #       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
