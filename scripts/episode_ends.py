@@ -60,13 +60,12 @@ def episode_ends(run_dir: str, block: int) -> dict:
     first = iters[0]
     blocks = {}
     for it in iters:
-        b = blocks.setdefault(first + (it - first) // block * block, {"iterations": 0, "counts": {}})
+        b = blocks.setdefault(first + (it - first) // block * block, {"iterations": 0, "counts": {}, "snap": {}})
         b["iterations"] += 1
         for c, series in causes.items():
             b["counts"][c] = b["counts"].get(c, 0.0) + series.get(it, 0.0)
         for c, series in snap.items():
-            b.setdefault("snap", {}).setdefault(c, 0.0)
-            b["snap"][c] += series.get(it, 0.0)
+            b["snap"][c] = b["snap"].get(c, 0.0) + series.get(it, 0.0)
     rows, snap_total = [], {"fell": 0.0, "time_out": 0.0}
     for k, b in sorted(blocks.items()):
         row = {"from": k, "iterations": b["iterations"], **summarise(b["counts"])}

@@ -22,26 +22,13 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
-from papl.envs.phase_windows import in_phase_range  # noqa: E402
-
-
-def parse_floats(text: str, what: str) -> list[float]:
-    try:
-        return [float(x) for x in text.split(",")]
-    except ValueError:
-        raise ValueError(f"{what} must be numbers separated by commas, got {text!r}") from None
+from papl.envs.phase_windows import in_phase_range, parse_phase_range  # noqa: E402
+from papl.utils.cli import numbers  # noqa: E402
 
 
 def parse_phases(text: str) -> list[tuple[float, float]]:
-    """``"0,1.6;1.6,1.8"`` -> [(0, 1.6), (1.6, 1.8)] (units of pi)."""
-    out = []
-    for part in text.split(";"):
-        pair = parse_floats(part, "--phases' ranges")
-        if len(pair) != 2 or not all(0.0 <= x <= 2.0 for x in pair) or pair[0] == pair[1]:
-            raise ValueError(f"--phases: each range is LO,HI (units of pi) in [0, 2] with LO != HI (LO > HI wraps "
-                             f"through 0), got {part!r}")
-        out.append((pair[0], pair[1]))
-    return out
+    """``"0,1.6;1.6,1.8"`` -> [(0, 1.6), (1.6, 1.8)] (units of pi; phase_windows.parse_phase_range each)."""
+    return [parse_phase_range(part, "--phases") for part in text.split(";")]
 
 
 def load_trials(folders: list[str], column: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -82,7 +69,7 @@ def main(argv=None):
     p.add_argument("--phases", default="0,1.6;1.6,1.8;1.8,2.0", help="phase ranges LO,HI (units of pi), ';' between")
     a = p.parse_args(argv)
     try:
-        edges = parse_floats(a.edges, "--edges")
+        edges = numbers(a.edges, "--edges")
         if len(edges) < 2 or any(hi <= lo for lo, hi in zip(edges, edges[1:])):
             raise ValueError(f"--edges must be at least two increasing numbers, got {a.edges!r}")
         phases = parse_phases(a.phases)

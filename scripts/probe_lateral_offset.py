@@ -32,21 +32,12 @@ sys.path.insert(0, ROOT)
 
 from papl.config import ConfigError  # noqa: E402
 from papl.eval.report import Evaluation  # noqa: E402
-from papl.envs.phase_windows import in_phase_range  # noqa: E402
+from papl.envs.phase_windows import in_phase_range, parse_phase_range  # noqa: E402
+from papl.utils.cli import numbers  # noqa: E402
 from papl.eval.tracking import VIOLATION_WINDOWS, Protocol, run_trials, violation_window  # noqa: E402
 from papl.runners.papl_runner import CheckpointError, resolve_policy  # noqa: E402
 
 WINDOW_NAMES = tuple(w for w, _, _ in VIOLATION_WINDOWS)          # carving, dismount, pushing, mount
-
-
-def numbers(text: str, flag: str) -> list:
-    try:
-        out = [float(v) for v in text.split(",")]
-    except ValueError:
-        raise ValueError(f"{flag} takes comma-separated numbers, got {text!r}") from None
-    if not out or not all(np.isfinite(out)):
-        raise ValueError(f"{flag} takes finite numbers, got {text!r}")
-    return out
 
 
 def com_y_overrides(c_y: float) -> list:
@@ -126,10 +117,7 @@ def main(argv=None) -> int:
                 raise ValueError(f"--windows takes 'all' or names among {list(WINDOW_NAMES)}, got {a.windows!r}")
         phases = None
         if a.phases is not None:
-            phases = numbers(a.phases, "--phases")
-            if len(phases) != 2 or not (0.0 <= phases[0] < 2.0 and 0.0 <= phases[1] <= 2.0) or phases[0] == phases[1]:
-                raise ValueError(f"--phases takes LO,HI, two different numbers, LO in [0, 2), HI in [0, 2] (units of "
-                                 f"pi), got {a.phases!r}")
+            phases = list(parse_phase_range(a.phases, "--phases"))
             windows = None
         ckpt, saved = resolve_policy(a.checkpoint)
         evs = {}

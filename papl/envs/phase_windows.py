@@ -10,6 +10,8 @@ import math
 
 import numpy as np
 
+from papl.utils.cli import numbers
+
 # name -> [start, end) in units of pi
 VIOLATION_WINDOWS = (("carving", 0.2, 0.8), ("dismount", 0.8, 1.2), ("pushing", 1.2, 1.8), ("mount", 1.8, 2.2))
 
@@ -29,3 +31,14 @@ def in_phase_range(phase, lo_pi: float, hi_pi: float) -> np.ndarray:
     (papl/runners/kickstart.py) and probe_lateral_offset.py's ``--phases`` select stretches of the clock by it."""
     u = np.mod(np.asarray(phase, float), 2 * math.pi) / math.pi
     return (u >= lo_pi) & (u < hi_pi) if lo_pi <= hi_pi else (u >= lo_pi) | (u < hi_pi)
+
+
+def parse_phase_range(text: str, flag: str) -> tuple[float, float]:
+    """``"LO,HI"`` (units of pi) as ``in_phase_range`` takes it: two different numbers (LO != HI), LO in [0, 2),
+    HI in [0, 2]; LO > HI wraps through 0.  probe_lateral_offset.py's ``--phases`` and falls_by_x_int.py's ranges
+    read it; a ValueError names ``flag`` and what is wrong."""
+    r = numbers(text, flag)
+    if len(r) != 2 or not (0.0 <= r[0] < 2.0 and 0.0 <= r[1] <= 2.0) or r[0] == r[1]:
+        raise ValueError(f"{flag} takes LO,HI, two different numbers (LO != HI), LO in [0, 2), HI in [0, 2] "
+                         f"(units of pi; LO > HI wraps through 0), got {text!r}")
+    return r[0], r[1]
