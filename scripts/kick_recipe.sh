@@ -272,3 +272,10 @@ WARM20=(--set runner.critic_warmup_iterations=20)
 #       "${HARD[@]}" "${COMW[@]}" "${STD15[@]}" "${PUSHLEAN[@]}" "${LEAN16[@]}" "${XHOP[@]}" > logs/X.out 2>&1 &
 XHOP=(--set env.snapshot_start.file=resources/starts/prehop_protocol_xint_lean_wip.npz
       --set env.snapshot_start.restore_x_int=true)
+# LAM98 (session 46): GAE's lambda 0.98 instead of 0.95 (rsl-rl's default; the paper gives none), so that the advantage
+# of a step carries a fall ~0.7 s later (1 / (1 - 0.99 x 0.98) = 34 policy steps) instead of ~0.3 s (17): the hop's falls
+# with the CoM shifted left come ~1 s after the trunk's posture set them up (session 44's traces); within a rollout of
+# 24 steps, bootstrapped by the critic after it, so a later fall reaches the step through V alone.  Unlike GAMMA995 it
+# leaves the value's scale where the resumed critic has it (the lambda-return estimates the same V).  After XHOP and
+# NOMOUNT, from kick_s46_xnomount 6700: ... "${XHOP[@]}" "${NOMOUNT[@]}" "${LAM98[@]}"
+LAM98=(--set runner.algorithm.lam=0.98)
