@@ -297,3 +297,72 @@ def test_the_log_counts_how_the_episodes_begun_in_a_recorded_state_end(tmp_path)
         assert not any(k.startswith("Episode_Falls/snapshot") for k in env._episode_log(np.arange(2)))
     finally:
         env.close()
+
+
+def test_select_snapshots_starts_every_reset_in_the_chosen_rows(tmp_path):
+    """SkateEnv.select_snapshots: the next snapshot starts take the chosen rows of the file alone (a probe's copies
+    of one state), a later call picks from the whole file again; bad rows are a named error."""
+    path, states = _recorded(tmp_path)
+    cfg = load_config("papl", {"env": {"seed": 11, "snapshot_start": {"enabled": True, "file": path, "probability": 1.0}}})
+    env = SkateEnv(cfg, num_envs=5)
+    try:
+        for row in (2, 0):
+            env.select_snapshots([row])
+            env.reset_idx(np.arange(5))
+            np.testing.assert_allclose(env.phase, np.mod(states["phase"][row], 2 * math.pi))
+            np.testing.assert_allclose(env.world.q, np.repeat(states["q"][row][None], 5, 0), atol=1e-6)
+        with pytest.raises(ValueError, match=r"rows must be integers in \[0, 4\)"):
+            env.select_snapshots([4])
+        with pytest.raises(ValueError, match="rows must be integers"):
+            env.select_snapshots([])
+    finally:
+        env.close()
+    env = SkateEnv(load_config("papl", {"env": {"seed": 11}}), num_envs=1)
+    try:
+        with pytest.raises(ValueError, match="snapshot_start is not enabled"):
+            env.select_snapshots([0])
+    finally:
+        env.close()
+
+
+def test_probe_hop_noise_rides_copies_of_each_state(tmp_path):
+    """scripts/probe_hop_noise.py: every state ridden by copies (the mean action's and sampled ones) under its
+    recorded x_int; one row per c_y bin and a JSON line; bad flags are named errors."""
+    path, states = _recorded(tmp_path, n=3)
+    base = SkateEnv(load_config("papl", {"env": {"seed": 5}}), num_envs=3)
+    x = base.x_int[:3].copy()
+    base.close()
+    save_snapshots(str(tmp_path / "x.npz"), dict(states, x_int=x))
+    untrained_policy("papl", tmp_path / "run")
+    r = run_script("probe_hop_noise.py", "--checkpoint", str(tmp_path / "run"), "--starts", str(tmp_path / "x.npz"),
+                   "--states", "3", "--copies", "3", "--steps", "10")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert out["states"] == 3 and len(out["mean_fell"]) == 3 and all(0 <= k <= 2 for k in out["noisy_fell"])
+    assert sum(b["states"] for b in out["bins"]) == sum(-0.1 <= c <= 0.1 for c in out["c_y"])
+    assert len(out["fall_phase_over_pi"][0]) == 3
+    import importlib.util                                 # the copies differ by the sampled noise alone:
+    spec = importlib.util.spec_from_file_location("probe_hop_noise", os.path.join(ROOT, "scripts", "probe_hop_noise.py"))
+    probe = importlib.util.module_from_spec(spec); spec.loader.exec_module(probe)
+    from papl.runners.papl_runner import loaded_runner, policy_config
+    ckpt, _, cfg = policy_config(str(tmp_path / "run"), probe.probe_overrides(str(tmp_path / "x.npz"), 3, 0))
+    env = SkateEnv(cfg)
+    try:
+        mean = loaded_runner(env, cfg, ckpt).alg.get_policy()
+        for row in (0, 2, 1):                             # the first state after others: no stale observation
+            fell, at = probe.state_outcomes(env, mean, mean, row, (1.0, 0.3), 15)
+            assert len(set(fell.tolist())) == 1 and np.allclose(at, at[0], equal_nan=True)
+            fell, _ = probe.state_outcomes(env, mean, mean, row, (1.0, 0.3), 3)
+            assert not fell.any()
+            np.testing.assert_allclose(env.world.q, np.repeat(env.world.q[:1], 3, 0), atol=1e-5)
+            np.testing.assert_allclose(env.commands, [[1.0, 0.3]] * 3)
+    finally:
+        env.close()
+    r = run_script("probe_hop_noise.py", "--checkpoint", str(tmp_path / "run"), "--starts", str(tmp_path / "x.npz"),
+                   "--states", "9")
+    assert r.returncode == 1 and "holds 3 states" in r.stderr
+    r = run_script("probe_hop_noise.py", "--checkpoint", str(tmp_path / "run"), "--starts", str(tmp_path / "x.npz"),
+                   "--copies", "1")
+    assert r.returncode == 2 and "--copies >= 2" in r.stderr
+    r = run_script("probe_hop_noise.py", "--checkpoint", str(tmp_path / "run"), "--starts", path)
+    assert r.returncode == 1 and "holds no x_int" in r.stderr

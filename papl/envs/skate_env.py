@@ -217,6 +217,7 @@ class SkateEnv(RewardTerms, VecEnv):
             if ss.restore_x_int and "x_int" not in self.snapshots:
                 raise ValueError(f"env.snapshot_start.restore_x_int: {ss.file!r} holds no x_int (record it again "
                                  f"with scripts/record_starts.py, which stores it since session 45)")
+        self.file_snapshots = self.snapshots          # all of the file's states (select_snapshots picks rows of them)
         self.started_snapshot = np.zeros(n, bool)    # which environments' current episode began in a recorded state
         self.blowups_total = 0
         self.terminated = np.zeros(n, bool); self.time_outs = np.zeros(n, bool)
@@ -351,6 +352,18 @@ class SkateEnv(RewardTerms, VecEnv):
         the clock: hold it again after every step that may have reset an environment."""
         self.set_phase(env_ids, phase)
         self.set_phase_rate(env_ids, 0.0)
+
+    def select_snapshots(self, rows: Sequence[int] | np.ndarray) -> None:
+        """Start the next snapshot starts from these rows of env.snapshot_start.file alone (a probe's many
+        copies of one recorded state: scripts/probe_hop_noise.py); the rows of the file as loaded, not of an
+        earlier selection."""
+        if self.file_snapshots is None:
+            raise ValueError("select_snapshots: env.snapshot_start is not enabled, there are no recorded states")
+        rows = np.asarray(rows).ravel()
+        m = len(self.file_snapshots["phase"])
+        if rows.size == 0 or not np.issubdtype(rows.dtype, np.integer) or rows.min() < 0 or rows.max() >= m:
+            raise ValueError(f"select_snapshots: rows must be integers in [0, {m}) (the file's states), got {rows.tolist()}")
+        self.snapshots = {k: v[rows] for k, v in self.file_snapshots.items()}
 
     @property
     def mode(self) -> np.ndarray:
