@@ -11,7 +11,8 @@ more rollouts from it teach nothing.
 Every state of ``--starts`` (a file of scripts/record_starts.py with x_int; the first ``--states`` rows) is started
 ``--copies`` times at once (``SkateEnv.select_snapshots``), each copy under the x_int the state was recorded in
 (env.snapshot_start.restore_x_int), the clock running at T_phi 10 s (the protocol's) from the recorded phase, no
-impulses, the command one of the protocol's six (row i takes command i mod 6), held.  Copy 0 acts with the policy's
+impulses, the command the state was ridden under (env.snapshot_start.restore_command; a file written before session
+46 holds none: then row i takes the protocol's command i mod 6), held.  Copy 0 acts with the policy's
 mean action, the others sample its distribution (the std of the checkpoint's run, clamped by its std_range, as in
 training): the copies of a state differ by the sampled noise alone (the simulation is otherwise the same ride in
 every copy, to ~1e-6 rad after 60 steps; tests/test_snapshots.py).  A copy's ride ends at its first episode end
@@ -60,7 +61,7 @@ def parse(argv=None):
     return a
 
 
-def probe_overrides(starts: str, copies: int, seed: int) -> dict:
+def probe_overrides(starts: str, copies: int, seed: int, restore_command: bool = False) -> dict:
     """The probe's config over a checkpoint's own (dotted keys): ``copies`` environments in-process, every start a
     recorded state of ``starts`` under its x_int, T_phi 10 s, no impulses, no curricula, no command resampling."""
     return {"env.seed": seed, "env.num_envs": copies, "env.num_workers": 0, "env.phase_rate": 1.0,
@@ -71,17 +72,20 @@ def probe_overrides(starts: str, copies: int, seed: int) -> dict:
             "env.pushing_start.enabled": False, "env.transition_start.enabled": False,
             "env.snapshot_start.enabled": True, "env.snapshot_start.file": starts,
             "env.snapshot_start.probability": 1.0, "env.snapshot_start.blend": [1.0, 1.0],
-            "env.snapshot_start.without": [], "env.snapshot_start.restore_x_int": True}
+            "env.snapshot_start.without": [], "env.snapshot_start.restore_x_int": True,
+            "env.snapshot_start.restore_command": restore_command}
 
 
 def state_outcomes(env, act_mean, act_noisy, row: int, command, steps: int):
-    """Every copy of ``row`` started at once; returns (fell (copies,) bool, phase / pi at each fall, nan if none)."""
+    """Every copy of ``row`` started at once, under ``command`` (None: the one the start restored); returns (fell
+    (copies,) bool, phase / pi at each fall, nan if none)."""
     import numpy as np
     import torch
     n = env.num_envs
     env.select_snapshots([row])
     env.reset()
-    env.commands[:] = command
+    if command is not None:
+        env.commands[:] = command
     obs = env.refresh_observations()                                  # the state and the command just set
     fell = np.zeros(n, bool)
     at = np.full(n, np.nan)
@@ -109,7 +113,12 @@ def main(argv=None):
     from papl.runners.papl_runner import CheckpointError, loaded_runner, policy_config
 
     torch.set_num_threads(1)
-    over = probe_overrides(a.starts, a.copies, a.seed)
+    try:
+        with np.load(a.starts) as z:
+            recorded = "command" in z.files                            # written since session 46
+    except Exception as e:  # not an npz, truncated
+        sys.exit(f"error: --starts {a.starts} cannot be read: {e}")
+    over = probe_overrides(a.starts, a.copies, a.seed, restore_command=recorded)
     try:
         ckpt, _, cfg = policy_config(a.checkpoint, over)
         set_by_path(cfg, "env.episode_length_s", a.steps * cfg.sim.dt * cfg.sim.substeps + 1.0)   # no time-out
@@ -130,7 +139,7 @@ def main(argv=None):
         mean_fell, noisy_fell, fall_phase = [], [], []
         for i in range(a.states):
             fell, at = state_outcomes(env, lambda o: actor(o), lambda o: actor(o, stochastic_output=True),
-                                      i, PROTOCOL_COMMANDS[i % 6], a.steps)
+                                      i, None if recorded else PROTOCOL_COMMANDS[i % 6], a.steps)
             mean_fell.append(bool(fell[0])); noisy_fell.append(int(fell[1:].sum()))
             fall_phase.append([None if np.isnan(v) else round(float(v), 3) for v in at])
     finally:

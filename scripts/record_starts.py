@@ -7,7 +7,8 @@ environment's clock crosses --at (rad) in an episode that has not ended, its sta
 trunk relative to the board (position, roll-pitch-yaw, velocity in S), the joints, the board's speed,
 the phase, and the dynamic state (the joint velocities, a_{t-1}, the deck's roll and the axles' yaw with
 their rates; snapshots.DYNAMIC_SHAPES) and the domain parameters x_int the episode runs under
-(snapshots.CONDITION_SHAPES; env.snapshot_start.restore_x_int starts from them).  Stops at --count
+and the command it rides (snapshots.CONDITION_SHAPES; env.snapshot_start.restore_x_int and restore_command
+start from them).  Stops at --count
 states or --max_steps policy steps.  The last line of stdout is a JSON summary (the states' board speed,
 feet on the deck and on the ground at the crossing).
 
@@ -112,7 +113,7 @@ def main(argv=None):
                          ("body_vel_S", f["body_vel_S"]), ("q", env.world.q), ("board_speed", f["board_vel_S"][:, 0]),
                          ("phase", after), ("qd", env.world.qd), ("last_action", env.actions),
                          ("board_q", env.world.board_q[:, 0:3]), ("board_qd", env.world.board_qd[:, 0:3]),
-                         ("x_int", env.x_int)):
+                         ("x_int", env.x_int), ("command", env.commands)):
                 rows[k].extend(np.array(v, float)[crossed])
             extra["feet_on_deck"].extend(f["foot_on_deck"][crossed].sum(1))
             extra["left_feet_ground"].extend(f["foot_on_ground"][crossed][:, LEFT_FEET].sum(1))

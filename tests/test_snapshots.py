@@ -366,3 +366,43 @@ def test_probe_hop_noise_rides_copies_of_each_state(tmp_path):
     assert r.returncode == 2 and "--copies >= 2" in r.stderr
     r = run_script("probe_hop_noise.py", "--checkpoint", str(tmp_path / "run"), "--starts", path)
     assert r.returncode == 1 and "holds no x_int" in r.stderr
+
+
+def test_restore_command_starts_under_the_recorded_command(tmp_path):
+    """env.snapshot_start.restore_command: a snapshot start rides the command its state was recorded under (the
+    file's ``command``, written by record_starts.py), at the first start and after a reset, until the next resample;
+    the other starts draw theirs; a file without commands is a named error."""
+    path, states = _recorded(tmp_path)
+    cmd = np.array([[1.4, -0.2], [0.3, 0.4], [0.9, 0.0], [1.1, 0.25]])
+    save_snapshots(str(tmp_path / "c.npz"), dict(states, command=cmd))
+    cfg = load_config("papl", {"env": {"seed": 11, "snapshot_start": {"enabled": True, "file": str(tmp_path / "c.npz"),
+                                                                      "probability": 0.5, "restore_command": True}},
+                               "commands": {"curriculum": {"enabled": False}}})
+    env = SkateEnv(cfg, num_envs=8)
+    try:
+        for _ in range(2):
+            snap = env.started_snapshot
+            assert snap.any() and (~snap).any()
+            np.testing.assert_array_equal(env.commands[snap], cmd[env.snapshot_row[snap]])
+            assert (env.snapshot_row[~snap] == -1).all()
+            assert not any(np.allclose(env.commands[i], c) for i in np.flatnonzero(~snap) for c in cmd)
+            rows = [int(np.argmin(np.abs(states["phase"] - p))) for p in env.phase[snap]]   # the row's own state
+            np.testing.assert_array_equal(env.snapshot_row[snap], rows)
+            env.reset_idx(np.arange(8))
+    finally:
+        env.close()
+    cfg = load_config("papl", {"env": {"snapshot_start": {"enabled": True, "file": path, "restore_command": True}}})
+    with pytest.raises(ValueError, match="restore_command: .* holds no command"):
+        SkateEnv(cfg, num_envs=1)
+
+
+def test_record_starts_stores_the_command(tmp_path):
+    """record_starts.py writes each state's command beside its x_int (snapshots.CONDITION_SHAPES)."""
+    untrained_policy("papl", tmp_path / "run")
+    out = str(tmp_path / "s.npz")
+    r = run_script("record_starts.py", "--checkpoint", str(tmp_path / "run"), "--at", "0.3", "--count", "3",
+                   "--num_envs", "4", "--out", out, "--set", "env.init_phase=[0.0, 0.2]",
+                   "--set", "commands.curriculum.enabled=false")
+    assert r.returncode == 0, r.stderr
+    s = load_snapshots(out)
+    assert s["command"].shape == (3, 2) and (s["command"][:, 0] >= 0).all() and np.ptp(s["command"][:, 0]) > 0

@@ -65,6 +65,10 @@ env:
                                # if the file lacks it) instead of the episode's draw: a state reached with the CoM
                                # shifted left goes on with that shift.  false: the episode's own draw (before
                                # session 45 the only behaviour)
+    restore_command: false     # a snapshot start takes the command (c_v, c_omega) its state was ridden under (the
+                               # file's command, written by record_starts.py since session 46; an error if the file
+                               # lacks it) instead of the episode's draw, until the next resample (commands.
+                               # resampling_time_s); the curriculum judges it as a drawn one.  false: the draw
   seed: 0                      # seed of every random draw of the environment (numpy Generator)
   device: cpu                  # torch device of the tensors handed to the learner
   num_workers: 0               # simulator worker processes (papl/envs/workers.py); 0: in-process

@@ -217,8 +217,12 @@ class SkateEnv(RewardTerms, VecEnv):
             if ss.restore_x_int and "x_int" not in self.snapshots:
                 raise ValueError(f"env.snapshot_start.restore_x_int: {ss.file!r} holds no x_int (record it again "
                                  f"with scripts/record_starts.py, which stores it since session 45)")
+            if ss.restore_command and "command" not in self.snapshots:
+                raise ValueError(f"env.snapshot_start.restore_command: {ss.file!r} holds no command (record it again "
+                                 f"with scripts/record_starts.py, which stores it since session 46)")
         self.file_snapshots = self.snapshots          # all of the file's states (select_snapshots picks rows of them)
         self.started_snapshot = np.zeros(n, bool)    # which environments' current episode began in a recorded state
+        self.snapshot_row = np.full(n, -1)           # ... and in which row of self.snapshots (-1: not a snapshot start)
         self.blowups_total = 0
         self.terminated = np.zeros(n, bool); self.time_outs = np.zeros(n, bool)
         self.term_causes = {k: np.zeros(n, bool) for k in ("overturn", "off_board", "board_flip", "trunk_contact",
@@ -386,6 +390,9 @@ class SkateEnv(RewardTerms, VecEnv):
         self.episode_length_buf[torch.as_tensor(env_ids)] = 0
         self.time_since_push[env_ids] = 0.0
         self._sample_commands(env_ids)
+        row = self.snapshot_row[env_ids]
+        if self.cfg.env.snapshot_start.restore_command and (row >= 0).any():   # the command the state was ridden under
+            self.commands[env_ids[row >= 0]] = self.snapshots["command"][row[row >= 0]]
         for key in self.episode_sums:
             self.episode_sums[key][env_ids] = 0.0
         for v in self._skill.values():
@@ -426,6 +433,7 @@ class SkateEnv(RewardTerms, VecEnv):
                 self.x_int[env_ids[snap]] = self.snapshots["x_int"][row[snap]]
                 self._apply_domain(env_ids[snap])
         self.started_snapshot[env_ids] = snap
+        self.snapshot_row[env_ids] = np.where(snap, row, -1) if self.snapshots is not None else -1
         self.started_transition[env_ids] = transition
         v_lo, v_hi = cfg.env.board_start_speed
         v0 = self._draw(rngs, v_lo, v_hi, 1)[:, 0] if v_hi > v_lo else np.full(len(env_ids), float(v_lo))

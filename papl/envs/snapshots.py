@@ -13,7 +13,9 @@ pushing pose; started at a_{t-1} = 0, the mount's expert mounts from states wher
 a_{t-1}, it holds the stance (docs/RESULTS.md, session 12).
 Optional too (``CONDITION_SHAPES``, written by record_starts.py since session 45): ``x_int``, the domain
 parameters (Table I, raw) the state was reached under; ``env.snapshot_start.restore_x_int`` starts the episode
-under them, so that a state reached with, say, the trunk's CoM shifted left is not resumed under another draw.
+under them, so that a state reached with, say, the trunk's CoM shifted left is not resumed under another draw;
+since session 46 also ``command``, the (c_v, c_omega) the state was ridden under, which
+``env.snapshot_start.restore_command`` holds at the start (a board pushed to 1.4 m/s is not resumed under c_v 0.3).
 Written by ``scripts/record_starts.py`` (numpy ``.npz``).
 """
 from __future__ import annotations
@@ -27,7 +29,8 @@ from papl.envs.domain_rand import X_INT_DIM
 
 SNAPSHOT_SHAPES = {"body_pos_S": 3, "body_rpy_S": 3, "body_vel_S": 3, "q": 12, "board_speed": 0, "phase": 0}
 DYNAMIC_SHAPES = {"qd": 12, "last_action": 12, "board_q": 3, "board_qd": 3}     # optional: psi_D, delta_F, delta_R
-CONDITION_SHAPES = {"x_int": X_INT_DIM}          # optional: the domain parameters the state was recorded under
+CONDITION_SHAPES = {"x_int": X_INT_DIM,         # optional: the domain parameters the state was recorded under
+                    "command": 2}                # and the command (c_v, c_omega) it was ridden under (session 46)
 OPTIONAL_SHAPES = DYNAMIC_SHAPES | CONDITION_SHAPES
 
 
