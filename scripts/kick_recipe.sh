@@ -279,3 +279,12 @@ XHOP=(--set env.snapshot_start.file=resources/starts/prehop_protocol_xint_lean_w
 # leaves the value's scale where the resumed critic has it (the lambda-return estimates the same V).  After XHOP and
 # NOMOUNT, from kick_s46_xnomount 6700: ... "${XHOP[@]}" "${NOMOUNT[@]}" "${LAM98[@]}"
 LAM98=(--set runner.algorithm.lam=0.98)
+# XCMD (session 46): XHOP's starts recorded again (the same protocol and draws, from papl_lean_wip 6600) with the
+# command each state was ridden under, and every snapshot start riding that command (env.snapshot_start.restore_command)
+# instead of a fresh draw: a board pushed to 1.4 m/s resumed under c_v 0.3 is no hop the protocol asks for, and the
+# hop's falls with the CoM shifted left gather where the board is fast (probe_hop_noise.py: 29 % of the mean action's
+# hops from states above 1.1 m/s fall, 3 % below; under the protocol 27 of 73 left-shift trials at c_v 1.0 fall at the
+# hop against 13 of 68 at 0.5).  After XHOP (it overrides its file):
+#   ... "${LEAN16[@]}" "${XHOP[@]}" "${XCMD[@]}"
+XCMD=(--set env.snapshot_start.file=resources/starts/prehop_protocol_cmd_lean_wip.npz
+      --set env.snapshot_start.restore_command=true)
