@@ -7,8 +7,9 @@ violations, their rate, and the violations whose phase lies in each of --phases'
 ``1.8,0.2`` is the mount's window).
 
   python scripts/falls_by_x_int.py docs/results/<eval A>_seed0 docs/results/<eval A>_seed1 \\
-      [--column "com_shift[1]"] [--edges=-0.1,-0.05,0,0.05,0.1] [--phases "0,1.6;1.6,1.8;1.8,2.0"]
+      [--column "com_shift[1]"] [--edges=-0.1,-0.05,0,0.05,0.1] [--phases "0,1.6;1.6,1.8;1.8,2.0"] [--c_v 1.0]
 
+--c_v keeps the trials of that commanded speed alone (session 46: the left shift's hop falls most at c_v 1.0).
 Values outside the edges are counted in the end bins.  One row per bin on stdout, a JSON summary as the last line.
 """
 import argparse
@@ -31,8 +32,9 @@ def parse_phases(text: str) -> list[tuple[float, float]]:
     return [parse_phase_range(part, "--phases") for part in text.split(";")]
 
 
-def load_trials(folders: list[str], column: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The column's value, whether the trial violated, and the violation's phase (rad) of every trial."""
+def load_trials(folders: list[str], column: str, c_v: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The column's value, whether the trial violated, and the violation's phase (rad) of every trial (of the
+    trials commanded c_v alone, where given)."""
     values, violated, phase = [], [], []
     for d in folders:
         path = os.path.join(d, "trials.npz")
@@ -42,9 +44,12 @@ def load_trials(folders: list[str], column: str) -> tuple[np.ndarray, np.ndarray
         names = [str(n) for n in z["x_int_names"]]
         if column not in names:
             raise ValueError(f"{path}: no x_int column {column!r}; one of {names}")
-        values.append(z["x_int"][:, names.index(column)])
-        violated.append(z["violated"].astype(bool))
-        phase.append(np.mod(z["violation_phase"], 2 * math.pi))
+        keep = np.ones(len(z["violated"]), bool) if c_v is None else np.isclose(z["command"][:, 0], c_v, atol=1e-6)
+        values.append(z["x_int"][keep, names.index(column)])
+        violated.append(z["violated"][keep].astype(bool))
+        phase.append(np.mod(z["violation_phase"][keep], 2 * math.pi))
+    if c_v is not None and not sum(len(v) for v in values):
+        raise ValueError(f"--c_v {c_v}: no trial of {folders} was commanded that speed")
     return np.concatenate(values), np.concatenate(violated), np.concatenate(phase)
 
 
@@ -67,23 +72,25 @@ def main(argv=None):
     p.add_argument("--column", default="com_shift[1]", help="the x_int column (papl/envs/domain_rand.py X_INT_NAMES)")
     p.add_argument("--edges", default="-0.1,-0.05,0,0.05,0.1", help="the bins' edges, increasing (the column's units)")
     p.add_argument("--phases", default="0,1.6;1.6,1.8;1.8,2.0", help="phase ranges LO,HI (units of pi), ';' between")
+    p.add_argument("--c_v", type=float, help="the trials commanded this c_v (m/s) alone")
     a = p.parse_args(argv)
     try:
         edges = numbers(a.edges, "--edges")
         if len(edges) < 2 or any(hi <= lo for lo, hi in zip(edges, edges[1:])):
             raise ValueError(f"--edges must be at least two increasing numbers, got {a.edges!r}")
         phases = parse_phases(a.phases)
-        values, violated, phase = load_trials(a.folders, a.column)
+        values, violated, phase = load_trials(a.folders, a.column, a.c_v)
     except (FileNotFoundError, ValueError, KeyError) as e:
         sys.exit(f"error: {e}")
     rows = falls_by_bin(values, violated, phase, edges, phases)
     ranges = ", ".join(f"{lo:g}-{hi:g} pi" for lo, hi in phases)
-    print(f"{int(violated.sum())} violations in {len(violated)} trials of {len(a.folders)} evaluations, by {a.column}")
+    which = "" if a.c_v is None else f" commanded c_v {a.c_v:g}"
+    print(f"{int(violated.sum())} violations in {len(violated)} trials{which} of {len(a.folders)} evaluations, by {a.column}")
     print(f"{a.column:>16s}  trials  violations  rate   by phase ({ranges})")
     for r in rows:
         rate = "  -  " if r["rate"] is None else f"{r['rate']:.3f}"
         print(f"[{r['low']:+.3f}, {r['high']:+.3f})  {r['trials']:6d}  {r['violations']:10d}  {rate}  {r['by_phase']}")
-    print(json.dumps({"folders": a.folders, "column": a.column, "edges": edges, "phases_pi": phases,
+    print(json.dumps({"folders": a.folders, "column": a.column, "c_v": a.c_v, "edges": edges, "phases_pi": phases,
                       "trials": int(len(violated)), "violations": int(violated.sum()), "bins": rows}))
 
 

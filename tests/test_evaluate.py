@@ -903,7 +903,7 @@ def test_falls_by_x_int_bins_the_trials_by_a_domain_parameter_and_phase(tmp_path
         x = np.zeros((3, len(X_INT_NAMES)))
         x[:, col] = cy
         np.savez(d / "trials.npz", x_int=x, x_int_names=np.array(X_INT_NAMES), violated=np.array(v),
-                 violation_phase=np.array(ph) * np.pi)
+                 violation_phase=np.array(ph) * np.pi, command=np.array([[0.5, 0.0], [1.0, 0.3], [1.0, -0.3]]))
     r = run_script("falls_by_x_int.py", tmp_path / "ev0", tmp_path / "ev1", "--edges=-0.1,0,0.05,0.1",
                    "--phases", "1.6,1.8;1.8,0.2")
     assert r.returncode == 0, r.stderr
@@ -913,6 +913,12 @@ def test_falls_by_x_int_bins_the_trials_by_a_domain_parameter_and_phase(tmp_path
     assert [x["trials"] for x in b] == [2, 1, 3]                       # 0.2 beyond the last edge: the end bin
     assert [x["violations"] for x in b] == [1, 0, 3] and b[2]["rate"] == 1.0 and b[1]["rate"] == 0.0
     assert b[0]["by_phase"] == [1, 0] and b[2]["by_phase"] == [1, 2]  # 1.9 pi and 0.1 pi in the wrapped [1.8, 0.2]
+    r = run_script("falls_by_x_int.py", tmp_path / "ev0", tmp_path / "ev1", "--edges=-0.1,0,0.05,0.1", "--c_v", "1.0")
+    s = json.loads(r.stdout.strip().splitlines()[-1])                  # c_y -0.02, 0.07, 0.2, 0.01 commanded 1.0
+    assert s["c_v"] == 1.0 and s["trials"] == 4 and [x["trials"] for x in s["bins"]] == [1, 1, 2]
+    assert [x["violations"] for x in s["bins"]] == [0, 0, 2]
+    r = run_script("falls_by_x_int.py", tmp_path / "ev0", "--c_v", "0.7")
+    assert r.returncode == 1 and "--c_v 0.7: no trial" in r.stderr
     for bad, msg in ((["--column", "nope"], "no x_int column 'nope'"), (["--edges", "0.1,0"], "increasing"),
                      (["--phases", "1,1"], "LO != HI"), (["--edges", "a,b"], "numbers")):
         r = run_script("falls_by_x_int.py", tmp_path / "ev0", *bad)
