@@ -35,13 +35,14 @@ env:
     - 0.0
   snapshot_start:
     enabled: true
-    file: resources/starts/prehop_protocol_xint_lean_wip.npz
+    file: resources/starts/prehop_protocol_cmd_lean_wip.npz
     probability: 0.5
     blend:
     - 1.0
     - 1.0
     without: []
     restore_x_int: true
+    restore_command: true
   seed: 1
   device: cpu
   num_workers: 0
