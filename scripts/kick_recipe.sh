@@ -264,9 +264,9 @@ WARM20=(--set runner.critic_warmup_iterations=20)
 # kick_s44_long 6400): 101 of 120 at 6600 on seeds 0+1 (6400: 102), 490 of 600 on seeds 0-9 (6400: 480, p 0.44), 8 of
 # 10 kept in 44 of 60 command-seeds (39); its left shift's falls 46 against 49 and its training episodes begun before
 # the hop falling as often throughout (with LR4 after it, kick_s45_xhoplr: 100 at 6700, no better; with NOMOUNT after
-# it from that 6600, kick_s45_xnomount: 101 at 6675, 8 of 10 in all 12 command-seeds of seeds 0+1, 75 iterations
-# only, not judged on other seeds).  Its 6600 is
-# resources/policies/papl_lean_wip (with its optimizer state); resume:
+# it from that 6600, kick_s45_xnomount: 101 at 6675, 8 of 10 in all 12 command-seeds of seeds 0+1; on seeds 0-9 in
+# session 46 490 of 600, as xhop 6600).  Its 6600 was resources/policies/papl_lean_wip until session 46 (commit ab10c48;
+# now XCMD's 6800, below); resume it with:
 #   DENSE=1 RESUME=resources/policies/papl_lean_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
 #       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
 #       "${HARD[@]}" "${COMW[@]}" "${STD15[@]}" "${PUSHLEAN[@]}" "${LEAN16[@]}" "${XHOP[@]}" > logs/X.out 2>&1 &
@@ -277,14 +277,20 @@ XHOP=(--set env.snapshot_start.file=resources/starts/prehop_protocol_xint_lean_w
 # with the CoM shifted left come ~1 s after the trunk's posture set them up (session 44's traces); within a rollout of
 # 24 steps, bootstrapped by the critic after it, so a later fall reaches the step through V alone.  Unlike GAMMA995 it
 # leaves the value's scale where the resumed critic has it (the lambda-return estimates the same V).  After XHOP and
-# NOMOUNT, from kick_s46_xnomount 6700: ... "${XHOP[@]}" "${NOMOUNT[@]}" "${LAM98[@]}"
+# NOMOUNT, from kick_s46_xnomount 6700: ... "${XHOP[@]}" "${NOMOUNT[@]}" "${LAM98[@]}" (kick_s46_lam98: 196, 195 of 240
+# at 6800, 6900 on seeds 0-3, xhop 6600 205; its training episodes begun before the hop fell as often.  Stopped)
 LAM98=(--set runner.algorithm.lam=0.98)
 # XCMD (session 46): XHOP's starts recorded again (the same protocol and draws, from papl_lean_wip 6600) with the
 # command each state was ridden under, and every snapshot start riding that command (env.snapshot_start.restore_command)
 # instead of a fresh draw: a board pushed to 1.4 m/s resumed under c_v 0.3 is no hop the protocol asks for, and the
 # hop's falls with the CoM shifted left gather where the board is fast (probe_hop_noise.py: 29 % of the mean action's
 # hops from states above 1.1 m/s fall, 3 % below; under the protocol 27 of 73 left-shift trials at c_v 1.0 fall at the
-# hop against 13 of 68 at 0.5).  After XHOP (it overrides its file):
-#   ... "${LEAN16[@]}" "${XHOP[@]}" "${XCMD[@]}"
+# hop against 13 of 68 at 0.5).  After XHOP (it overrides its file), from papl_lean_wip (xhop 6600; kick_s46_xcmd):
+# 201, 208 of 240 at 6700, 6800 on seeds 0-3 (xhop 6600: 205), 510 of 600 on seeds 0-9 at 6800 (490, p 0.088), 8 of 10
+# kept in 48 of 60 command-seeds (44); its training episodes begun before the hop fell as often (0.35-0.45).  Its 6800
+# is resources/policies/papl_lean_wip (with its optimizer state; xhop 6600 at commit ab10c48); resume:
+#   DENSE=1 RESUME=resources/policies/papl_lean_wip nohup bash scripts/ride.sh 1000 256 --run_name X "${K[@]}" "${A[@]}" \
+#       "${STD01[@]}" "${XD[@]}" "${CALF[@]}" "${LOWLR[@]}" "${HOP[@]}" "${HOP50[@]}" "${OVER[@]}" "${CALF10[@]}" \
+#       "${HARD[@]}" "${COMW[@]}" "${STD15[@]}" "${PUSHLEAN[@]}" "${LEAN16[@]}" "${XHOP[@]}" "${XCMD[@]}" > logs/X.out 2>&1 &
 XCMD=(--set env.snapshot_start.file=resources/starts/prehop_protocol_cmd_lean_wip.npz
       --set env.snapshot_start.restore_command=true)
