@@ -18,7 +18,7 @@ training): the copies of a state differ by the sampled noise alone (the simulati
 every copy, to ~1e-6 rad after 60 steps; tests/test_snapshots.py).  A copy's ride ends at its first episode end
 (a fall) or after ``--steps``.
 
-Prints one row per c_y bin (``--edges``): the states, the share falling with the mean action, the share of noisy
+Prints one row per c_y bin (``--edges``; states outside them are left out): the states, the share falling with the mean action, the share of noisy
 rides falling, and how the states split: every noisy copy falls / some / none; then one JSON line with every
 state's outcomes.
 
@@ -48,12 +48,16 @@ def parse(argv=None):
                                                          "rest sampled (>= 2)")
     p.add_argument("--steps", type=int, default=190, help="policy steps a ride lasts at most (190: from 1.45 pi to "
                                                           "the mount window's end, 2.2 pi, at T_phi 10 s)")
-    p.add_argument("--edges", type=numbers, default=[-0.1, -0.05, 0.0, 0.05, 0.1],
-                   help="the c_y bins' edges, m, comma-separated (x_int's com_shift[1])")
+    p.add_argument("--edges", default="-0.1,-0.05,0,0.05,0.1",
+                   help="the c_y bins' edges, m, comma-separated, increasing (x_int's com_shift[1])")
     p.add_argument("--seed", type=int, default=0)
     a = p.parse_args(argv)
     if a.states < 1 or a.copies < 2 or a.steps < 1:
         p.error("--states and --steps must be >= 1 and --copies >= 2")
+    try:
+        a.edges = numbers(a.edges, "--edges")
+    except ValueError as e:
+        p.error(str(e))
     if len(a.edges) < 2 or any(b <= c for c, b in zip(a.edges, a.edges[1:])):
         p.error(f"--edges must be two or more increasing numbers, got {a.edges}")
     if not os.path.isfile(a.starts):

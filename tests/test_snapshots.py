@@ -335,11 +335,11 @@ def test_probe_hop_noise_rides_copies_of_each_state(tmp_path):
     save_snapshots(str(tmp_path / "x.npz"), dict(states, x_int=x))
     untrained_policy("papl", tmp_path / "run")
     r = run_script("probe_hop_noise.py", "--checkpoint", str(tmp_path / "run"), "--starts", str(tmp_path / "x.npz"),
-                   "--states", "3", "--copies", "3", "--steps", "10")
+                   "--states", "3", "--copies", "3", "--steps", "10", "--edges=-1,0,1")
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout.strip().splitlines()[-1])
     assert out["states"] == 3 and len(out["mean_fell"]) == 3 and all(0 <= k <= 2 for k in out["noisy_fell"])
-    assert sum(b["states"] for b in out["bins"]) == sum(-0.1 <= c <= 0.1 for c in out["c_y"])
+    assert [b["low"] for b in out["bins"]] == [-1.0, 0.0] and sum(b["states"] for b in out["bins"]) == 3
     assert len(out["fall_phase_over_pi"][0]) == 3
     import importlib.util                                 # the copies differ by the sampled noise alone:
     spec = importlib.util.spec_from_file_location("probe_hop_noise", os.path.join(ROOT, "scripts", "probe_hop_noise.py"))
@@ -364,6 +364,9 @@ def test_probe_hop_noise_rides_copies_of_each_state(tmp_path):
     r = run_script("probe_hop_noise.py", "--checkpoint", str(tmp_path / "run"), "--starts", str(tmp_path / "x.npz"),
                    "--copies", "1")
     assert r.returncode == 2 and "--copies >= 2" in r.stderr
+    for bad, msg in (("--edges=a,b", "comma-separated numbers"), ("--edges=0.1,0", "increasing")):
+        r = run_script("probe_hop_noise.py", "--checkpoint", str(tmp_path / "run"), "--starts", str(tmp_path / "x.npz"), bad)
+        assert r.returncode == 2 and msg in r.stderr, r.stderr
     r = run_script("probe_hop_noise.py", "--checkpoint", str(tmp_path / "run"), "--starts", path)
     assert r.returncode == 1 and "holds no x_int" in r.stderr
 
