@@ -35,9 +35,6 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-PROTOCOL_COMMANDS = [(0.5, -0.3), (0.5, 0.0), (0.5, 0.3), (1.0, -0.3), (1.0, 0.0), (1.0, 0.3)]   # issue 11's six
-
-
 def parse(argv=None):
     from papl.utils.cli import numbers
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -114,6 +111,8 @@ def main(argv=None):
     from papl.config import ConfigError, set_by_path
     from papl.envs.domain_rand import X_INT_NAMES
     from papl.envs.skate_env import SkateEnv
+    from papl.eval.report import ISSUE_COMMANDS
+    from papl.eval.tracking import parse_commands
     from papl.runners.papl_runner import CheckpointError, loaded_runner, policy_config
 
     torch.set_num_threads(1)
@@ -140,10 +139,11 @@ def main(argv=None):
         if a.states > m:
             sys.exit(f"error: --states {a.states}: {a.starts} holds {m} states")
         c_y = env.file_snapshots["x_int"][: a.states, X_INT_NAMES.index("com_shift[1]")]   # raw, m
+        six = parse_commands(ISSUE_COMMANDS)                           # where the file holds no command
         mean_fell, noisy_fell, fall_phase = [], [], []
         for i in range(a.states):
             fell, at = state_outcomes(env, lambda o: actor(o), lambda o: actor(o, stochastic_output=True),
-                                      i, None if recorded else PROTOCOL_COMMANDS[i % 6], a.steps)
+                                      i, None if recorded else six[i % len(six)], a.steps)
             mean_fell.append(bool(fell[0])); noisy_fell.append(int(fell[1:].sum()))
             fall_phase.append([None if np.isnan(v) else round(float(v), 3) for v in at])
     finally:

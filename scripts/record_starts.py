@@ -8,9 +8,8 @@ trunk relative to the board (position, roll-pitch-yaw, velocity in S), the joint
 the phase, and the dynamic state (the joint velocities, a_{t-1}, the deck's roll and the axles' yaw with
 their rates; snapshots.DYNAMIC_SHAPES) and the domain parameters x_int the episode runs under
 and the command it rides (snapshots.CONDITION_SHAPES; env.snapshot_start.restore_x_int and restore_command
-start from them).  Stops at --count
-states or --max_steps policy steps.  The last line of stdout is a JSON summary (the states' board speed,
-feet on the deck and on the ground at the crossing).
+start from them).  Stops at --count states or --max_steps policy steps.  The last line of stdout is a JSON
+summary (the states' board speed, feet on the deck and on the ground at the crossing).
 
   python scripts/record_starts.py --checkpoint resources/policies/papl_wip --at 5.655 --count 256 \\
       --out resources/starts/push_end.npz --set 'env.init_phase=[4.0, 5.4]' --set env.pushing_start.probability=1.0
