@@ -88,3 +88,59 @@ def test_missing_group_is_a_clear_error():
 
 def test_all_tasks_registered():
     assert task_names() == sorted(["papl", "papl_no_film", "papl_no_extero", "papl_no_priv", "papl_moe", "papl_distill", "go1_walk"])
+
+
+def _actor(obs, **extra):
+    tc = train_cfg(get_task_config("papl"))
+    cfg = dict(tc["actor"]); cfg.pop("class_name")
+    cfg["distribution_cfg"] = dict(cfg["distribution_cfg"], init_std=0.3)
+    cfg.update(extra)
+    return PaplModel(obs, tc["obs_groups"], "actor", 12, **cfg)
+
+
+def _two_phase_obs(n, inside, outside):
+    """n observations at phase ``outside`` followed by n at phase ``inside`` (rad)."""
+    a, b = fake_obs(n, phase=outside), fake_obs(n, phase=inside)
+    return TensorDict({k: torch.cat([a[k], b[k]]) for k in a.keys()}, batch_size=[2 * n])
+
+
+def test_phase_std_scales_scale_the_sampled_noise_in_their_window_only():
+    from papl.modules.distributions import PhaseScaledGaussian
+    obs = _two_phase_obs(3, inside=1.8 * math.pi, outside=0.3)
+    torch.manual_seed(0)
+    plain = _actor(obs)
+    torch.manual_seed(1)
+    scaled = _actor(obs, phase_std_scales=[[1.6, 2.0, 0.5], [1.9, 2.0, 0.25]])
+    assert isinstance(scaled.distribution, PhaseScaledGaussian)
+    scaled.load_state_dict(plain.state_dict())            # the same parameters: checkpoints load either way
+    assert torch.equal(scaled(obs), plain(obs))           # the mean action (the exported policy) unchanged
+    scaled(obs, stochastic_output=True)
+    plain(obs, stochastic_output=True)
+    ratio = scaled.output_std / plain.output_std
+    assert torch.allclose(ratio[:3], torch.ones(3, 12)) and torch.allclose(ratio[3:], torch.full((3, 12), 0.5))
+    # the later entry wins where both hold: 1.95 pi takes 0.25; PPO's log-probability uses the scaled std
+    obs2 = _two_phase_obs(2000, inside=1.95 * math.pi, outside=1.7 * math.pi)
+    torch.manual_seed(2)
+    act = scaled(obs2, stochastic_output=True)
+    noise = act - scaled(obs2)
+    assert abs(noise[:2000].std().item() / (0.3 * 0.5) - 1) < 0.05
+    assert abs(noise[2000:].std().item() / (0.3 * 0.25) - 1) < 0.05
+    scaled(obs2, stochastic_output=True)
+    want = torch.distributions.Normal(scaled(obs2), scaled.output_std).log_prob(act).sum(-1)
+    assert torch.allclose(scaled.get_output_log_prob(act), want, atol=1e-4)
+
+
+@pytest.mark.parametrize("entries, match", [([[1.8, 1.6, 0.5]], "from < to"), ([[1.6, 2.0, 0.0]], "scale > 0"),
+                                            ([[1.6, 2.5, 0.5]], "to <= 2"), ([[1.6, 0.5]], r"\[from, to, scale\]")])
+def test_bad_phase_std_scales_are_named_errors(entries, match):
+    with pytest.raises(ValueError, match=match):
+        _actor(fake_obs(), phase_std_scales=entries)
+
+
+def test_phase_std_scales_need_a_phase_and_a_gaussian():
+    obs = fake_obs()
+    with pytest.raises(ValueError, match="phase_group"):
+        _actor(obs, phase_std_scales=[[1.6, 2.0, 0.5]], phase_group=None, backbone="mlp")
+    with pytest.raises(ValueError, match="GaussianDistribution"):
+        _actor(obs, phase_std_scales=[[1.6, 2.0, 0.5]],
+               distribution_cfg={"class_name": "HeteroscedasticGaussianDistribution", "init_std": 0.3})

@@ -409,3 +409,39 @@ def test_record_starts_stores_the_command(tmp_path):
     assert r.returncode == 0, r.stderr
     s = load_snapshots(out)
     assert s["command"].shape == (3, 2) and (s["command"][:, 0] >= 0).all() and np.ptp(s["command"][:, 0]) > 0
+
+
+def _synthetic_states(n, seed, with_command=True):
+    """n rows of every snapshot array (random values of the right shapes), for file-level tests."""
+    from papl.envs.snapshots import OPTIONAL_SHAPES
+    rng = np.random.default_rng(seed)
+    shapes = SNAPSHOT_SHAPES | {k: d for k, d in OPTIONAL_SHAPES.items() if with_command or k != "command"}
+    return {k: rng.normal(size=(n, d) if d else (n,)) for k, d in shapes.items()}
+
+
+def test_merge_starts_joins_the_rows_in_order(tmp_path):
+    a, b = _synthetic_states(3, 0), _synthetic_states(2, 1)
+    pa, pb, out = str(tmp_path / "a.npz"), str(tmp_path / "b.npz"), str(tmp_path / "ab.npz")
+    save_snapshots(pa, a, {"name": "a"})
+    save_snapshots(pb, b, {"name": "b"})
+    r = run_script("merge_starts.py", pa, pb, "--out", out)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert json.loads(r.stdout.strip().splitlines()[-1])["rows"] == [3, 2]
+    s = load_snapshots(out)
+    assert set(s) == set(a)
+    for k in a:                                   # a's rows first, then b's, unchanged
+        np.testing.assert_array_equal(s[k], np.concatenate([a[k], b[k]]))
+    with np.load(out) as z:
+        meta = json.loads(str(z["meta"]))
+    assert [m["meta"]["name"] for m in meta["merged"]] == ["a", "b"]
+
+
+def test_merge_starts_refuses_files_with_different_arrays(tmp_path):
+    pa, pb = str(tmp_path / "a.npz"), str(tmp_path / "b.npz")
+    save_snapshots(pa, _synthetic_states(3, 0), {})
+    save_snapshots(pb, _synthetic_states(2, 1, with_command=False), {})
+    r = run_script("merge_starts.py", pa, pb, "--out", str(tmp_path / "ab.npz"))
+    assert r.returncode == 2 and "command" in r.stderr
+    assert not os.path.exists(tmp_path / "ab.npz")
+    r = run_script("merge_starts.py", pa, "--out", str(tmp_path / "one.npz"))
+    assert r.returncode == 2 and "at least two" in r.stderr

@@ -385,6 +385,11 @@ runner:                        # rsl-rl-lib 5.5.1 train config (papl/runners/pap
       class_name: GaussianDistribution
       init_std: 1.0            # initial std of every action dimension
       std_range: [1.0e-6, 1.0e+6]  # the std used is clamped to this range (rsl-rl's default: no clamp)
+    phase_std_scales: []       # training aid (issue 11, session 47; papl/modules/distributions.py): [[from, to,
+                               # scale], ...] (units of pi, 0 <= from < to <= 2): a sample whose phase lies in
+                               # [from pi, to pi) is drawn with the std (after std_range) times scale (the last
+                               # entry that holds it), e.g. [[1.6, 2.0, 0.67]]: the hop with two thirds of the
+                               # noise.  []: one std for the whole clock (rsl-rl's)
   critic:                      # Table II f_critic = F(1024, 512, 256, 1) on [o, x_scan, x_full]
     class_name: papl.modules.papl_model:PaplModel
     hidden_dims: [1024, 512, 256]

@@ -23,8 +23,10 @@ from tensordict import TensorDict
 
 from rsl_rl.models import MLPModel
 from rsl_rl.modules import EmpiricalNormalization
+from rsl_rl.modules.distribution import GaussianDistribution
 from rsl_rl.utils import resolve_class
 
+from papl.modules.distributions import PhaseScaledGaussian, check_phase_scales, phase_std_factor
 from papl.modules.encoders import ENCODERS
 from papl.modules.film import BACKBONES
 
@@ -35,7 +37,8 @@ class PaplModel(MLPModel):
     def __init__(self, obs: TensorDict, obs_groups: dict, obs_set: str, output_dim: int,
                  hidden_dims=(512, 256, 128), activation: str = "elu", obs_normalization: bool = False,
                  distribution_cfg: dict | None = None, backbone: str = "film", encoders: dict | None = None,
-                 phase_group: str = "o", phase_index=(7, 8), backbone_cfg: dict | None = None):
+                 phase_group: str = "o", phase_index=(7, 8), backbone_cfg: dict | None = None,
+                 phase_std_scales=()):
         nn.Module.__init__(self)
         if backbone not in BACKBONES:
             raise ValueError(f"backbone must be one of {sorted(BACKBONES)}, got {backbone!r}")
@@ -67,8 +70,17 @@ class PaplModel(MLPModel):
         self.obs_dim = raw_dim                         # what the normaliser sees: the raw groups
         self.obs_normalization = obs_normalization
         self.obs_normalizer = EmpiricalNormalization(raw_dim) if obs_normalization else nn.Identity()
+        self.phase_std_scales = check_phase_scales(phase_std_scales)
+        if self.phase_std_scales and (distribution_cfg is None or not self.has_phase):
+            raise ValueError("phase_std_scales scales the std of the action distribution by the clock's phase: "
+                             "it needs a distribution_cfg and a phase_group")
         if distribution_cfg is not None:
             dist_class, dist_cfg = resolve_class(dict(distribution_cfg))
+            if self.phase_std_scales:                  # the same parameters, the std scaled by phase
+                if dist_class is not GaussianDistribution:
+                    raise ValueError(f"phase_std_scales needs distribution_cfg.class_name GaussianDistribution, "
+                                     f"got {dist_class.__name__}")
+                dist_class = PhaseScaledGaussian
             self.distribution = dist_class(output_dim, **dist_cfg)
             head_dim = self.distribution.input_dim
         else:
@@ -97,7 +109,10 @@ class PaplModel(MLPModel):
         latent = self._latent([obs[g] for g in self.obs_groups])
         if not self.has_phase:
             return latent
-        return torch.cat([obs[self.phase_group][..., self.phase_index], latent], dim=-1)
+        phase_embedding = obs[self.phase_group][..., self.phase_index]
+        if self.phase_std_scales:                      # the std of this batch's actions (PhaseScaledGaussian)
+            self.distribution.std_factor = phase_std_factor(phase_embedding, self.phase_std_scales)
+        return torch.cat([phase_embedding, latent], dim=-1)
 
     def update_normalization(self, obs: TensorDict) -> None:
         if self.obs_normalization:
