@@ -12,6 +12,8 @@ phase-conditioned backbone:
 runner's ``obs_groups``; the ablations (No-FiLM, No-Extero, No-Priv, MoE) are other
 ``backbone`` or ``obs_groups`` values of the same class.  ``phase_group: null`` leaves Phi out
 (a plain MLP on the groups: the go1_walk control task, which has no phase clock).
+``phase_std_scales`` (a training aid, session 47) scales the rollouts' std by the phase read from Phi
+(papl/modules/distributions.py: PhaseScaledGaussian); the mean action is unchanged.
 """
 from __future__ import annotations
 
