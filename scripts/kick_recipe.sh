@@ -294,3 +294,16 @@ LAM98=(--set runner.algorithm.lam=0.98)
 #       "${HARD[@]}" "${COMW[@]}" "${STD15[@]}" "${PUSHLEAN[@]}" "${LEAN16[@]}" "${XHOP[@]}" "${XCMD[@]}" > logs/X.out 2>&1 &
 XCMD=(--set env.snapshot_start.file=resources/starts/prehop_protocol_cmd_lean_wip.npz
       --set env.snapshot_start.restore_command=true)
+# CORNER (session 47): XCMD's 512 starts joined (scripts/merge_starts.py) to 256 more recorded from papl_lean_wip (xcmd
+# 6800) in the corner where the hop falls: c_v drawn in [0.9, 1.5] and every CoM shifted left (c_y in [0.05, 0.1]),
+# seed 11; 63 % of the joined starts are at c_v >= 0.9 (XCMD's: 44 %).  After XCMD (it overrides its file), from
+# papl_lean_wip (kick_s47_corner): 198 of 240 at 6900 on seeds 0-3 (xcmd 6800: 208), its left-shift falls 16 against
+# 17 and the other draws' 26 against 15.  Stopped.
+CORNER=(--set env.snapshot_start.file=resources/starts/prehop_corner_lean_wip.npz)
+# HOPSTD (session 47): the rollouts' std two thirds at the hop onto the deck, 1.6-2.0 pi (runner.actor.phase_std_scales;
+# 0.1 there under STD15's cap of 0.15): probe_hop_noise.py found the sampled rides at the hop falling twice as often as
+# the mean action's, so PPO trained there mostly on surviving its own noise.  After XCMD, from papl_lean_wip
+# (kick_s47_hopstd): 207, 210, 199 of 240 at 6900, 7000, 7100 on seeds 0-3 (xcmd 6800: 208), 503 of 600 on seeds 0-9 at
+# 7000 (510, p 0.57), the left shift at c_v 1.0 falling 30 times against 23; its training episodes begun in a snapshot
+# fell less (0.27-0.35 against 0.35-0.45): less noise is not what the mean action lacks at the hop.  Stopped at 7110
+HOPSTD=(--set 'runner.actor.phase_std_scales=[[1.6, 2.0, 0.67]]')
