@@ -26,8 +26,14 @@ from papl.envs.snapshots import load_snapshots, resolve_snapshot_file, save_snap
 
 
 def read_meta(path: str) -> dict:
+    """The file's meta (JSON written by save_snapshots); {} where it has none; ValueError where it is not JSON."""
     with np.load(path, allow_pickle=False) as z:
-        return json.loads(str(z["meta"])) if "meta" in z.files else {}
+        if "meta" not in z.files:
+            return {}
+        try:
+            return json.loads(str(z["meta"]))
+        except json.JSONDecodeError as e:
+            raise ValueError(f"{path!r}: its meta is not JSON ({e})") from None
 
 
 def merge(paths: list[str]) -> tuple[dict, dict]:

@@ -131,7 +131,8 @@ def test_phase_std_scales_scale_the_sampled_noise_in_their_window_only():
 
 
 @pytest.mark.parametrize("entries, match", [([[1.8, 1.6, 0.5]], "from < to"), ([[1.6, 2.0, 0.0]], "scale > 0"),
-                                            ([[1.6, 2.5, 0.5]], "to <= 2"), ([[1.6, 0.5]], r"\[from, to, scale\]")])
+                                            ([[1.6, 2.5, 0.5]], "to <= 2"), ([[1.6, 0.5]], r"\[from, to, scale\]"),
+                                            ([[1.6, 2.0, "half"]], "must be numbers")])
 def test_bad_phase_std_scales_are_named_errors(entries, match):
     with pytest.raises(ValueError, match=match):
         _actor(fake_obs(), phase_std_scales=entries)

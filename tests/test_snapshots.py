@@ -445,3 +445,11 @@ def test_merge_starts_refuses_files_with_different_arrays(tmp_path):
     assert not os.path.exists(tmp_path / "ab.npz")
     r = run_script("merge_starts.py", pa, "--out", str(tmp_path / "one.npz"))
     assert r.returncode == 2 and "at least two" in r.stderr
+
+
+def test_merge_starts_names_a_file_whose_meta_is_not_json(tmp_path):
+    pa, pb = str(tmp_path / "a.npz"), str(tmp_path / "b.npz")
+    save_snapshots(pa, _synthetic_states(3, 0), {})
+    np.savez(pb, meta=np.array("not json {"), **_synthetic_states(2, 1))
+    r = run_script("merge_starts.py", pa, pb, "--out", str(tmp_path / "ab.npz"))
+    assert r.returncode == 2 and "b.npz" in r.stderr and "not JSON" in r.stderr

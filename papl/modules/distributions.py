@@ -27,7 +27,10 @@ def check_phase_scales(entries) -> list[tuple[float, float, float]]:
     for e in entries or []:
         if not isinstance(e, (list, tuple)) or len(e) != 3:
             raise ValueError(f"runner.actor.phase_std_scales entries are [from, to, scale], got {e!r}")
-        lo, hi, s = (float(v) for v in e)
+        try:
+            lo, hi, s = (float(v) for v in e)
+        except (TypeError, ValueError):
+            raise ValueError(f"runner.actor.phase_std_scales entry {e!r}: from, to and scale must be numbers") from None
         if not (0.0 <= lo < hi <= 2.0) or not s > 0.0 or not math.isfinite(s):
             raise ValueError(f"runner.actor.phase_std_scales entry {e!r}: need 0 <= from < to <= 2 (units of pi) "
                              f"and a finite scale > 0")
