@@ -280,7 +280,7 @@ def test_the_log_counts_how_the_episodes_begun_in_a_recorded_state_end(tmp_path)
     cfg = load_config("papl", {"env": {"seed": 11, "snapshot_start": {"enabled": True, "file": path, "probability": 0.5}}})
     env = SkateEnv(cfg, num_envs=6)
     try:
-        env.started_snapshot[:] = [True, True, True, False, False, True]
+        env.snapshot_row[:] = [0, 2, 1, -1, -1, 3]           # started_snapshot: True, True, True, False, False, True
         env.terminated[:] = [True, False, False, True, False, False]
         env.time_outs[:] = [False, True, True, False, True, False]
         for k in env.term_causes:

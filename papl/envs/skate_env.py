@@ -221,8 +221,8 @@ class SkateEnv(RewardTerms, VecEnv):
                 raise ValueError(f"env.snapshot_start.restore_command: {ss.file!r} holds no command (record it again "
                                  f"with scripts/record_starts.py, which stores it since session 46)")
         self.file_snapshots = self.snapshots          # all of the file's states (select_snapshots picks rows of them)
-        self.started_snapshot = np.zeros(n, bool)    # which environments' current episode began in a recorded state
-        self.snapshot_row = np.full(n, -1)           # ... and in which row of self.snapshots (-1: not a snapshot start)
+        self.snapshot_row = np.full(n, -1)           # the row of self.snapshots each environment's current episode
+                                                     # began in (-1: not a snapshot start; started_snapshot)
         self.blowups_total = 0
         self.terminated = np.zeros(n, bool); self.time_outs = np.zeros(n, bool)
         self.term_causes = {k: np.zeros(n, bool) for k in ("overturn", "off_board", "board_flip", "trunk_contact",
@@ -370,6 +370,11 @@ class SkateEnv(RewardTerms, VecEnv):
         self.snapshots = {k: v[rows] for k, v in self.file_snapshots.items()}
 
     @property
+    def started_snapshot(self) -> np.ndarray:
+        """Which environments' current episode began in a recorded state (env.snapshot_start)."""
+        return self.snapshot_row >= 0
+
+    @property
     def mode(self) -> np.ndarray:
         return motion_mode(self.phase)
 
@@ -432,7 +437,6 @@ class SkateEnv(RewardTerms, VecEnv):
             if cfg.env.snapshot_start.restore_x_int and snap.any():   # the conditions the state was reached under
                 self.x_int[env_ids[snap]] = self.snapshots["x_int"][row[snap]]
                 self._apply_domain(env_ids[snap])
-        self.started_snapshot[env_ids] = snap
         self.snapshot_row[env_ids] = np.where(snap, row, -1) if self.snapshots is not None else -1
         self.started_transition[env_ids] = transition
         v_lo, v_hi = cfg.env.board_start_speed
