@@ -20,22 +20,13 @@ from torch.distributions import Normal
 
 from rsl_rl.modules.distribution import GaussianDistribution
 
+from papl.envs.phase_windows import check_phase_entries
+
 
 def check_phase_scales(entries) -> list[tuple[float, float, float]]:
-    """[[from, to, scale], ...] (units of pi) checked: 0 <= from < to <= 2, scale > 0; ValueError naming the entry."""
-    out = []
-    for e in entries or []:
-        if not isinstance(e, (list, tuple)) or len(e) != 3:
-            raise ValueError(f"runner.actor.phase_std_scales entries are [from, to, scale], got {e!r}")
-        try:
-            lo, hi, s = (float(v) for v in e)
-        except (TypeError, ValueError):
-            raise ValueError(f"runner.actor.phase_std_scales entry {e!r}: from, to and scale must be numbers") from None
-        if not (0.0 <= lo < hi <= 2.0) or not s > 0.0 or not math.isfinite(s):
-            raise ValueError(f"runner.actor.phase_std_scales entry {e!r}: need 0 <= from < to <= 2 (units of pi) "
-                             f"and a finite scale > 0")
-        out.append((lo, hi, s))
-    return out
+    """runner.actor.phase_std_scales checked: [[from, to, scale], ...], 0 <= from < to <= 2 (units of pi), scale
+    finite and > 0 (papl/envs/phase_windows.py: check_phase_entries, as the BC term's phase_weights)."""
+    return check_phase_entries(entries, "runner.actor.phase_std_scales", "scale", positive=True)
 
 
 def phase_std_factor(phase_embedding: torch.Tensor, entries) -> torch.Tensor:

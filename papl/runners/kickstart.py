@@ -31,7 +31,7 @@ import torch
 from rsl_rl.utils.utils import reduce_gradients_in_buckets
 
 from papl.envs.curriculum import SURVIVAL_SCHEDULES
-from papl.envs.phase_windows import in_phase_range
+from papl.envs.phase_windows import check_phase_entries, in_phase_range
 from papl.runners.com_correction import ComCorrection
 from papl.runners.merge_runner import (HANDOFFS, WINDOW_NAMES, PhaseExperts, check_expert_scales, parse_assignment,
                                        parse_edges)
@@ -56,12 +56,7 @@ def check_kickstart_cfg(kc) -> None:
     if not (np.all(weights >= 0) and weights.sum() > 0):
         raise ValueError("runner.kickstart.window_weights must be >= 0 and not all 0, got "
                          f"{dict(zip(WINDOW_NAMES, weights.tolist()))}")
-    for entry in kc["phase_weights"]:
-        ok = (isinstance(entry, (list, tuple)) and len(entry) == 3
-              and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in entry))
-        if not ok or not (0.0 <= entry[0] < entry[1] <= 2.0 and entry[2] >= 0):
-            raise ValueError("runner.kickstart.phase_weights entries must be [from, to, weight] with "
-                             f"0 <= from < to <= 2 (units of pi) and weight >= 0, got {entry}")
+    check_phase_entries(kc["phase_weights"], "runner.kickstart.phase_weights", "weight")
 
 
 def sample_weights(kc, windows: np.ndarray, phase: np.ndarray) -> np.ndarray:
