@@ -19,6 +19,12 @@ deck, and prints per field the fallen cycles' and the kept cycles' mean and std 
 quartile of the field (session 37: whether the push's state foretells the hop's falls).
 
   python scripts/hop_timing.py docs/results/<trace>.npz --precursors 1.3,1.6
+
+With ``--profile LO,HI,STEP`` (units of pi) it prints how the cycles went through [LO, HI): every field's mean in
+each STEP-wide bin, for the cycles kept, those that fell after a hop and those that fell without one (session 48:
+the board's speed and the trunk's roll through the push, the hop and the mount).
+
+  python scripts/hop_timing.py docs/results/<trace>.npz --profile 1.3,2.2,0.05
 """
 import argparse
 import json
@@ -96,10 +102,12 @@ def summarize(records: list[dict]) -> dict:
 def precursor_fields(trace) -> dict:
     """The per-step fields of a trace_falls.py trace whose window means hop_cycles reads: the deck's and the
     trunk's roll, the trunk's and the right feet's lateral offset, the feet on the deck, the left feet on the
-    ground (right_ground, the clock and the ends are not read), and two stance shares (no left foot on the
+    ground, the board's forward speed and the trunk's lateral speed over it where the trace has them (session 48;
+    right_ground, the clock and the ends are not read), and two stance shares (no left foot on the
     ground, fewer than two feet on the deck)."""
     out = {k: np.asarray(trace[k], float) for k in ("deck_roll", "trunk_roll", "trunk_y", "right_feet_y",
-                                                      "feet_on_deck", "left_ground") if k in trace}
+                                                      "feet_on_deck", "left_ground", "board_speed", "trunk_vy")
+           if k in trace}
     if "left_ground" in trace:
         out["no_left_foot_down"] = (np.asarray(trace["left_ground"]) == 0).astype(float)
     if "feet_on_deck" in trace:     # in PUSHING: a right foot off the deck (the left feet are on the ground)
@@ -127,36 +135,88 @@ def precursors(records: list[dict], names) -> dict:
     return out
 
 
+PROFILE_GROUPS = (("kept", lambda r: not r["fell"]), ("fell_after_hop", lambda r: r["fell"] and not math.isnan(r["hop"])),
+                  ("fell_no_hop", lambda r: r["fell"] and math.isnan(r["hop"])))
+
+
+def profile(traces, feet: int, lo: float, hi: float, step: float) -> dict:
+    """Each traced field's mean over the cycles of each PROFILE_GROUPS group in every ``step``-wide bin of [lo, hi)
+    (units of pi of the cycle; NaN where no cycle of the group has steps there, after its end): {"bins": [bin
+    starts], group: {"cycles": n, field: [means]}}.  ``traces``: loaded trace_falls.py --trace_out files."""
+    bins = [round(lo + i * step, 6) for i in range(int(math.floor((hi - lo) / step + 1e-9)))]
+    out = {"bins": bins}
+    per_bin = []
+    for b in bins:
+        recs = []
+        for d in traces:
+            recs += hop_cycles(d["phase"], d["feet_on_deck"], d["ended"], feet, precursor_fields(d), (b, b + step))
+        per_bin.append(recs)
+    first = per_bin[0] if per_bin else []
+    names = [n for n in (first[0] if first else {}) if n not in ("trial", "cycle", "hop", "fell")]
+    for group, member in PROFILE_GROUPS:
+        keep = [member(r) for r in first]                 # every bin lists the same cycles in the same order
+        g = {"cycles": int(sum(keep))}
+        for n in names:
+            col = []
+            for recs in per_bin:
+                x = np.array([r[n] for r, k in zip(recs, keep) if k], float)
+                col.append(float(np.nanmean(x)) if x.size and not np.isnan(x).all() else math.nan)
+            g[n] = col
+        out[group] = g
+    return out
+
+
+def _window(text: str, parts: int):
+    """LO,HI[,STEP] (units of pi) within one cycle's reach of the hop window, or None where it is not."""
+    try:
+        w = tuple(float(x) for x in text.split(","))
+    except ValueError:
+        return None
+    if len(w) != parts or not (MOUNT_END - 2.0 <= w[0] < w[1] <= HOP_WINDOW[0] + 2.0):
+        return None
+    if parts == 3 and not 0.0 < w[2] <= w[1] - w[0]:
+        return None
+    return w
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("traces", nargs="+", help="trace_falls.py --trace_out files (.npz), pooled")
     p.add_argument("--feet", type=int, default=3, help="feet on the deck that make a hop (1-4)")
     p.add_argument("--precursors", default=None, metavar="LO,HI",
                    help="units of pi of a cycle, 0.2 <= LO < HI <= 3.4: each field's mean there, fallen vs kept")
+    p.add_argument("--profile", default=None, metavar="LO,HI,STEP",
+                   help="units of pi of a cycle, 0.2 <= LO < HI <= 3.4, 0 < STEP <= HI - LO: each field's mean in "
+                        "every bin, for the kept cycles, those that fell after a hop and those that fell without")
     a = p.parse_args(argv)
     if not 1 <= a.feet <= 4:
         print(f"hop_timing.py: error: --feet must be 1-4, got {a.feet}", file=sys.stderr)
         return 2
-    window = None
+    window = prof = None
+    bounds = f"{MOUNT_END - 2.0:.1f} <= LO < HI <= {HOP_WINDOW[0] + 2.0:.1f} (units of pi)"
     if a.precursors is not None:
-        try:
-            window = tuple(float(x) for x in a.precursors.split(","))
-            if len(window) != 2 or not (MOUNT_END - 2.0 <= window[0] < window[1] <= HOP_WINDOW[0] + 2.0):
-                raise ValueError
-        except ValueError:
-            print(f"hop_timing.py: error: --precursors must be LO,HI with {MOUNT_END - 2.0:.1f} <= LO < HI <= "
-                  f"{HOP_WINDOW[0] + 2.0:.1f} (units of pi), got {a.precursors!r}", file=sys.stderr)
+        window = _window(a.precursors, 2)
+        if window is None:
+            print(f"hop_timing.py: error: --precursors must be LO,HI with {bounds}, got {a.precursors!r}",
+                  file=sys.stderr)
             return 2
-    records = []
+    if a.profile is not None:
+        prof = _window(a.profile, 3)
+        if prof is None:
+            print(f"hop_timing.py: error: --profile must be LO,HI,STEP with {bounds} and 0 < STEP <= HI - LO, got "
+                  f"{a.profile!r}", file=sys.stderr)
+            return 2
+    records, loaded = [], []
     for f in a.traces:
         try:
-            d = np.load(f)
+            d = dict(np.load(f))
             fields = precursor_fields(d) if window else None
             recs = hop_cycles(d["phase"], d["feet_on_deck"], d["ended"], a.feet, fields, window)
         except (OSError, KeyError, ValueError) as e:
             print(f"hop_timing.py: error: {f}: {e} (expected a trace_falls.py --trace_out file)", file=sys.stderr)
             return 2
         records += recs
+        loaded.append(d)
     s = summarize(records)
     print(f"{'hop at (pi)':>12s} {'cycles':>7s} {'fell':>5s} {'share':>6s}")
     for b, c in s["by_hop_phase_pi"].items():
@@ -175,6 +235,16 @@ def main(argv=None) -> int:
             qs = " ".join(f"{c['cycles']}/{c['fell']}" for c in v["by_quartile"])
             print(f"{'':>37s}{n:>20s} {fm:>17s} {km:>17s}  {qs} ({' '.join(f'{e:+.2f}' for e in v['quartile_edges'])})")
         s["precursors"] = pre; s["precursor_window_pi"] = list(window)
+    if prof:
+        pr = profile(loaded, a.feet, *prof)
+        s["profile"] = pr; s["profile_pi"] = list(prof)
+        for group, _ in PROFILE_GROUPS:
+            g = pr[group]
+            names = [n for n in g if n != "cycles"]
+            print(f"profile, {group}: {g['cycles']} cycles")
+            print(f"{'phase (pi)':>10s} " + " ".join(f"{n:>18s}" for n in names))
+            for i, b in enumerate(pr["bins"]):
+                print(f"{b:10.2f} " + " ".join(f"{g[n][i]:+18.3f}" for n in names))
     s["traces"] = a.traces; s["feet"] = a.feet
     print(json.dumps(s))
     return 0

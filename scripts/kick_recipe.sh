@@ -307,3 +307,10 @@ CORNER=(--set env.snapshot_start.file=resources/starts/prehop_corner_lean_wip.np
 # 7000 (510, p 0.57), the left shift at c_v 1.0 falling 30 times against 23; its training episodes begun in a snapshot
 # fell less (0.27-0.35 against 0.35-0.45): less noise is not what the mean action lacks at the hop.  Stopped at 7110
 HOPSTD=(--set 'runner.actor.phase_std_scales=[[1.6, 2.0, 0.67]]')
+
+# PUSHCAP (session 48): the push's overshoot of c_v charged in PUSHING (rewards.scales.pushing_overspeed: max(v - c_v -
+# 0.1, 0) m/s, at -10 per m/s): traced under the protocol at c_v 1.0 with every CoM shifted left (trace_falls.py, 48
+# trials of papl_lean_wip), the board is at 1.24 m/s over 1.55-1.6 pi in the cycles that stay up, 1.41 in those that
+# hop and fall and 1.21 in those that never hop (8 of 11 fall); the push peaks at 1.29 m/s as the hop starts (1.6 pi).
+# After XCMD, from papl_lean_wip (kick_s48_pushcap):
+PUSHCAP=(--set rewards.scales.pushing_overspeed=-10.0)

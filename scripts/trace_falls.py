@@ -45,7 +45,7 @@ from papl.utils.rotations import matrix_to_euler  # noqa: E402
 
 LOOKBACK_S = (1.0, 0.5)                                                    # s before the last step, read too
 TRACE_KEYS = ("phase", "trunk_roll", "deck_roll", "feet_on_deck", "left_ground", "right_ground", "trunk_y",
-              "right_feet_y", "ended")
+              "right_feet_y", "board_speed", "trunk_vy", "ended")
 MEAN_KEYS = ("trunk_roll", "deck_roll", "trunk_y", "right_feet_y", "feet_on_deck", "left_ground")   # each side's means
 
 
@@ -61,6 +61,8 @@ def step_record(env) -> dict:
             "left_ground": ground[:, LEFT_FEET].sum(1), "right_ground": ground[:, RIGHT_FEET].sum(1),
             "trunk_y": f["body_pos_S"][:, 1].copy(),
             "right_feet_y": f["foot_pos_S"][:, RIGHT_FEET, 1].mean(1),
+            "board_speed": f["board_vel_S"][:, 0].copy(),             # the board's forward speed in S (m/s)
+            "trunk_vy": f["body_vel_rel_S"][:, 1].copy(),             # the trunk's lateral speed over the board (+ left)
             "ended": env.terminated.copy()}
 
 

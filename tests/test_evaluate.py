@@ -760,6 +760,25 @@ def test_hop_timing_precursors_average_each_field_over_the_cycles_window():
     assert pre["by_quartile"][3] == {"cycles": 1, "fell": 1}          # the largest roll: trial 1's fall
 
 
+def test_hop_timing_profile_averages_each_group_in_each_bin():
+    """--profile: a field's mean per phase bin over the kept cycles, those fallen after a hop and those fallen
+    without one; a group's bins after its cycles ended are NaN."""
+    m = script_module("hop_timing")
+    phase, feet, ended = _synthetic_hops()
+    cum = 1.0 + 2.0 * np.arange(len(phase)) / 100.0
+    roll = np.zeros(phase.shape)
+    roll[:, 1] = 0.3                                       # trial 1 falls without a hop (at 1.9 pi)
+    roll[cum >= 1.7, 2] = -0.2                             # trial 2 falls after its hop (at 1.65 pi)
+    trace = {"phase": phase, "feet_on_deck": feet, "ended": ended, "deck_roll": roll}
+    pr = m.profile([trace], 3, 1.4, 2.2, 0.2)
+    assert pr["bins"] == [1.4, 1.6, 1.8, 2.0]
+    assert pr["kept"]["cycles"] == 2 and pr["fell_after_hop"]["cycles"] == 1 and pr["fell_no_hop"]["cycles"] == 1
+    assert pr["kept"]["deck_roll"] == [0.0, 0.0, 0.0, 0.0]
+    assert pr["fell_no_hop"]["deck_roll"][:3] == [pytest.approx(0.3)] * 3 and math.isnan(pr["fell_no_hop"]["deck_roll"][3])
+    after = pr["fell_after_hop"]["deck_roll"]
+    assert after[0] == 0.0 and after[1] == pytest.approx(-0.1) and after[2] == after[3] == pytest.approx(-0.2)
+
+
 def test_hop_timing_cli_names_a_file_that_is_not_a_trace(tmp_path):
     phase, feet, ended = _synthetic_hops()
     np.savez(tmp_path / "t.npz", phase=phase, feet_on_deck=feet, ended=ended)
@@ -774,6 +793,11 @@ def test_hop_timing_cli_names_a_file_that_is_not_a_trace(tmp_path):
     for w in ("1.6,1.3", "1.3", "0.1,1.0", "a,b"):
         bad = run_script("hop_timing.py", str(tmp_path / "t.npz"), "--precursors", w)
         assert bad.returncode == 2 and "--precursors must be LO,HI" in bad.stderr and "Traceback" not in bad.stderr
+    prof = run_script("hop_timing.py", str(tmp_path / "t.npz"), "--profile", "1.4,2.2,0.2")
+    assert prof.returncode == 0 and json.loads(prof.stdout.strip().splitlines()[-1])["profile"]["bins"] == [1.4, 1.6, 1.8, 2.0]
+    for w in ("1.4,2.2", "1.4,2.2,0", "1.4,2.2,1.0", "2.2,1.4,0.1"):
+        bad = run_script("hop_timing.py", str(tmp_path / "t.npz"), "--profile", w)
+        assert bad.returncode == 2 and "--profile must be LO,HI,STEP" in bad.stderr and "Traceback" not in bad.stderr
 
 
 # ------------------------------------------------------------------ scripts/reward_by_stance.py

@@ -430,6 +430,37 @@ def test_coast_speed_overspeed_must_be_a_number_not_below_zero():
         load_config("papl", {"rewards": {"coast_speed_overspeed": "fast"}})
 
 
+def test_pushing_overspeed_charges_a_push_faster_than_the_command_in_pushing_only(env):
+    """rewards.scales.pushing_overspeed's term: max(v - c_v - margin, 0) in PUSHING (c_v 0.8, margin 0.1 by
+    default, then 0), nothing for a push at or below c_v + margin, nothing in CARVING or TRANSITION at any speed."""
+    rc = env.cfg.rewards
+    old = rc.pushing_overspeed_margin
+    try:
+        for margin in (0.1, 0.0):
+            rc.pushing_overspeed_margin = margin
+            f = perfect(env, PUSHING)
+            for v, excess in ((1.3, 0.5 - margin), (0.8 + margin, 0.0), (0.3, 0.0)):
+                f["deck_vel_S"][0, 0] = v
+                assert env._reward_pushing_overspeed()[0] == pytest.approx(excess)
+        f = perfect(env, CARVING)
+        f["deck_vel_S"][0, 0] = 1.5
+        assert env._reward_pushing_overspeed()[0] == 0.0
+        env.phase[:] = 1.9 * math.pi                              # the mount window: TRANSITION
+        env._mode_now = env.mode
+        assert env._mode_now[0] == TRANSITION
+        assert env._reward_pushing_overspeed()[0] == 0.0
+    finally:
+        rc.pushing_overspeed_margin = old
+
+
+def test_pushing_overspeed_margin_must_be_a_number_not_below_zero():
+    cfg = load_config("papl", {"rewards": {"pushing_overspeed_margin": -0.1}})
+    with pytest.raises(ValueError, match="pushing_overspeed_margin must be >= 0"):
+        SkateEnv(cfg, num_envs=1)
+    with pytest.raises(ValueError, match="pushing_overspeed_margin' must be of type float"):
+        load_config("papl", {"rewards": {"pushing_overspeed_margin": "fast"}})
+
+
 def test_coast_speed_on_deck_pays_only_a_rider_on_the_deck(env):
     """rewards.coast_speed_on_deck: the aid times the share of the feet on the deck; a rider beside a rolling
     board (two feet on it) earns half, one off it nothing."""

@@ -261,6 +261,9 @@ rewards:
                                # max(c_v - v, 0) + w max(v - c_v, 0): 0 one-sided (sessions 16-27: faster than c_v
                                # costs nothing, so a push that overshoots is paid through the mount and CARVING),
                                # 1 two-sided (session 28); must be >= 0
+  pushing_overspeed_margin: 0.1  # m/s, the push-overspeed aid (rewards.scales.pushing_overspeed; not in Table III)
+                               # charges the deck's forward speed in PUSHING above c_v + this (session 48: the push
+                               # overshoots c_v before the hop, and the hops from a fast board fall); must be >= 0
   pushing_deck_level_mount: false  # the pushing deck-level aid (rewards.scales.pushing_deck_level: exp(-|psi_D| / T),
                                # the deck's roll) in the mount window [1.8 pi, 2.2 pi) too, where the left feet step
                                # onto the deck (session 37); false: PUSHING only

@@ -36,3 +36,4 @@ rewards:
     carving_deck_roll: 0.0                # CARVING: the deck roll whose turn is c_omega (rewards.carving_roll)
     coast_speed: 0.0                      # the mount and CARVING: the deck's speed kept up to c_v (temperatures)
     pushing_deck_level: 0.0               # PUSHING: the deck level, the roll of a straight push (rewards.pushing_deck_level_mount)
+    pushing_overspeed: 0.0                # PUSHING: the deck's speed above c_v + rewards.pushing_overspeed_margin (m/s; < 0 charges it)

@@ -181,6 +181,18 @@ class RewardTerms:
             paid = paid | ((self._mode_now == TRANSITION) & in_mount_window(self.phase))
         return np.where(paid, level, 0.0)
 
+    def _reward_pushing_overspeed(self):
+        """Training aid (issue 11, session 48; not in Table III; scale 0 in every task, negative where used):
+        max(v - c_v - m, 0) in PUSHING, v the deck's forward speed in S and m ``rewards.pushing_overspeed_margin``
+        (m/s).  papl_lean_wip pushes past c_v before it hops: at c_v 1.0 with the CoM shifted left the board
+        is at 1.24 m/s over 1.55-1.6 pi in the cycles that stay up and 1.41 in those that hop and fall (0.5 s
+        before the hop, session 48's traces; session 46: 29 % of the mean action's hops from states above 1.1 m/s
+        fall, 3 % below).  r1's PUSHING term charges a fast push as it charges a slow one; this charges the
+        overshoot alone, linearly, so that the hop starts near c_v."""
+        v = self.frames["deck_vel_S"][:, 0]
+        excess = np.maximum(v - self.commands[:, 0] - float(self.cfg.rewards.pushing_overspeed_margin), 0.0)
+        return np.where(self._mode_now == PUSHING, excess, 0.0)
+
     def _reward_coast_speed(self):
         """Training aid (issue 11, session 16; not in Table III; scale 0 in every task): exp(-max(c_v - v, 0) / T)
         in the mount window [1.8 pi, 0.2 pi) and in CARVING, v the deck's forward speed in S.  r1 pays for c_v
