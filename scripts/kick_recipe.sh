@@ -312,5 +312,7 @@ HOPSTD=(--set 'runner.actor.phase_std_scales=[[1.6, 2.0, 0.67]]')
 # 0.1, 0) m/s, at -10 per m/s): traced under the protocol at c_v 1.0 with every CoM shifted left (trace_falls.py, 48
 # trials of papl_lean_wip), the board is at 1.24 m/s over 1.55-1.6 pi in the cycles that stay up, 1.41 in those that
 # hop and fall and 1.21 in those that never hop (8 of 11 fall); the push peaks at 1.29 m/s as the hop starts (1.6 pi).
-# After XCMD, from papl_lean_wip (kick_s48_pushcap):
+# After XCMD, from papl_lean_wip (kick_s49_pushcap; session 48's run was lost to a restart): 202 of 240 at 6900 on
+# seeds 0-3 (xcmd 6800: 208; XCMD alone to 6900: 208), the board no slower as the mount starts (0.875 m/s against
+# 0.881 in the same trials): at 3e-5, with BC on the pushing expert, the charge did not change the push.  Stopped.
 PUSHCAP=(--set rewards.scales.pushing_overspeed=-10.0)
