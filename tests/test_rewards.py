@@ -422,14 +422,6 @@ def test_coast_speed_overspeed_makes_a_board_faster_than_the_command_cost(env):
         rc.coast_speed_overspeed = old
 
 
-def test_coast_speed_overspeed_must_be_a_number_not_below_zero():
-    cfg = load_config("papl", {"rewards": {"coast_speed_overspeed": -1.0}})
-    with pytest.raises(ValueError, match="coast_speed_overspeed must be >= 0"):
-        SkateEnv(cfg, num_envs=1)
-    with pytest.raises(ValueError, match="coast_speed_overspeed' must be of type float"):
-        load_config("papl", {"rewards": {"coast_speed_overspeed": "fast"}})
-
-
 def test_pushing_overspeed_charges_a_push_faster_than_the_command_in_pushing_only(env):
     """rewards.scales.pushing_overspeed's term: max(v - c_v - margin, 0) in PUSHING (c_v 0.8, margin 0.1 by
     default, then 0), nothing for a push at or below c_v + margin, nothing in CARVING or TRANSITION at any speed."""
@@ -453,12 +445,15 @@ def test_pushing_overspeed_charges_a_push_faster_than_the_command_in_pushing_onl
         rc.pushing_overspeed_margin = old
 
 
-def test_pushing_overspeed_margin_must_be_a_number_not_below_zero():
-    cfg = load_config("papl", {"rewards": {"pushing_overspeed_margin": -0.1}})
-    with pytest.raises(ValueError, match="pushing_overspeed_margin must be >= 0"):
+@pytest.mark.parametrize("key", ["coast_speed_overspeed", "pushing_overspeed_margin"])
+def test_overspeed_settings_must_be_numbers_not_below_zero(key):
+    """rewards.coast_speed_overspeed (a weight) and rewards.pushing_overspeed_margin (m/s): a negative value is
+    refused by name when the environment is built, a string when the config is loaded."""
+    cfg = load_config("papl", {"rewards": {key: -0.1}})
+    with pytest.raises(ValueError, match=f"{key} must be >= 0"):
         SkateEnv(cfg, num_envs=1)
-    with pytest.raises(ValueError, match="pushing_overspeed_margin' must be of type float"):
-        load_config("papl", {"rewards": {"pushing_overspeed_margin": "fast"}})
+    with pytest.raises(ValueError, match=f"{key}' must be of type float"):
+        load_config("papl", {"rewards": {key: "fast"}})
 
 
 def test_coast_speed_on_deck_pays_only_a_rider_on_the_deck(env):
