@@ -316,3 +316,8 @@ HOPSTD=(--set 'runner.actor.phase_std_scales=[[1.6, 2.0, 0.67]]')
 # seeds 0-3 (xcmd 6800: 208; XCMD alone to 6900: 208), the board no slower as the mount starts (0.875 m/s against
 # 0.881 in the same trials): at 3e-5, with BC on the pushing expert, the charge did not change the push.  Stopped.
 PUSHCAP=(--set rewards.scales.pushing_overspeed=-10.0)
+# PUSHCAPBC (prepared in session 49, untried): PUSHCAP with the BC term off over the late push as well as the hop's
+# start, 1.3-1.8 pi (replaces LEAN16's [1.6, 1.8); give it after LEAN16), where the board gains 0.35 m/s before the hop
+# (hop_timing.py --profile, session 48): whether the charge can slow the push once BC no longer holds it to the
+# expert's.  Judge it first by speed_mount_start in the eval's compare files, then by the kept counts.
+PUSHCAPBC=("${PUSHCAP[@]}" --set 'runner.kickstart.phase_weights=[[1.3, 1.8, 0.0]]')
