@@ -776,10 +776,9 @@ class SkateEnv(RewardTerms, VecEnv):
                              "the terms: set rewards.only_positive_rewards=false to use exp_negative")
         if rc.exp_negative.enabled and not float(rc.exp_negative.sigma) > 0.0:
             raise ValueError(f"rewards.exp_negative.sigma must be > 0, got {rc.exp_negative.sigma}")
-        if not float(rc.coast_speed_overspeed) >= 0.0:            # a type other than a number: load_config's error
-            raise ValueError(f"rewards.coast_speed_overspeed must be >= 0, got {rc.coast_speed_overspeed}")
-        if not float(rc.pushing_overspeed_margin) >= 0.0:
-            raise ValueError(f"rewards.pushing_overspeed_margin must be >= 0, got {rc.pushing_overspeed_margin}")
+        for key in ("coast_speed_overspeed", "pushing_overspeed_margin"):   # a non-number: load_config's error
+            if not float(rc[key]) >= 0.0:
+                raise ValueError(f"rewards.{key} must be >= 0, got {rc[key]}")
         if not float(rc.total_scale) > 0.0:
             raise ValueError(f"rewards.total_scale must be > 0, got {rc.total_scale}")
         self.reward_total_scale = float(rc.total_scale)
