@@ -10,6 +10,13 @@ the falls in PUSHING, the mean push speed and the mean error (the protocol's, B'
 pooled (session 45): the reference's kept trials and the checkpoint's over all --seeds, the trials kept by one
 alone (reference only / checkpoint only) and the sign test on those sums.  The last line of each compare file
 is its JSON summary (compare_evals.py).
+
+  python scripts/eval_table.py --prefix session50 --ref xcmd_6800 --seeds 0 1 2 3 --fields speed_mount_start
+
+--fields (session 50) adds a column per named paired field of compare_evals.py (speed_mount_start,
+mean_speed_pushing, ...): its means over the seeds pooled by their paired trials, the reference's / the
+checkpoint's ("0.881 / 0.875 (228)": both means over the same 228 trials); a field a summary lacks is an error
+that names it and the file.
 """
 import argparse
 import glob
@@ -43,6 +50,21 @@ def field_mean(summary: dict, name: str) -> float | None:
     return next((f["mean_b"] for f in summary.get("fields", []) if f["field"] == name), None)
 
 
+def pooled_field(summaries: list[dict], files: list[str], name: str) -> str:
+    """A paired field's means over the seeds, each seed weighted by its paired trials (compare_evals.py's
+    ``fields``: trials, mean_a, mean_b): the reference's / the checkpoint's over the same trials."""
+    n = sa = sb = 0.0
+    for s, path in zip(summaries, files):
+        f = next((f for f in s.get("fields", []) if f["field"] == name), None)
+        if f is None:
+            known = ", ".join(f["field"] for f in s.get("fields", [])) or "none"
+            raise ValueError(f"{path} has no paired field '{name}' (its fields: {known})")
+        n += f["trials"]
+        sa += f["trials"] * f["mean_a"]
+        sb += f["trials"] * f["mean_b"]
+    return f"{sa / n:.3f} / {sb / n:.3f} ({int(n)})" if n else "no trials"
+
+
 def window_falls(summary: dict, name: str) -> int | None:
     return next((w["fell_b"] for w in summary.get("windows", []) if w["window"] == name), None)
 
@@ -71,7 +93,8 @@ def per_seed(summaries: list[dict], get, fmt: str) -> str:
     return " / ".join("" if v is None else format(v, fmt) for v in vals)
 
 
-def rows(results: str, prefix: str, ref: str, hard_ref: str, seeds: list[int]) -> list[str]:
+def rows(results: str, prefix: str, ref: str, hard_ref: str, seeds: list[int],
+         fields: tuple[str, ...] = ()) -> list[str]:
     pat = re.compile(rf"^{re.escape(prefix)}_compare_{re.escape(ref)}_vs_(.+)_seed(\d+)\.txt$")
     names = sorted({m.group(1) for f in glob.glob(os.path.join(results, f"{prefix}_compare_{ref}_vs_*_seed*.txt"))
                     if (m := pat.match(os.path.basename(f)))})
@@ -89,7 +112,8 @@ def rows(results: str, prefix: str, ref: str, hard_ref: str, seeds: list[int]) -
         out.append(f"| {name} | {kept} | {p} | {hard[0]} | {hard[1]} "
                    f"| {per_seed(prot, lambda s: window_falls(s, 'pushing'), 'd')} "
                    f"| {per_seed(prot, lambda s: field_mean(s, 'mean_speed_pushing'), '.2f')} "
-                   f"| {per_seed(prot, lambda s: field_mean(s, 'error'), '.2f')} | {pooled_cell(prot)} |")
+                   f"| {per_seed(prot, lambda s: field_mean(s, 'error'), '.2f')} | {pooled_cell(prot)} |"
+                   + "".join(f" {pooled_field(prot, files, f)} |" for f in fields))
     return out
 
 
@@ -100,13 +124,18 @@ def main(argv=None) -> int:
     ap.add_argument("--hard_ref", default="hardp_5400", help="the hard protocol's reference name")
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
     ap.add_argument("--results", default=os.path.join(ROOT, "docs", "results"))
+    ap.add_argument("--fields", nargs="+", default=[], metavar="FIELD",
+                    help="paired fields of compare_evals.py pooled over the seeds, one column each (e.g. speed_mount_start)")
     a = ap.parse_args(argv)
-    table = rows(a.results, a.prefix, a.ref, a.hard_ref, a.seeds)
+    try:
+        table = rows(a.results, a.prefix, a.ref, a.hard_ref, a.seeds, tuple(a.fields))
+    except ValueError as e:
+        sys.exit(f"eval_table.py: {e}")
     if not table:
         sys.exit(f"no {a.prefix}_compare_{a.ref}_vs_<name>_seed<S>.txt for seeds {a.seeds} in {a.results}")
     print("| checkpoint | protocol | p | hard protocol | p | falls in PUSHING (protocol) | push speed (m/s) | error "
-          f"| seeds pooled: {a.ref} / it (discordant, p) |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+          f"| seeds pooled: {a.ref} / it (discordant, p) |" + "".join(f" {f}: {a.ref} / it (trials) |" for f in a.fields))
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |" + " --- |" * len(a.fields))
     print("\n".join(table))
     return 0
 

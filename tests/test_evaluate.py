@@ -1124,3 +1124,23 @@ def test_eval_table_rows_come_from_the_compare_files(tmp_path):
         mod.rows(str(tmp_path), "s9", "ref", "hr", [0, 1])
     r = run_script("eval_table.py", "--prefix", "s8", "--results", str(tmp_path))
     assert r.returncode == 1 and "no s8_compare_hop50_5400_vs_<name>" in r.stderr
+
+
+def test_eval_table_pools_a_paired_field_by_its_trials(tmp_path):
+    """scripts/eval_table.py --fields: a paired field's means over the seeds weighted by each seed's paired trials
+    (not the mean of the seeds' means), and a field a summary lacks named in the error, with the file."""
+    def write(seed, trials, mean_a, mean_b):
+        s = {"total": {"kept_b": 50, "p_sign": 1.0},
+             "fields": [{"field": "speed_mount_start", "trials": trials, "mean_a": mean_a, "mean_b": mean_b}]}
+        (tmp_path / f"s9_compare_ref_vs_x_seed{seed}.txt").write_text("table\n" + json.dumps(s) + "\n")
+
+    write(0, 10, 1.0, 0.5)
+    write(1, 30, 0.6, 0.9)
+    mod = script_module("eval_table")
+    row = mod.rows(str(tmp_path), "s9", "ref", "hr", [0, 1], ("speed_mount_start",))[0]
+    assert row.endswith(" 0.700 / 0.800 (40) |")          # (10 x 1.0 + 30 x 0.6) / 40, (10 x 0.5 + 30 x 0.9) / 40
+    with pytest.raises(ValueError, match=r"s9_compare_ref_vs_x_seed0.txt has no paired field 'cycles'"):
+        mod.rows(str(tmp_path), "s9", "ref", "hr", [0, 1], ("cycles",))
+    r = run_script("eval_table.py", "--prefix", "s9", "--ref", "ref", "--seeds", "0", "1", "--results", str(tmp_path),
+                   "--fields", "cycles")
+    assert r.returncode == 1 and "no paired field 'cycles'" in r.stderr and "Traceback" not in r.stderr
