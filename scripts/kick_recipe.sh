@@ -321,3 +321,9 @@ PUSHCAP=(--set rewards.scales.pushing_overspeed=-10.0)
 # (hop_timing.py --profile, session 48): whether the charge can slow the push once BC no longer holds it to the
 # expert's.  Judge it first by speed_mount_start in the eval's compare files, then by the kept counts.
 PUSHCAPBC=("${PUSHCAP[@]}" --set 'runner.kickstart.phase_weights=[[1.3, 1.8, 0.0]]')
+# SLOWLABEL (session 50, prepared): the pushing expert's labels over the push proper (1.2-1.6 pi) taken as if commanded
+# c_v - 0.2 m/s (runner.kickstart.command_offsets; the student's own c_v input unchanged): under the protocol the board
+# is at 0.88 m/s as the mount starts against a mean c_v of 0.75, and the hop falls where it is fast; BC toward the
+# expert's own push held it there whatever PUSHCAP charged (session 49).  After LEAN16 (its 1.6-1.8 pi stays PPO's):
+#   ... "${LEAN16[@]}" "${XHOP[@]}" "${XCMD[@]}" "${SLOWLABEL[@]}"
+SLOWLABEL=(--set 'runner.kickstart.command_offsets=[[1.2, 1.6, -0.2]]')

@@ -42,7 +42,10 @@ def test_kickstart_config_errors_name_the_key(experts):
                             ("decay_iterations", 1.5, "decay_iterations"), ("learning_rate", 0.0, "learning_rate"),
                             ("windows", [0.8, 1.2], "window edges"), ("experts", [f"pushing,dismount={a}"], "without an expert"),
                             ("phase_weights", [[1.8, 1.6, 0.0]], "phase_weights"), ("phase_weights", [[1.6, 1.8]], "phase_weights"),
-                            ("phase_weights", [[1.6, 2.5, 0.0]], "phase_weights"), ("phase_weights", [[1.6, 1.8, -1.0]], "phase_weights")):
+                            ("phase_weights", [[1.6, 2.5, 0.0]], "phase_weights"), ("phase_weights", [[1.6, 1.8, -1.0]], "phase_weights"),
+                            ("command_offsets", [[1.6, 1.2, -0.2]], "command_offsets"),
+                            ("command_offsets", [[1.2, 1.6, float("nan")]], "command_offsets"),
+                            ("command_offsets", [[1.2, 1.6]], "command_offsets")):
         with pytest.raises(ValueError, match=msg):
             check_kickstart_cfg({**good, key: value})
 
@@ -319,3 +322,36 @@ def test_phase_weights_leave_part_of_a_window_to_ppo(experts):
     kc = cfg.runner.kickstart.to_dict()
     w = sample_weights(kc, np.array([2, 2, 2, 3]), np.array([1.3, 1.75, -0.3, 1.8]) * PI)
     np.testing.assert_allclose(w, [1.0, 0.0, 0.0, 1.0])                # -0.3 pi is 1.7 pi
+
+
+def test_command_offsets_label_as_if_commanded_another_c_v(experts):
+    """runner.kickstart.command_offsets [[1.2, 1.6, -0.2]] (session 50): a sample in 1.2-1.6 pi is labelled with the
+    teacher's action for c_v - 0.2 (o's c_v column moved by -0.2 x its scale, kept >= 0), one outside it with the
+    teacher's action for the command ridden; the rollout itself is left as it was."""
+    from papl.envs.skate_env import O_COMMAND_V, c_v_scale
+    _, a, b = experts
+    cfg = _cfg(a, b, n=3, command_offsets=[[1.2, 1.6, -0.2]], handoff="shared")
+    plain_cfg = _cfg(a, b, n=3, handoff="shared")
+    env, runner = _runner(cfg)
+    try:
+        from papl.runners.kickstart import KickstartRunner, build_teacher
+        from papl.tasks import train_cfg
+        plain = KickstartRunner(env, train_cfg(plain_cfg), teacher=build_teacher(env, plain_cfg))
+        scale = c_v_scale(cfg)
+        obs = env.get_observations().clone()
+        phases = np.array([1.4, 1.7, 1.4]) * PI                 # in, out of, in the stretch
+        obs["o"][:, 7], obs["o"][:, 8] = torch.tensor(np.cos(phases)), torch.tensor(np.sin(phases))
+        obs["o"][:, O_COMMAND_V] = torch.tensor([1.0, 1.0, 0.1]) * scale        # c_v 1.0, 1.0, 0.1 m/s
+        rollout = obs.unsqueeze(0)
+        kept = rollout["o"].clone()
+        got, _ = runner.label(rollout)
+        assert torch.equal(rollout["o"], kept)                  # the student's input unchanged
+        moved = obs.clone()
+        moved["o"][:, O_COMMAND_V] = torch.tensor([0.8, 1.0, 0.0]) * scale       # -0.2; outside; clamped at 0
+        want, _ = plain.label(moved.unsqueeze(0))
+        torch.testing.assert_close(got, want, atol=1e-6, rtol=0)
+        ridden, _ = plain.label(rollout)
+        torch.testing.assert_close(got[0, 1], ridden[0, 1], atol=1e-6, rtol=0)
+        assert (got[0, 0] - ridden[0, 0]).abs().max() > 1e-4  # the expert does read c_v
+    finally:
+        env.close()

@@ -369,6 +369,10 @@ runner:                        # rsl-rl-lib 5.5.1 train config (papl/runners/pap
                                # lies in [from pi, to pi) takes that weight instead of its window's (the last entry
                                # that holds it), e.g. [[1.6, 1.8, 0.0]]: the hop's start PPO's alone while the rest
                                # of PUSHING's window is cloned (session 42).  []: the window weights alone
+    command_offsets: []        # training aid (session 50): [[from, to, dv], ...] (units of pi, dv in m/s, any sign):
+                               # a sample whose phase lies in [from pi, to pi) is labelled by the teacher as if
+                               # commanded c_v + dv (c_v kept >= 0; the student's input unchanged), e.g.
+                               # [[1.2, 1.6, -0.2]]: the pushing expert's slower push.  []: the command as ridden
   obs_groups:                  # observation groups of each model (docs/observations.md)
     actor: [o, x_scan, x_int, x_ext]     # [o, z_per, z_int, x_ext] after the encoders: 91 inputs
     critic: [o, x_scan, x_full]

@@ -33,19 +33,22 @@ def in_phase_range(phase, lo_pi: float, hi_pi: float) -> np.ndarray:
     return (u >= lo_pi) & (u < hi_pi) if lo_pi <= hi_pi else (u >= lo_pi) | (u < hi_pi)
 
 
-def check_phase_entries(entries, key: str, value: str, positive: bool = False) -> list[tuple[float, float, float]]:
+def check_phase_entries(entries, key: str, value: str, positive: bool = False,
+                        signed: bool = False) -> list[tuple[float, float, float]]:
     """``[[from, to, value], ...]`` (units of pi; the config's stretches of the clock with a number each:
-    runner.kickstart.phase_weights, runner.actor.phase_std_scales) checked and returned as tuples: three numbers
-    (not bools), 0 <= from < to <= 2, the value >= 0 (``positive``: > 0 and finite); a ValueError names ``key``."""
+    runner.kickstart.phase_weights, runner.actor.phase_std_scales, runner.kickstart.command_offsets) checked and
+    returned as tuples: three numbers (not bools), 0 <= from < to <= 2, the value >= 0 (``positive``: > 0 and
+    finite; ``signed``: any finite number); a ValueError names ``key``."""
     out = []
     for e in entries or []:
         ok = (isinstance(e, (list, tuple)) and len(e) == 3
               and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in e))
         if ok:
             lo, hi, v = (float(x) for x in e)
-            ok = 0.0 <= lo < hi <= 2.0 and ((v > 0 and math.isfinite(v)) if positive else v >= 0)
+            ok = 0.0 <= lo < hi <= 2.0 and (math.isfinite(v) if signed else
+                                             (v > 0 and math.isfinite(v)) if positive else v >= 0)
         if not ok:
-            bound = "> 0 and finite" if positive else ">= 0"
+            bound = "finite" if signed else "> 0 and finite" if positive else ">= 0"
             raise ValueError(f"{key} entries must be [from, to, {value}]: from, to and {value} must be numbers, "
                              f"0 <= from < to <= 2 (units of pi), {value} {bound}; got {e!r}")
         out.append((lo, hi, v))

@@ -42,6 +42,14 @@ from papl.utils.rotations import euler_to_quat, matrix_to_euler, to_frame, yaw_m
 
 TWO_PI = 2.0 * math.pi
 O_LAST_ACTION = slice(33, 45)      # a_{t-1}'s columns in the actor observation o (docs/observations.md)
+O_COMMAND_V = 5                    # c_v's column in o (x normalization.command_scale[0]; docs/observations.md)
+
+
+def c_v_scale(cfg) -> float:
+    """The scale of c_v in o: normalization.command_scale's first value, legged_gym's lin_vel where it is null
+    (SkateEnv._default_command_scale)."""
+    cs = cfg.normalization.command_scale
+    return float(cfg.normalization.lin_vel if cs is None else cs[0])
 DECK_HALF = np.array([BOARD["deck_size"][0] / 2, BOARD["deck_size"][1] / 2])
 
 

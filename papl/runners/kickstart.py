@@ -15,7 +15,10 @@ while PPO improves on it: every iteration,
    phase window's ``window_weights`` entry (0: that window is PPO's alone); with ``com_correction`` the
    labels are moved against Table I's CoM shift first (``com_correction.ComCorrection``, session 19).  The
    BC steps have their own Adam (PPO's moments stay PPO's), whose step does not depend on the loss's scale:
-   the term's weight is its step size, so coef scales the rate, not the loss.  Under ``torch.distributed`` they average
+   the term's weight is its step size, so coef scales the rate, not the loss.  With ``command_offsets``
+   (session 50) the teacher labels a sample whose phase lies in an entry's stretch as if commanded c_v + dv
+   (the c_v column of o moved, c_v kept >= 0): a slower push from the same expert, the student's own c_v
+   input unchanged.  Under ``torch.distributed`` they average
    their gradients over the ranks like PPO's.
 
 The states are the PPO policy's own (DAgger's distribution: the student's mistakes are labelled).
@@ -32,6 +35,7 @@ from rsl_rl.utils.utils import reduce_gradients_in_buckets
 
 from papl.envs.curriculum import SURVIVAL_SCHEDULES
 from papl.envs.phase_windows import check_phase_entries, in_phase_range
+from papl.envs.skate_env import O_COMMAND_V, c_v_scale
 from papl.runners.com_correction import ComCorrection
 from papl.runners.merge_runner import (HANDOFFS, WINDOW_NAMES, PhaseExperts, check_expert_scales, parse_assignment,
                                        parse_edges)
@@ -57,6 +61,23 @@ def check_kickstart_cfg(kc) -> None:
         raise ValueError("runner.kickstart.window_weights must be >= 0 and not all 0, got "
                          f"{dict(zip(WINDOW_NAMES, weights.tolist()))}")
     check_phase_entries(kc["phase_weights"], "runner.kickstart.phase_weights", "weight")
+    check_phase_entries(kc["command_offsets"], "runner.kickstart.command_offsets", "dv", signed=True)
+
+
+def offset_commands(obs, offsets, phase: np.ndarray, v_scale: float):
+    """``obs`` with its c_v column (o, ``O_COMMAND_V``, scaled by ``v_scale``) moved by dv m/s where the phase (rad)
+    lies in [from pi, to pi) of a ``command_offsets`` entry (the last that holds it), c_v kept >= 0; ``obs``
+    itself where no entry holds a sample (no copy)."""
+    dv = np.zeros(len(phase))
+    for lo, hi, v in offsets:
+        dv = np.where(in_phase_range(phase, lo, hi), float(v), dv)
+    if not dv.any():
+        return obs
+    obs = obs.clone()
+    o = obs["o"]
+    moved = o[:, O_COMMAND_V] + torch.as_tensor(dv * v_scale, dtype=o.dtype, device=o.device)
+    o[:, O_COMMAND_V] = torch.clamp(moved, min=0.0)
+    return obs
 
 
 def sample_weights(kc, windows: np.ndarray, phase: np.ndarray) -> np.ndarray:
@@ -120,6 +141,9 @@ class KickstartRunner(PaplRunner):
         self.bc_optimizer = torch.optim.Adam(self.bc_params, lr=self.bc_learning_rate)
         a = self.cfg["actor"]
         self.phase_group, self.phase_index = a["phase_group"], list(a["phase_index"])
+        self.command_offsets = check_phase_entries(kc["command_offsets"], "runner.kickstart.command_offsets", "dv",
+                                                   signed=True)
+        self.v_scale = c_v_scale(env.cfg)                     # o's c_v is c_v x this (docs/observations.md)
         self._bc_start_it: int | None = None
         self._bc_generator = torch.Generator().manual_seed(int(train_cfg.get("seed", 0)) + 7)
 
@@ -146,7 +170,10 @@ class KickstartRunner(PaplRunner):
         targets, windows = [], []
         for t in range(phase.shape[0]):
             window, fresh = self.teacher.step_inputs(phase[t])
-            target = self.teacher(observations[t], window, fresh)
+            seen = observations[t]
+            if self.command_offsets:                             # aid: labelled as if commanded c_v + dv
+                seen = offset_commands(seen, self.command_offsets, phase[t], self.v_scale)
+            target = self.teacher(seen, window, fresh)
             if self.correction is not None:                     # aid: the labels moved against the CoM shift
                 target = self.correction.correct(target, observations[t]["x_int"], phase[t], window)
             targets.append(target)
