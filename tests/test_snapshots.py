@@ -371,6 +371,29 @@ def test_probe_hop_noise_rides_copies_of_each_state(tmp_path):
     assert r.returncode == 1 and "holds no x_int" in r.stderr
 
 
+def test_probe_label_command_rides_the_same_starts_three_ways(tmp_path):
+    """scripts/probe_label_command.py (session 50): the rider's, the expert's and the expert's at c_v + dv rides start
+    in the same recorded states (a policy as its own expert rides exactly as the rider, its labels at distance 0);
+    a c_v offset moves the expert's labels; a file without commands and a bad --tail are named errors."""
+    path, states = _recorded(tmp_path, n=3)
+    base = SkateEnv(load_config("papl", {"env": {"seed": 5}}), num_envs=3)
+    x = base.x_int[:3].copy()
+    base.close()
+    save_snapshots(str(tmp_path / "x.npz"), dict(states, x_int=x, command=np.array([[1.0, 0.0], [0.5, 0.3], [1.2, -0.3]])))
+    untrained_policy("papl", tmp_path / "run")
+    args = ("--checkpoint", str(tmp_path / "run"), "--expert", str(tmp_path / "run"), "--num_envs", "3", "--steps", "4")
+    r = run_script("probe_label_command.py", *args, "--starts", str(tmp_path / "x.npz"), "--dv", "-0.5")
+    assert r.returncode == 0, r.stderr
+    rides = json.loads(r.stdout.strip().splitlines()[-1])["rides"]
+    assert rides["rider"]["speed"] == rides["expert"]["speed"] and rides["rider"]["rms_rider_vs_expert"] == 0.0
+    assert rides["rider"]["rms_expert_dv_vs_expert"] > 0.0
+    assert rides["rider"]["rms_rider_vs_expert_dv"] == rides["rider"]["rms_expert_dv_vs_expert"]
+    r = run_script("probe_label_command.py", *args, "--starts", path)
+    assert r.returncode == 1 and "holds no command or no x_int" in r.stderr
+    r = run_script("probe_label_command.py", *args, "--starts", str(tmp_path / "x.npz"), "--tail", "5")
+    assert r.returncode == 2 and "--tail in [1, --steps]" in r.stderr
+
+
 def test_restore_command_starts_under_the_recorded_command(tmp_path):
     """env.snapshot_start.restore_command: a snapshot start rides the command its state was recorded under (the
     file's ``command``, written by record_starts.py), at the first start and after a reset, until the next resample;
