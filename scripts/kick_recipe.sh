@@ -316,10 +316,13 @@ HOPSTD=(--set 'runner.actor.phase_std_scales=[[1.6, 2.0, 0.67]]')
 # seeds 0-3 (xcmd 6800: 208; XCMD alone to 6900: 208), the board no slower as the mount starts (0.875 m/s against
 # 0.881 in the same trials): at 3e-5, with BC on the pushing expert, the charge did not change the push.  Stopped.
 PUSHCAP=(--set rewards.scales.pushing_overspeed=-10.0)
-# PUSHCAPBC (prepared in session 49, untried): PUSHCAP with the BC term off over the late push as well as the hop's
-# start, 1.3-1.8 pi (replaces LEAN16's [1.6, 1.8); give it after LEAN16), where the board gains 0.35 m/s before the hop
-# (hop_timing.py --profile, session 48): whether the charge can slow the push once BC no longer holds it to the
-# expert's.  Judge it first by speed_mount_start in the eval's compare files, then by the kept counts.
+# PUSHCAPBC (session 50): PUSHCAP with the BC term off over the late push as well as the hop's start, 1.3-1.8 pi
+# (replaces LEAN16's [1.6, 1.8); give it after LEAN16), where the board gains 0.35 m/s before the hop (hop_timing.py
+# --profile, session 48): whether the charge can slow the push once BC no longer holds it to the expert's.  After
+# XCMD, from papl_lean_wip (kick_s50_pushcapbc): 195 of 240 at 6900 on seeds 0-3 (xcmd 6800: 208, p 0.085), the board
+# as fast as the mount starts (0.882 m/s against 0.881); at -30 per m/s (kick_s50_pushcapbc30, --set
+# rewards.scales.pushing_overspeed=-30.0 after it) 209 (p 1) and the board faster, not slower (0.949 against 0.882),
+# its left-shift falls at c_v 1.0 14 of 35 (12).  Stopped at 6908.
 PUSHCAPBC=("${PUSHCAP[@]}" --set 'runner.kickstart.phase_weights=[[1.3, 1.8, 0.0]]')
 # SLOWLABEL (session 50, prepared): the pushing expert's labels over the push proper (1.2-1.6 pi) taken as if commanded
 # c_v - 0.2 m/s (runner.kickstart.command_offsets; the student's own c_v input unchanged): under the protocol the board
