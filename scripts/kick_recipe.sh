@@ -324,9 +324,13 @@ PUSHCAP=(--set rewards.scales.pushing_overspeed=-10.0)
 # rewards.scales.pushing_overspeed=-30.0 after it) 209 (p 1) and the board faster, not slower (0.949 against 0.882),
 # its left-shift falls at c_v 1.0 14 of 35 (12).  Stopped at 6908.
 PUSHCAPBC=("${PUSHCAP[@]}" --set 'runner.kickstart.phase_weights=[[1.3, 1.8, 0.0]]')
-# SLOWLABEL (session 50, prepared): the pushing expert's labels over the push proper (1.2-1.6 pi) taken as if commanded
+# SLOWLABEL (session 50): the pushing expert's labels over the push proper (1.2-1.6 pi) taken as if commanded
 # c_v - 0.2 m/s (runner.kickstart.command_offsets; the student's own c_v input unchanged): under the protocol the board
 # is at 0.88 m/s as the mount starts against a mean c_v of 0.75, and the hop falls where it is fast; BC toward the
 # expert's own push held it there whatever PUSHCAP charged (session 49).  After LEAN16 (its 1.6-1.8 pi stays PPO's):
 #   ... "${LEAN16[@]}" "${XHOP[@]}" "${XCMD[@]}" "${SLOWLABEL[@]}"
+# (kick_s50_slowlabel, from papl_lean_wip: 203 of 240 at 6900 on seeds 0-3 (xcmd 6800: 208, p 0.55), the board at the
+# mount 0.740 m/s against 0.884; c_v 1.0 keeps 105 of 120 (102), c_v 0.5 98 (106).  At -0.4 (kick_s50_slowlabel40,
+# --set 'runner.kickstart.command_offsets=[[1.2, 1.6, -0.4]]'): 195 at 6875, c_v 1.0 105, its left-shift falls 6 of
+# 35 (12), c_v 0.5 90.  Stopped.  Next: an offset only at the fast command)
 SLOWLABEL=(--set 'runner.kickstart.command_offsets=[[1.2, 1.6, -0.2]]')
