@@ -15,8 +15,8 @@ is its JSON summary (compare_evals.py).
 
 --fields (session 50) adds a column per named paired field of compare_evals.py (speed_mount_start,
 mean_speed_pushing, ...): its means over the seeds pooled by their paired trials, the reference's / the
-checkpoint's ("0.881 / 0.875 (228)": both means over the same 228 trials); a field a summary lacks is an error
-that names it and the file.
+checkpoint's ("0.881 / 0.875 (234)": session 49's pushcap 6900 against xcmd 6800, both over the same 234
+trials); a field a summary lacks is an error that names it and the file.
 """
 import argparse
 import glob

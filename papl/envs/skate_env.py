@@ -43,6 +43,7 @@ from papl.utils.rotations import euler_to_quat, matrix_to_euler, to_frame, yaw_m
 TWO_PI = 2.0 * math.pi
 O_LAST_ACTION = slice(33, 45)      # a_{t-1}'s columns in the actor observation o (docs/observations.md)
 O_COMMAND_V = 5                    # c_v's column in o (x normalization.command_scale[0]; docs/observations.md)
+DECK_HALF = np.array([BOARD["deck_size"][0] / 2, BOARD["deck_size"][1] / 2])
 
 
 def c_v_scale(cfg) -> float:
@@ -50,7 +51,6 @@ def c_v_scale(cfg) -> float:
     (SkateEnv._default_command_scale)."""
     cs = cfg.normalization.command_scale
     return float(cfg.normalization.lin_vel if cs is None else cs[0])
-DECK_HALF = np.array([BOARD["deck_size"][0] / 2, BOARD["deck_size"][1] / 2])
 
 
 def episode_steps(cfg) -> int:
