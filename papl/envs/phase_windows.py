@@ -33,6 +33,16 @@ def in_phase_range(phase, lo_pi: float, hi_pi: float) -> np.ndarray:
     return (u >= lo_pi) & (u < hi_pi) if lo_pi <= hi_pi else (u >= lo_pi) | (u < hi_pi)
 
 
+def phase_entry_values(entries, phase, default) -> np.ndarray:
+    """Each phase's (rad, any real) value under ``[[from, to, value], ...]`` (units of pi, as check_phase_entries
+    returns them): the last entry whose [from pi, to pi) holds it (in_phase_range), ``default`` (a number or an
+    array of the phases' shape) where none does.  runner.kickstart.phase_weights and command_offsets read it."""
+    out = np.broadcast_to(np.asarray(default, float), np.shape(phase)).copy()
+    for lo, hi, v in entries:
+        out = np.where(in_phase_range(phase, lo, hi), float(v), out)
+    return out
+
+
 def check_phase_entries(entries, key: str, value: str, positive: bool = False,
                         signed: bool = False) -> list[tuple[float, float, float]]:
     """``[[from, to, value], ...]`` (units of pi; the config's stretches of the clock with a number each:

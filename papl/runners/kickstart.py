@@ -34,7 +34,7 @@ import torch
 from rsl_rl.utils.utils import reduce_gradients_in_buckets
 
 from papl.envs.curriculum import SURVIVAL_SCHEDULES
-from papl.envs.phase_windows import check_phase_entries, in_phase_range
+from papl.envs.phase_windows import check_phase_entries, phase_entry_values
 from papl.envs.skate_env import O_COMMAND_V, c_v_scale
 from papl.runners.com_correction import ComCorrection
 from papl.runners.merge_runner import (HANDOFFS, WINDOW_NAMES, PhaseExperts, check_expert_scales, parse_assignment,
@@ -68,9 +68,7 @@ def offset_commands(obs, offsets, phase: np.ndarray, v_scale: float):
     """``obs`` with its c_v column (o, ``O_COMMAND_V``, scaled by ``v_scale``) moved by dv m/s where the phase (rad)
     lies in [from pi, to pi) of a ``command_offsets`` entry (the last that holds it), c_v kept >= 0; ``obs``
     itself where no entry holds a sample (no copy)."""
-    dv = np.zeros(len(phase))
-    for lo, hi, v in offsets:
-        dv = np.where(in_phase_range(phase, lo, hi), float(v), dv)
+    dv = phase_entry_values(offsets, phase, 0.0)
     if not dv.any():
         return obs
     obs = obs.clone()
@@ -88,9 +86,7 @@ def sample_weights(kc, windows: np.ndarray, phase: np.ndarray) -> np.ndarray:
     w = window_weights(kc)[np.asarray(windows, int)]
     if phase is None:
         return w
-    for lo, hi, weight in kc["phase_weights"]:
-        w = np.where(in_phase_range(phase, lo, hi), float(weight), w)
-    return w
+    return phase_entry_values(kc["phase_weights"], phase, w)
 
 
 def window_weights(kc) -> np.ndarray:
