@@ -50,9 +50,9 @@ def parse(argv=None):
     return a
 
 
-def ride(env, act, steps: int, tail: int, along=None):
-    """One ride of every environment from a fresh reset; returns (mean board speed over the last ``tail`` steps
-    (num_envs,), fell (num_envs,) bool, the list ``along(obs)`` returned at each step)."""
+def ride(env, act, steps: int, tail: int):
+    """One ride of every environment from a fresh reset, ``act(obs)`` giving (the action, a record or None) each
+    step; returns (mean board speed over the last ``tail`` steps (num_envs,), fell (num_envs,) bool, the records)."""
     import numpy as np
     import torch
     env.reset()
@@ -61,9 +61,9 @@ def ride(env, act, steps: int, tail: int, along=None):
     speeds, seen = [], []
     for _ in range(steps):
         with torch.inference_mode():
-            if along is not None:
-                seen.append(along(obs))
-            a = act(obs)
+            a, record = act(obs)
+        if record is not None:
+            seen.append(record)
         obs, _, done, _ = env.step(a)
         fell |= done.numpy() & ~env.time_outs
         speeds.append(env.frames["board_vel_S"][:, 0].copy())
@@ -107,9 +107,14 @@ def main(argv=None):
                 sys.exit(f"error: {e}")
             rider.eval()
             moved = lambda o: offset_commands(o, offsets, np.zeros(env.num_envs), scale)  # noqa: E731
-            act = {"rider": rider, "expert": expert, "expert_dv": lambda o: expert(moved(o))}[name]
-            along = (lambda o: (rider(o), expert(o), expert(moved(o)))) if name == "rider" else None
-            speed, fell, seen = ride(env, act, a.steps, a.tail, along)
+
+            def act(o, name=name, rider=rider, expert=expert, moved=moved):
+                if name == "rider":                                    # the rider acts; the labels along its ride
+                    r = rider(o)
+                    return r, (r, expert(o), expert(moved(o)))
+                return (expert(o) if name == "expert" else expert(moved(o))), None
+
+            speed, fell, seen = ride(env, act, a.steps, a.tail)
             out[name] = {"speed": round(float(speed.mean()), 4), "fell": int(fell.sum()),
                          "c_v": round(float(env.commands[:, 0].mean()), 4)}
             if seen:
