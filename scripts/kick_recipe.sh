@@ -334,3 +334,8 @@ PUSHCAPBC=("${PUSHCAP[@]}" --set 'runner.kickstart.phase_weights=[[1.3, 1.8, 0.0
 # --set 'runner.kickstart.command_offsets=[[1.2, 1.6, -0.4]]'): 195 at 6875, c_v 1.0 105, its left-shift falls 6 of
 # 35 (12), c_v 0.5 90.  Stopped.  Next: an offset only at the fast command)
 SLOWLABEL=(--set 'runner.kickstart.command_offsets=[[1.2, 1.6, -0.2]]')
+# RAMPLABEL (session 51): SLOWLABEL's offset only where the command is fast (runner.kickstart.command_offsets_ramp
+# [0.5, 1.0]: none at c_v <= 0.5, all of dv at c_v >= 1.0): at -0.2 and -0.4 the slower push cost trials at c_v 0.5
+# (98 and 90 of 120 against 106) and helped at c_v 1.0 (its left-shift hop falls 6 of 35 at -0.4 against 12).
+# After LEAN16:  ... "${LEAN16[@]}" "${XHOP[@]}" "${XCMD[@]}" "${RAMPLABEL[@]}"
+RAMPLABEL=(--set 'runner.kickstart.command_offsets=[[1.2, 1.6, -0.3]]' --set 'runner.kickstart.command_offsets_ramp=[0.5, 1.0]')

@@ -45,7 +45,11 @@ def test_kickstart_config_errors_name_the_key(experts):
                             ("phase_weights", [[1.6, 2.5, 0.0]], "phase_weights"), ("phase_weights", [[1.6, 1.8, -1.0]], "phase_weights"),
                             ("command_offsets", [[1.6, 1.2, -0.2]], "command_offsets"),
                             ("command_offsets", [[1.2, 1.6, float("nan")]], "command_offsets"),
-                            ("command_offsets", [[1.2, 1.6]], "command_offsets")):
+                            ("command_offsets", [[1.2, 1.6]], "command_offsets"),
+                            ("command_offsets_ramp", [1.0, 0.5], "command_offsets_ramp"),
+                            ("command_offsets_ramp", [0.5], "command_offsets_ramp"),
+                            ("command_offsets_ramp", [-0.1, 1.0], "command_offsets_ramp"),
+                            ("command_offsets_ramp", [0.5, float("inf")], "command_offsets_ramp")):
         with pytest.raises(ValueError, match=msg):
             check_kickstart_cfg({**good, key: value})
 
@@ -355,3 +359,24 @@ def test_command_offsets_label_as_if_commanded_another_c_v(experts):
         assert (got[0, 0] - ridden[0, 0]).abs().max() > 1e-4  # the expert does read c_v
     finally:
         env.close()
+
+
+def test_command_offsets_ramp_scales_dv_with_the_commanded_c_v():
+    """runner.kickstart.command_offsets_ramp [0.5, 1.0] (session 51): dv -0.3 moves c_v 0.5 by nothing, 0.75 by
+    -0.15, 1.0 and 1.5 by all of -0.3; outside the stretch nothing; the other columns and the input untouched."""
+    from papl.envs.skate_env import O_COMMAND_V
+    from papl.runners.kickstart import offset_commands
+    from tensordict import TensorDict
+    scale = 2.0
+    o = torch.rand(5, 40)
+    o[:, O_COMMAND_V] = torch.tensor([0.5, 0.75, 1.0, 1.5, 1.0]) * scale
+    obs = TensorDict({"o": o}, batch_size=[5])
+    kept = o.clone()
+    phase = np.array([1.4, 1.4, 1.4, 1.4, 1.7]) * PI
+    got = offset_commands(obs, [(1.2, 1.6, -0.3)], phase, scale, ramp=(0.5, 1.0))
+    torch.testing.assert_close(got["o"][:, O_COMMAND_V] / scale, torch.tensor([0.5, 0.6, 0.7, 1.2, 1.0]))
+    others = [i for i in range(40) if i != O_COMMAND_V]
+    assert torch.equal(got["o"][:, others], kept[:, others])
+    assert torch.equal(obs["o"], kept)
+    flat = offset_commands(obs, [(1.2, 1.6, -0.3)], phase, scale)          # no ramp: all of dv at every c_v
+    torch.testing.assert_close(flat["o"][:, O_COMMAND_V] / scale, torch.tensor([0.2, 0.45, 0.7, 1.2, 1.0]))

@@ -373,6 +373,9 @@ runner:                        # rsl-rl-lib 5.5.1 train config (papl/runners/pap
                                # a sample whose phase lies in [from pi, to pi) is labelled by the teacher as if
                                # commanded c_v + dv (c_v kept >= 0; the student's input unchanged), e.g.
                                # [[1.2, 1.6, -0.2]]: the pushing expert's slower push.  []: the command as ridden
+    command_offsets_ramp: null # training aid (session 51): [c_lo, c_hi] (m/s, 0 <= c_lo < c_hi): each dv of
+                               # command_offsets scaled by clip((c_v - c_lo) / (c_hi - c_lo), 0, 1) of the commanded
+                               # c_v, e.g. [0.5, 1.0]: none at c_v <= 0.5, all of dv at c_v >= 1.0.  null: dv as given
   obs_groups:                  # observation groups of each model (docs/observations.md)
     actor: [o, x_scan, x_int, x_ext]     # [o, z_per, z_int, x_ext] after the encoders: 91 inputs
     critic: [o, x_scan, x_full]

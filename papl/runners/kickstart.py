@@ -18,8 +18,8 @@ while PPO improves on it: every iteration,
    the term's weight is its step size, so coef scales the rate, not the loss.  With ``command_offsets``
    (session 50) the teacher labels a sample whose phase lies in an entry's stretch as if commanded c_v + dv
    (the c_v column of o moved, c_v kept >= 0): a slower push from the same expert, the student's own c_v
-   input unchanged.  Under ``torch.distributed`` they average
-   their gradients over the ranks like PPO's.
+   input unchanged; ``command_offsets_ramp`` (session 51) scales dv with the commanded c_v.  Under
+   ``torch.distributed`` they average their gradients over the ranks like PPO's.
 
 The states are the PPO policy's own (DAgger's distribution: the student's mistakes are labelled).
 Tensorboard: ``Loss/bc`` (the unweighted error, also measured when the weight is 0), ``Loss/bc_<window>``,
@@ -62,19 +62,38 @@ def check_kickstart_cfg(kc) -> None:
                          f"{dict(zip(WINDOW_NAMES, weights.tolist()))}")
     check_phase_entries(kc["phase_weights"], "runner.kickstart.phase_weights", "weight")
     check_phase_entries(kc["command_offsets"], "runner.kickstart.command_offsets", "dv", signed=True)
+    check_offsets_ramp(kc["command_offsets_ramp"])
 
 
-def offset_commands(obs, offsets, phase: np.ndarray, v_scale: float):
+def check_offsets_ramp(ramp) -> tuple[float, float] | None:
+    """``runner.kickstart.command_offsets_ramp`` checked: null, or [c_lo, c_hi] m/s, two finite numbers with
+    0 <= c_lo < c_hi; a ValueError names the key."""
+    if ramp is None:
+        return None
+    ok = (isinstance(ramp, (list, tuple)) and len(ramp) == 2
+          and all(isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) for v in ramp))
+    if not ok or not 0.0 <= ramp[0] < ramp[1]:
+        raise ValueError("runner.kickstart.command_offsets_ramp must be null or [c_lo, c_hi] (m/s, "
+                         f"0 <= c_lo < c_hi), got {ramp!r}")
+    return float(ramp[0]), float(ramp[1])
+
+
+def offset_commands(obs, offsets, phase: np.ndarray, v_scale: float, ramp: tuple[float, float] | None = None):
     """``obs`` with its c_v column (o, ``O_COMMAND_V``, scaled by ``v_scale``) moved by dv m/s where the phase (rad)
     lies in [from pi, to pi) of a ``command_offsets`` entry (the last that holds it), c_v kept >= 0; ``obs``
-    itself where no entry holds a sample (no copy)."""
+    itself where no entry holds a sample (no copy).  ``ramp`` (c_lo, c_hi) m/s: dv scaled by the commanded
+    c_v's place between them, clip((c_v - c_lo) / (c_hi - c_lo), 0, 1) (session 51: no offset at a slow command,
+    the whole of it at a fast one)."""
     dv = phase_entry_values(offsets, phase, 0.0)
     if not dv.any():
         return obs
     obs = obs.clone()
     o = obs["o"]
-    moved = o[:, O_COMMAND_V] + torch.as_tensor(dv * v_scale, dtype=o.dtype, device=o.device)
-    o[:, O_COMMAND_V] = torch.clamp(moved, min=0.0)
+    shift = torch.as_tensor(dv * v_scale, dtype=o.dtype, device=o.device)
+    if ramp is not None:
+        c_v = o[:, O_COMMAND_V] / v_scale
+        shift = shift * torch.clamp((c_v - ramp[0]) / (ramp[1] - ramp[0]), 0.0, 1.0)
+    o[:, O_COMMAND_V] = torch.clamp(o[:, O_COMMAND_V] + shift, min=0.0)
     return obs
 
 
@@ -139,6 +158,7 @@ class KickstartRunner(PaplRunner):
         self.phase_group, self.phase_index = a["phase_group"], list(a["phase_index"])
         self.command_offsets = check_phase_entries(kc["command_offsets"], "runner.kickstart.command_offsets", "dv",
                                                    signed=True)
+        self.offsets_ramp = check_offsets_ramp(kc["command_offsets_ramp"])
         self.v_scale = c_v_scale(env.cfg)                     # o's c_v is c_v x this (docs/observations.md)
         self._bc_start_it: int | None = None
         self._bc_generator = torch.Generator().manual_seed(int(train_cfg.get("seed", 0)) + 7)
@@ -168,7 +188,8 @@ class KickstartRunner(PaplRunner):
             window, fresh = self.teacher.step_inputs(phase[t])
             seen = observations[t]
             if self.command_offsets:                             # aid: labelled as if commanded c_v + dv
-                seen = offset_commands(seen, self.command_offsets, phase[t], self.v_scale)
+                seen = offset_commands(seen, self.command_offsets, phase[t], self.v_scale,
+                                       self.offsets_ramp)
             target = self.teacher(seen, window, fresh)
             if self.correction is not None:                     # aid: the labels moved against the CoM shift
                 target = self.correction.correct(target, observations[t]["x_int"], phase[t], window)
