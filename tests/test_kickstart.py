@@ -357,6 +357,13 @@ def test_command_offsets_label_as_if_commanded_another_c_v(experts):
         ridden, _ = plain.label(rollout)
         torch.testing.assert_close(got[0, 1], ridden[0, 1], atol=1e-6, rtol=0)
         assert (got[0, 0] - ridden[0, 0]).abs().max() > 1e-4  # the expert does read c_v
+        ramp_cfg = _cfg(a, b, n=3, command_offsets=[[1.2, 1.6, -0.2]], command_offsets_ramp=[0.5, 1.0],
+                        handoff="shared")                         # session 51: dv by the commanded c_v
+        ramped = KickstartRunner(env, train_cfg(ramp_cfg), teacher=build_teacher(env, ramp_cfg))
+        got, _ = ramped.label(rollout)
+        moved["o"][:, O_COMMAND_V] = torch.tensor([0.8, 1.0, 0.1]) * scale       # all of dv; outside; c_v < 0.5
+        want, _ = plain.label(moved.unsqueeze(0))
+        torch.testing.assert_close(got, want, atol=1e-6, rtol=0)
     finally:
         env.close()
 
