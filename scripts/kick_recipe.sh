@@ -338,4 +338,8 @@ SLOWLABEL=(--set 'runner.kickstart.command_offsets=[[1.2, 1.6, -0.2]]')
 # [0.5, 1.0]: none at c_v <= 0.5, all of dv at c_v >= 1.0): at -0.2 and -0.4 the slower push cost trials at c_v 0.5
 # (98 and 90 of 120 against 106) and helped at c_v 1.0 (its left-shift hop falls 6 of 35 at -0.4 against 12).
 # After LEAN16:  ... "${LEAN16[@]}" "${XHOP[@]}" "${XCMD[@]}" "${RAMPLABEL[@]}"
+# (kick_s51_ramp30, from papl_lean_wip: 206 of 240 at 6900 on seeds 0-3 (xcmd 6800: 208), 508 of 600 on seeds 0-9
+# (510, p 0.92), 202 at 7000; on seeds 0-3 the board at the mount 0.935 m/s at c_v 1.0 against 1.141, 0.572 at c_v 0.5 against
+# 0.609 (no offset there); on seeds 0-9 c_v 1.0 keeps 258 of 300 (257): its left-shift falls 18 against 23, the others 24 against
+# 20.  At -0.4 (kick_s51_ramp40): 196 at 6900, c_v 1.0 103 of 120 (102), c_v 0.5 93 (106).  Stopped.)
 RAMPLABEL=(--set 'runner.kickstart.command_offsets=[[1.2, 1.6, -0.3]]' --set 'runner.kickstart.command_offsets_ramp=[0.5, 1.0]')
