@@ -43,7 +43,12 @@ def average_state_dicts(dicts: list[dict], weights: list[float]) -> dict:
 
 
 def network_config(saved: dict) -> dict:
-    runner = (saved or {}).get("runner", {})
+    """The network sections of a run's config.yaml as its task resolves them (base.yaml's defaults filled in),
+    so that a key added to base.yaml after the run was saved (session 52: runner.actor.phase_std_scales, absent
+    from papl_lean_wip's config and [] by default) does not read as a different network."""
+    from papl.tasks import get_task_config, split_run_config
+    task, keys = split_run_config(saved)
+    runner = get_task_config(task or "papl", keys).runner.to_dict()
     return {k: runner.get(k) for k in NETWORK_KEYS}
 
 
@@ -58,6 +63,7 @@ def main(argv=None):
 
     import torch
     import yaml
+    from papl.config import ConfigError
     from papl.runners.papl_runner import CheckpointError, check_state_dict, read_checkpoint, resolve_policy
     if len(a.checkpoints) < 2:
         sys.exit("error: --checkpoints needs at least two checkpoints to average")
@@ -80,7 +86,7 @@ def main(argv=None):
                 sys.exit(f"error: {path} and {last_path} have different networks (config runner.{', runner.'.join(diff)})")
             for key in ("actor_state_dict", "critic_state_dict"):
                 check_state_dict(loaded[-1][key], d[key], f"{path} ({key[:-11]})")
-    except CheckpointError as e:
+    except (CheckpointError, ConfigError) as e:
         sys.exit(f"error: {e}")
     out = {k: v for k, v in loaded[-1].items() if k != "optimizer_state_dict"}
     for key in ("actor_state_dict", "critic_state_dict"):

@@ -63,3 +63,24 @@ def test_average_refuses_other_networks_and_bad_weights(two_policies, tmp_path):
     torch.save({"weights": torch.zeros(2)}, tmp_path / "foreign.pt")
     r = run_script("average_checkpoints.py", "--checkpoints", a, tmp_path / "foreign.pt", "--out", tmp_path / "y")
     assert r.returncode == 1 and "not an rsl-rl PPO checkpoint" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_a_config_saved_before_a_default_was_added_is_the_same_network(two_policies, tmp_path):
+    """papl_lean_wip's config.yaml predates runner.actor.phase_std_scales (base.yaml's default []): the networks
+    are compared as their task resolves them, so the old config averages with a newer one (session 52)."""
+    import shutil
+
+    import yaml
+    root, a, b = two_policies
+    old = tmp_path / "old"
+    shutil.copytree(b, old)
+    saved = yaml.safe_load((old / "config.yaml").read_text())
+    assert "phase_std_scales" in saved["runner"]["actor"]
+    del saved["runner"]["actor"]["phase_std_scales"]
+    (old / "config.yaml").write_text(yaml.safe_dump(saved))
+    r = run_script("average_checkpoints.py", "--checkpoints", a, old, "--out", tmp_path / "avg")
+    assert r.returncode == 0, r.stderr
+    saved["runner"]["actor"]["hidden_dims"] = [48, 32]          # a network section that does differ still refuses
+    (old / "config.yaml").write_text(yaml.safe_dump(saved))
+    r = run_script("average_checkpoints.py", "--checkpoints", a, old, "--out", tmp_path / "avg2")
+    assert r.returncode == 1 and "different networks" in r.stderr
