@@ -63,6 +63,12 @@ def _suggest(key: str, valid: Iterable[str]) -> str:
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 
+def is_number(value: Any) -> bool:
+    """A config value that is an int or a float and not a bool (YAML's ``true`` is an int to Python): the
+    test behind the checks of numeric lists and scalars (phase windows, draw ranges, gains, ramps)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
 def _type_ok(base: Any, value: Any) -> bool:
     if base is None or value is None:
         return True

@@ -11,6 +11,8 @@ from typing import Mapping
 
 import numpy as np
 
+from papl.config import is_number
+
 # (name, dimensions), in the order of Table I.
 X_INT_LAYOUT: tuple[tuple[str, int], ...] = (
     ("payload_mass", 1),      # kg, added to the trunk at its centre of mass
@@ -56,8 +58,7 @@ def _draw_range(name: str, r, dim: int) -> tuple:
     column, or (a parameter of several columns: com_shift) one [low, high] per column, e.g. com_shift
     [[-0.1, 0.1], [0.03, 0.1], [-0.1, 0.1]] for draws with the CoM shifted left only (session 24)."""
     def pair(x) -> bool:
-        return isinstance(x, (list, tuple)) and len(x) == 2 and all(isinstance(v, (int, float)) and not
-                                                                  isinstance(v, bool) for v in x) and x[0] <= x[1]
+        return isinstance(x, (list, tuple)) and len(x) == 2 and all(is_number(v) for v in x) and x[0] <= x[1]
     if pair(r):
         return np.full(dim, float(r[0])), np.full(dim, float(r[1]))
     if dim > 1 and isinstance(r, (list, tuple)) and len(r) == dim and all(pair(x) for x in r):

@@ -10,6 +10,7 @@ import math
 
 import numpy as np
 
+from papl.config import is_number
 from papl.utils.cli import numbers
 
 # name -> [start, end) in units of pi
@@ -52,7 +53,7 @@ def check_phase_entries(entries, key: str, value: str, positive: bool = False,
     out = []
     for e in entries or []:
         ok = (isinstance(e, (list, tuple)) and len(e) == 3
-              and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in e))
+              and all(is_number(v) for v in e))
         if ok:
             lo, hi, v = (float(x) for x in e)
             ok = 0.0 <= lo < hi <= 2.0 and (math.isfinite(v) if signed else

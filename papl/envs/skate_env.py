@@ -27,7 +27,7 @@ except ImportError:  # pragma: no cover
     VecEnv = object
 
 from papl.assets.build_urdf import BOARD
-from papl.config import Config
+from papl.config import Config, is_number
 from papl.envs.curriculum import GridCurriculum, build_survival_schedules, record_survival
 from papl.envs.domain_rand import DomainRandomizer, FailureReplay
 from papl.envs.phase_windows import VIOLATION_WINDOWS, violation_window
@@ -177,13 +177,13 @@ class SkateEnv(RewardTerms, VecEnv):
             raise ValueError("rewards.transition_refs.ground_x_weight must be >= 0, got "
                              f"{cfg.rewards.transition_refs.ground_x_weight}")
         cref = cfg.rewards.com_references
-        if not (isinstance(cref.gain, (int, float)) and not isinstance(cref.gain, bool) and 0.0 <= cref.gain <= 1.0):
+        if not (is_number(cref.gain) and 0.0 <= cref.gain <= 1.0):
             raise ValueError(f"rewards.com_references.gain must be a number in [0, 1], got {cref.gain!r}")
         cr = cfg.rewards.carving_roll
         if not (cr.max_roll > 0 and cr.min_speed > 0):
             raise ValueError(f"rewards.carving_roll needs max_roll > 0 and min_speed > 0, got {cr.to_dict()}")
         cx = cfg.normalization.clip_x_int
-        if cx is not None and not (isinstance(cx, (int, float)) and not isinstance(cx, bool) and cx > 0):
+        if cx is not None and not (is_number(cx) and cx > 0):
             raise ValueError(f"normalization.clip_x_int must be null or a number > 0, got {cx!r}")
         if cfg.env.phase_rate < 0.0:
             raise ValueError(f"env.phase_rate must be >= 0 (0 holds the clock), got {cfg.env.phase_rate}")

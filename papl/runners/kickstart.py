@@ -33,6 +33,7 @@ import torch
 
 from rsl_rl.utils.utils import reduce_gradients_in_buckets
 
+from papl.config import is_number
 from papl.envs.curriculum import SURVIVAL_SCHEDULES
 from papl.envs.phase_windows import check_phase_entries, phase_entry_values
 from papl.envs.skate_env import O_COMMAND_V, c_v_scale
@@ -71,7 +72,7 @@ def check_offsets_ramp(ramp) -> tuple[float, float] | None:
     if ramp is None:
         return None
     ok = (isinstance(ramp, (list, tuple)) and len(ramp) == 2
-          and all(isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) for v in ramp))
+          and all(is_number(v) and np.isfinite(v) for v in ramp))
     if not ok or not 0.0 <= ramp[0] < ramp[1]:
         raise ValueError("runner.kickstart.command_offsets_ramp must be null or [c_lo, c_hi] (m/s, "
                          f"0 <= c_lo < c_hi), got {ramp!r}")
