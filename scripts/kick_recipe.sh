@@ -343,3 +343,15 @@ SLOWLABEL=(--set 'runner.kickstart.command_offsets=[[1.2, 1.6, -0.2]]')
 # 0.609 (no offset there); on seeds 0-9 c_v 1.0 keeps 258 of 300 (257): its left-shift falls 18 against 23, the others 24 against
 # 20.  At -0.4 (kick_s51_ramp40): 196 at 6900, c_v 1.0 103 of 120 (102), c_v 0.5 93 (106).  Stopped.)
 RAMPLABEL=(--set 'runner.kickstart.command_offsets=[[1.2, 1.6, -0.3]]' --set 'runner.kickstart.command_offsets_ramp=[0.5, 1.0]')
+# FR30 (session 52): domain_rand.failure_replay on (probability 0.3, buffer 256: a share of the fresh draws' resets
+# takes the x_int of an episode that fell, Prioritized Level Replay; session 18 tried it on a rider that fell in 2 s)
+# on the plateaued rider.  After XCMD, from papl_lean_wip (kick_s52_fr30): 213 of 240 at 6900 on seeds 0-3 (xcmd
+# 6800: 208, p 0.51), 516 of 600 on seeds 0-9 (510, p 0.62), 8 of 10 kept in 51 of 60 command-seeds (48), every
+# criterion on seeds 0, 2, 3, 4, 7 (papl_lean_wip: 0, 3, 4, 6); the left shift's falls (c_y > 0.05) 31 against 39,
+# the other draws' 53 against 51: the first change of sessions 47-52 whose fewer falls in one corner did not
+# come back in another (docs/RESULTS.md, session 52)
+FR30=(--set domain_rand.failure_replay.enabled=true --set domain_rand.failure_replay.probability=0.3)
+# P812 (session 52): the clock's period T_phi drawn from [8, 12] s instead of Sec. IV-A's [4, 12] (the protocol rides
+# 10 s; a fast clock's hop takes 0.8 s): after XCMD, from papl_lean_wip (kick_s52_p812): 208 of 240 at 6900 on seeds
+# 0-3 (208, 18 / 18 discordant).  Stopped at 6903.
+P812=(--set 'phase.period_range=[8.0, 12.0]')
