@@ -349,7 +349,7 @@ RAMPLABEL=(--set 'runner.kickstart.command_offsets=[[1.2, 1.6, -0.3]]' --set 'ru
 # 6800: 208, p 0.51), 516 of 600 on seeds 0-9 (510, p 0.62), 8 of 10 kept in 51 of 60 command-seeds (48), every
 # criterion on seeds 0, 2, 3, 4, 7 (papl_lean_wip: 0, 3, 4, 6); the left shift's falls (c_y > 0.05) 31 against 39,
 # the other draws' 53 against 51: the first change of sessions 47-52 whose fewer falls in one corner did not
-# come back in another (docs/RESULTS.md, session 52)
+# come back in another; 198 and 207 of 240 at 6950 and 7000 (docs/RESULTS.md, session 52)
 FR30=(--set domain_rand.failure_replay.enabled=true --set domain_rand.failure_replay.probability=0.3)
 # P812 (session 52): the clock's period T_phi drawn from [8, 12] s instead of Sec. IV-A's [4, 12] (the protocol rides
 # 10 s; a fast clock's hop takes 0.8 s): after XCMD, from papl_lean_wip (kick_s52_p812): 208 of 240 at 6900 on seeds
