@@ -26,6 +26,15 @@ def split_run_config(saved: dict | None) -> tuple[str | None, dict]:
     return task, {k: v for k, v in saved.items() if k not in RUN_KEYS}
 
 
+def run_task_config(saved: dict | None, default_task: str = "papl") -> tuple[str, Config]:
+    """A run's config.yaml (as loaded) -> (its task, ``default_task`` where it stores none; that task's config with
+    the stored keys set): the task's defaults fill in the keys a config saved before they were added lacks.  An
+    unknown task or key is a ``ConfigError``."""
+    task, keys = split_run_config(saved)
+    task = task or default_task
+    return task, get_task_config(task, keys)
+
+
 def task_names() -> list[str]:
     return sorted(TASKS)
 

@@ -46,9 +46,8 @@ def network_config(saved: dict) -> dict:
     """The network sections of a run's config.yaml as its task resolves them (base.yaml's defaults filled in),
     so that a key added to base.yaml after the run was saved (session 52: runner.actor.phase_std_scales, absent
     from papl_lean_wip's config and [] by default) does not read as a different network."""
-    from papl.tasks import get_task_config, split_run_config
-    task, keys = split_run_config(saved)
-    runner = get_task_config(task or "papl", keys).runner.to_dict()
+    from papl.tasks import run_task_config
+    runner = run_task_config(saved)[1].runner.to_dict()
     return {k: runner.get(k) for k in NETWORK_KEYS}
 
 

@@ -54,15 +54,13 @@ def main(argv=None):
     from papl.envs.robot import LEFT_FEET
     from papl.envs.skate_env import CARVING, PUSHING, TRANSITION, SkateEnv
     from papl.runners.papl_runner import CheckpointError, loaded_runner
-    from papl.tasks import get_task_config, split_run_config
+    from papl.tasks import run_task_config
 
     torch.set_num_threads(1)
     with open(a.config) as fh:
         saved = yaml.safe_load(fh) or {}
-    task, saved = split_run_config(saved)
-    task = task or "papl"
     try:
-        cfg = get_task_config(task, saved)
+        cfg = run_task_config(saved)[1]
         for key, value in [("env.num_envs", a.num_envs), ("env.num_workers", 0), ("env.seed", a.seed),
                            ("commands.curriculum.enabled", False),        # the task's full command ranges
                            ("rewards.only_positive_rewards", False)]:     # the raw total; the clip is counted

@@ -1,7 +1,7 @@
 import pytest
 
 from papl.config import ConfigError, load_config, set_by_path
-from papl.tasks import get_task_config, split_run_config
+from papl.tasks import get_task_config, run_task_config, split_run_config
 
 
 def test_every_task_loads_and_inherits_base():
@@ -116,3 +116,17 @@ def test_every_recipe_flag_of_the_shell_recipes_is_a_known_config_key():
                     assert os.path.isfile(os.path.join(root, value)), (name, value)
             checked += 1
     assert checked >= 15
+
+
+def test_run_task_config_fills_the_defaults_a_saved_config_lacks():
+    """A run's config.yaml -> its task and config: the stored task (papl where none), the stored keys set, the keys
+    it lacks from the task's defaults; an unknown key is a ConfigError naming it."""
+    task, cfg = run_task_config({"task": "go1_walk", "world_size": 2, "env": {"num_envs": 3}})
+    assert task == "go1_walk" and cfg.env.num_envs == 3
+    assert cfg.runner.to_dict() == get_task_config("go1_walk").runner.to_dict()
+    task, cfg = run_task_config({"runner": {"actor": {"hidden_dims": [48, 32]}}})
+    assert task == "papl" and cfg.runner.actor.hidden_dims == [48, 32]
+    assert cfg.runner.actor.phase_std_scales == []                  # a default the stored config did not hold
+    assert run_task_config(None, "go1_walk")[0] == "go1_walk"
+    with pytest.raises(ConfigError, match="hidden_dimz"):
+        run_task_config({"runner": {"actor": {"hidden_dimz": [1]}}})

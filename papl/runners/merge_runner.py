@@ -118,10 +118,9 @@ def parse_assignment(specs: list[str]) -> dict[str, str]:
 def expert_scales(path: str) -> tuple[str, dict]:
     """An expert's task and its observation scales (``normalization``, the task's defaults filled in for
     keys its stored config predates)."""
-    from papl.tasks import get_task_config, split_run_config
-    task, saved = split_run_config(resolve_policy(path)[1])
-    task = task or "papl"
-    return task, get_task_config(task, saved).normalization.to_dict()
+    from papl.tasks import run_task_config
+    task, cfg = run_task_config(resolve_policy(path)[1])
+    return task, cfg.normalization.to_dict()
 
 
 def check_expert_scales(paths, task: str, normalization: dict, against: str) -> None:

@@ -303,11 +303,9 @@ def policy_config(path: str, overrides: dict | None = None, default_task: str = 
     that task's config with the stored keys and then ``overrides`` (dotted keys) set.  Returns
     ``(checkpoint, task, cfg)``; an unknown key is a ``ConfigError``, a missing file a ``CheckpointError``."""
     from papl.config import set_by_path
-    from papl.tasks import get_task_config, split_run_config
+    from papl.tasks import run_task_config
     ckpt, saved = resolve_policy(path)
-    task, saved = split_run_config(saved)
-    task = task or default_task
-    cfg = get_task_config(task, saved)
+    task, cfg = run_task_config(saved, default_task)
     for key, value in (overrides or {}).items():
         set_by_path(cfg, key, value)
     return ckpt, task, cfg
